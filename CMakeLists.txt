@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.22)
+project(tactex VERSION 0.1.0 LANGUAGES CXX)
+
+option(TACTEX_BUILD_TESTS "Build the unit tests" ON)
+option(TACTEX_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(TACTEX_WERROR "Treat warnings as errors (CI)" OFF)
+option(TACTEX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.3 REQUIRED CONFIG)
+find_package(assimp REQUIRED CONFIG)
+find_package(CGAL REQUIRED CONFIG)
+find_package(mujoco REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only.
+add_library(tactex_warnings INTERFACE)
+target_compile_options(tactex_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TACTEX_WERROR}>:-Werror>)
+if(TACTEX_SANITIZE)
+  target_compile_options(tactex_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(tactex_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+set(TACTEX_SOURCES
+  # geometry
+  src/geometry/table_pose.cc
+  src/geometry/mesh.cc
+  src/geometry/signed_distance_field.cc
+  # model
+  src/model/hand_model.cc
+  src/model/wrt.cc
+  src/model/object_model.cc
+  # world
+  src/world/scene.cc
+  src/world/workspace.cc
+  src/world/mujoco_world.cc
+)
+
+add_library(tactex ${TACTEX_SOURCES})
+add_library(tactex::tactex ALIAS tactex)
+target_compile_features(tactex PUBLIC cxx_std_20)
+target_include_directories(tactex
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tactex
+  PUBLIC Eigen3::Eigen mujoco::mujoco
+  PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
+          Threads::Threads)
+# Where the shipped data (hands, objects) lives when running from the build tree.
+target_compile_definitions(tactex PRIVATE TACTEX_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_subdirectory(apps/tactex)
+
+if(TACTEX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TACTEX_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

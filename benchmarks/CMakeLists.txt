@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED CONFIG)
+add_executable(tactex_benchmarks
+  signed_distance_field_benchmark.cc
+  simulate_benchmark.cc
+)
+target_link_libraries(tactex_benchmarks PRIVATE tactex::tactex tactex_warnings benchmark::benchmark_main)
+target_compile_definitions(tactex_benchmarks PRIVATE
+  TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  TACTEX_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/meshes/ycb")

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tactex/model/hand_model.h"
+
+namespace tactex::estimation {
+
+/// The four motions of an action (the paper, section IV-A): the arm's guarded move and the
+/// closing of each finger.
+enum class Motion { kArm = 0, kFinger1 = 1, kFinger2 = 2, kFinger3 = 3 };
+constexpr int kNumMotions = 4;
+std::string_view MotionName(Motion motion);  ///< "arm", "finger1", ...
+
+/// One contact sensor's reading, in the world frame.
+struct ContactReading {
+  int sensor = -1;  ///< Index into model::HandModel::sensors().
+  model::SensorKind kind = model::SensorKind::kPad;
+  /// The contact location: measured for a fingertip, the pad's centre for a pad.
+  Eigen::Vector3d location_world = Eigen::Vector3d::Zero();
+  /// The touched surface's outward normal (pointing from the object toward the hand):
+  /// measured for a fingertip; for a pad, the opposite of the pad's outward normal.
+  Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();
+  /// Whether the sensor measures the normal (fingertips) or it is only the pad's (pads).
+  bool normal_measured = false;
+};
+
+/// ⟨φ, c, ψ⟩ of one motion: where it stopped, what the sensors read, and the path the hand
+/// believes it swept (from proprioception), as a sequence of configurations.
+struct MotionObservation {
+  Motion motion = Motion::kArm;
+  model::HandConfiguration stop;
+  std::vector<model::HandConfiguration> swept_path;
+  std::vector<ContactReading> contacts;
+};
+
+/// What one action observed: the four motions. `feasible` is false when the WRT at that
+/// parameterization leaves the robot's workspace; then nothing moved.
+struct Observation {
+  bool feasible = true;
+  std::string infeasible_reason;
+  std::array<MotionObservation, kNumMotions> motions;
+
+  int num_contacts() const {
+    int n = 0;
+    for (const auto& m : motions) n += static_cast<int>(m.contacts.size());
+    return n;
+  }
+};
+
+}  // namespace tactex::estimation

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "tactex/geometry/mesh.h"
+
+namespace tactex::geometry {
+
+/// Options for building a signed distance field.
+struct SdfOptions {
+  double resolution_m = 0.0025;  ///< Voxel edge length.
+  double padding_m = 0.03;       ///< Margin added around the mesh's bounds on every side.
+};
+
+/// A signed distance field of a mesh on a regular grid in the mesh's frame: negative
+/// inside, positive outside, in metres. Values come from exact point-to-triangle distances
+/// (CGAL's AABB tree); the sign from a vote of ray-crossing winding numbers along the three
+/// axes, which tolerates the small holes of scanned meshes. Queries interpolate trilinearly;
+/// outside the grid the distance grows with the distance to the grid's box.
+/// Immutable after construction; queries are thread-safe.
+class SignedDistanceField {
+ public:
+  /// Builds the field from the mesh (exact distances at every grid node).
+  static SignedDistanceField Build(const TriangleMesh& mesh, const SdfOptions& options = {});
+
+  /// Loads the field from `cache_dir` if a file keyed by the mesh's content and the
+  /// options is there, otherwise builds it and writes it there (atomically). A corrupt or
+  /// mismatched cache file is rebuilt, never trusted.
+  static SignedDistanceField LoadOrBuild(const TriangleMesh& mesh, const SdfOptions& options,
+                                         const std::filesystem::path& cache_dir,
+                                         bool* loaded_from_cache = nullptr);
+
+  /// Signed distance at a point in the mesh frame, metres.
+  double Distance(const Eigen::Vector3d& point) const;
+
+  /// Signed distance and its gradient (the outward normal of the nearest surface where the
+  /// field is smooth) at a point in the mesh frame.
+  double DistanceAndGradient(const Eigen::Vector3d& point, Eigen::Vector3d* gradient) const;
+
+  const Eigen::Vector3d& origin() const { return origin_; }  ///< Grid node (0, 0, 0).
+  const Eigen::Vector3i& dims() const { return dims_; }      ///< Nodes along x, y, z.
+  double resolution_m() const { return resolution_m_; }
+  Eigen::Vector3d max_corner() const;
+  /// Value at grid node (i, j, k).
+  float node(int i, int j, int k) const {
+    return values_[(static_cast<size_t>(k) * dims_.y() + j) * dims_.x() + i];
+  }
+  size_t memory_bytes() const { return values_.size() * sizeof(float); }
+
+  /// A key that changes with the mesh's vertices and triangles and with the options.
+  static uint64_t CacheKey(const TriangleMesh& mesh, const SdfOptions& options);
+
+ private:
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  double resolution_m_ = 0.0;
+  std::vector<float> values_;
+};
+
+/// The default cache folder: $TACTEX_CACHE_DIR, else $XDG_CACHE_HOME/tactex, else
+/// ~/.cache/tactex, else a folder under the system's temporary directory.
+std::filesystem::path DefaultCacheDir();
+
+}  // namespace tactex::geometry

@@ -1,0 +1,124 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace tactex::model {
+
+/// The three fingers of the Barrett BH8-280. Fingers 1 and 2 spread, mirrored; finger 3
+/// is fixed opposite them.
+enum class Finger { kFinger1 = 0, kFinger2 = 1, kFinger3 = 2 };
+constexpr int kNumFingers = 3;
+
+/// What a sensor gives (the paper, section IV-A.1): a fingertip force/torque sensor gives a
+/// contact location and a normal; a binary pad gives only that it was touched, read as the
+/// pad's centre and its surface normal.
+enum class SensorKind { kFingertip, kPad };
+
+/// A configuration of the hand: where the palm is and how its joints are set.
+/// The hand frame: origin at the centre of the palm's front face, +z the approach
+/// direction (out of the palm, along the fingers at zero flexion), +y toward finger 3.
+struct HandConfiguration {
+  Eigen::Isometry3d hand_in_world = Eigen::Isometry3d::Identity();
+  double spread_rad = 0.0;                  ///< Fingers 1 and 2, mirrored; 0..π.
+  std::array<double, kNumFingers> flex_rad{};  ///< Proximal flexion; the distal joint follows.
+};
+
+/// A rigid part of the hand (palm, knuckle, medial or distal link, fingertip).
+struct HandLink {
+  std::string name;  ///< The MJCF body name, e.g. "f1_distal".
+  int finger = -1;   ///< 0..2, or -1 for the palm.
+};
+
+/// A point on a link's surface, in the link's frame, with the outward surface normal, and
+/// the sensor that covers it (-1 where the surface carries no sensor).
+struct SurfaceSample {
+  int link = 0;
+  Eigen::Vector3d point_in_link = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal_in_link = Eigen::Vector3d::UnitZ();
+  int sensor = -1;
+};
+
+/// A contact sensor of the hand.
+struct SensorInfo {
+  std::string name;  ///< The MJCF site name, e.g. "f1_tip_site", "palm_pad".
+  SensorKind kind = SensorKind::kPad;
+  int link = 0;     ///< Index into HandModel::links().
+  int finger = -1;  ///< 0..2, or -1 for the palm.
+  /// The sensor site in its link's frame; for a pad, +z is the pad's outward normal.
+  Eigen::Isometry3d site_in_link = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d half_size_m = Eigen::Vector3d::Zero();  ///< Half extents of a pad's site box.
+  double sigma_location_m = 0.0;   ///< Model noise: 0.005 fingertip, 0.01 pad (the paper).
+  double sigma_normal_rad = 0.0;   ///< Model noise: 30° fingertip, 90° pad (the paper).
+};
+
+/// The hand as the estimator and the simulator see it, read from its MJCF
+/// (`data/hands/bh280.xml`) through MuJoCo. Forward kinematics is evaluated from the
+/// model's body and joint parameters without MuJoCo state, so a const HandModel is safe to
+/// share between threads.
+///
+/// The MJCF's names are an interface (the world drives them): slide joints arm_x, arm_y,
+/// arm_z and hinges arm_yaw, arm_pitch, arm_roll carry body "palm" (the hand frame); per
+/// finger i: bodies fi_knuckle, fi_medial, fi_distal, fi_tip; joints f1_spread, f2_spread
+/// (coupled), fi_flex, fi_distal (coupled to fi_flex); position actuators arm_*_act,
+/// spread_act, fi_flex_act; pad sites *_pad with touch sensors of the same name; fingertip
+/// sites fi_tip_site with force and torque sensors fi_tip_force, fi_tip_torque; fingertip
+/// geoms fi_tip_geom.
+class HandModel {
+ public:
+  /// Reads and compiles the MJCF.
+  /// @throws tactex::Error when the file is missing, does not compile, or lacks a name above.
+  static HandModel Load(const std::filesystem::path& mjcf_path);
+
+  /// The shipped Barrett hand, `data/hands/bh280.xml`.
+  static HandModel LoadDefault();
+
+  const std::filesystem::path& mjcf_path() const { return mjcf_path_; }
+  const std::vector<HandLink>& links() const { return links_; }
+  const std::vector<SensorInfo>& sensors() const { return sensors_; }
+  /// Samples over every link's surface, about `sample_spacing_m()` apart.
+  const std::vector<SurfaceSample>& surface_samples() const { return samples_; }
+  double sample_spacing_m() const { return sample_spacing_m_; }
+
+  /// link_in_world for every link, in the order of links().
+  std::vector<Eigen::Isometry3d> LinkPoses(const HandConfiguration& config) const;
+
+  /// The distal joint angle that the coupling gives for a proximal flexion.
+  double DistalAngle(double flex_rad) const;
+
+  /// Position of finger `finger`'s tip site in the world.
+  Eigen::Vector3d FingertipPosition(const HandConfiguration& config, Finger finger) const;
+
+  double max_flex_rad() const { return max_flex_rad_; }
+  double max_spread_rad() const { return max_spread_rad_; }
+
+  /// Index of the link or sensor of that name. @throws tactex::Error when there is none.
+  int LinkIndex(const std::string& name) const;
+  int SensorIndex(const std::string& name) const;
+
+ private:
+  /// One body of the hand's tree below the palm, as MuJoCo compiled it.
+  struct KinematicBody {
+    int parent = -1;  ///< Index into bodies_, or -1 for the palm.
+    Eigen::Isometry3d body_in_parent = Eigen::Isometry3d::Identity();
+    int joint_role = -1;  ///< -1 none; else which configuration value drives its hinge.
+    Eigen::Vector3d joint_axis_in_body = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d joint_pos_in_body = Eigen::Vector3d::Zero();
+  };
+
+  std::filesystem::path mjcf_path_;
+  std::vector<HandLink> links_;
+  std::vector<SensorInfo> sensors_;
+  std::vector<SurfaceSample> samples_;
+  std::vector<KinematicBody> bodies_;
+  double sample_spacing_m_ = 0.005;
+  double max_flex_rad_ = 0.0;
+  double max_spread_rad_ = 0.0;
+  double distal_offset_rad_ = 0.0;
+  double distal_ratio_ = 0.0;
+};
+
+}  // namespace tactex::model

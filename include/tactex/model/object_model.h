@@ -1,0 +1,81 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tactex/geometry/mesh.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/wrt.h"
+
+namespace tactex::model {
+
+/// Tolerances on the pose error of the final grasp: the goal set G (the paper, III-C.1).
+/// The error is the grasp's parameterization ŵ expressed in the frame of the true pose s,
+/// s⁻¹ ∘ ŵ; a rotationally symmetric object ignores θ and takes its error in ŵ's frame.
+struct GoalRegion {
+  double x_m = 0.01;
+  double y_m = 0.01;
+  double theta_rad = 0.1;
+
+  /// The pose error of grasping at `at` when the object is at `true_pose`.
+  static geometry::TablePose Error(const geometry::TablePose& true_pose,
+                                   const geometry::TablePose& at, bool symmetric);
+  /// Whether grasping at `at` lands in the goal set.
+  bool Contains(const geometry::TablePose& true_pose, const geometry::TablePose& at,
+                bool symmetric) const;
+};
+
+/// Everything tactex knows of one object, read from `<dir>/object.yaml`: the estimator's
+/// mesh in the object frame (z up, resting on z = 0), the convex parts the simulator
+/// collides, physical properties, the goal region and the WRT set. Immutable once loaded.
+struct ObjectModel {
+  std::string name;
+  std::string description;
+  std::filesystem::path directory;
+  geometry::TriangleMesh mesh;
+  std::vector<geometry::TriangleMesh> convex_parts;
+  double mass_kg = 0.0;
+  double friction = 0.8;
+  bool symmetric = false;  ///< Rotationally symmetric about z: θ is ignored.
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< Object frame, metres.
+  std::string goal_wrt;
+  GoalRegion goal_region;
+  std::vector<Wrt> wrts;
+
+  /// The WRT of that name. @throws tactex::Error listing the valid names.
+  const Wrt& FindWrt(const std::string& wrt_name) const;
+  const Wrt& goal() const { return FindWrt(goal_wrt); }
+  /// Half the largest horizontal extent of the mesh, metres.
+  double horizontal_radius_m() const;
+};
+
+/// Reads `<directory>/object.yaml` and the meshes it names.
+/// @throws tactex::Error naming the file, line and field for malformed YAML, missing or
+/// invalid meshes, unknown WRT kinds, a goal naming no WRT, or non-positive tolerances.
+ObjectModel LoadObject(const std::filesystem::path& directory);
+
+/// The objects found in a list of folders, each a folder with an `object.yaml`.
+class ObjectLibrary {
+ public:
+  /// Scans `roots` (later roots shadow earlier ones of the same name).
+  explicit ObjectLibrary(std::vector<std::filesystem::path> roots);
+  /// The shipped objects in `data/objects`.
+  static ObjectLibrary Default();
+
+  std::vector<std::string> names() const;  ///< Sorted.
+  /// @throws tactex::Error listing the valid names when `name` is unknown.
+  ObjectModel Load(const std::string& name) const;
+
+ private:
+  std::vector<std::pair<std::string, std::filesystem::path>> entries_;
+};
+
+/// The folder of shipped data (hands, objects): $TACTEX_DATA_DIR when set, else the
+/// source tree's `data/`.
+std::filesystem::path DataDir();
+
+}  // namespace tactex::model

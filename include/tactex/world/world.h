@@ -1,0 +1,36 @@
+#pragma once
+
+#include <optional>
+
+#include "tactex/estimation/observation.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/wrt.h"
+
+namespace tactex::world {
+
+/// The outcome of a final grasp and lift.
+struct GraspOutcome {
+  estimation::Observation observation;  ///< What the grasp itself observed.
+  /// Whether the true object pose was in the goal region relative to the grasp's
+  /// parameterization; a world that cannot know the truth (a real robot) leaves it empty.
+  std::optional<bool> in_goal;
+  bool lifted = false;  ///< The object came up with the hand.
+};
+
+/// Where actions are executed: a simulator, or one day a real robot. The estimator and the
+/// planner see the world only through what these calls return (DESIGN.md); nothing in them
+/// reads a simulator's state.
+class World {
+ public:
+  virtual ~World() = default;
+
+  /// Executes τ(at): moves to the common start configuration, follows the WRT as a guarded
+  /// move, closes the fingers, records the four motions, then opens and retracts.
+  virtual estimation::Observation Execute(const model::Wrt& wrt,
+                                          const geometry::TablePose& at) = 0;
+
+  /// Executes the goal WRT at `at`, closes the hand firmly and lifts 10 cm.
+  virtual GraspOutcome GraspAndLift(const model::Wrt& wrt, const geometry::TablePose& at) = 0;
+};
+
+}  // namespace tactex::world

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package that tactex's build, tests and benchmarks need.
+# Idempotent and quiet when everything is present; uses sudo when not run as root.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev
+  libassimp-dev
+  libcgal-dev libgmp-dev libmpfr-dev
+  libmujoco-dev libqhull-dev   # mujoco's CMake config names /usr/include/libqhull_r
+  libyaml-cpp-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  libboost-dev libboost-math-dev
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+# A fresh machine has no package lists; refresh them once when a package cannot be found.
+if ! $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null 2>&1; then
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
+
+# One test binary per module; ctest sees every TEST through gtest_discover_tests.
+function(tactex_add_test_binary name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tactex::tactex tactex_warnings GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    TACTEX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
+    TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    TACTEX_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/meshes/ycb")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+tactex_add_test_binary(tactex_geometry_tests
+  geometry/table_pose_test.cc
+  geometry/mesh_test.cc
+  geometry/signed_distance_field_test.cc
+)
+tactex_add_test_binary(tactex_model_tests
+  model/hand_model_test.cc
+  model/wrt_test.cc
+  model/object_model_test.cc
+)
+tactex_add_test_binary(tactex_world_tests
+  world/scene_test.cc
+  world/workspace_test.cc
+  world/mujoco_world_test.cc
+)
+
+# The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
+add_test(NAME cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
