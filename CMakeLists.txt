@@ -22,7 +22,9 @@ find_package(Threads REQUIRED)
 
 # Warnings for our own targets only.
 add_library(tactex_warnings INTERFACE)
-target_compile_options(tactex_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TACTEX_WERROR}>:-Werror>)
+target_compile_options(tactex_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TACTEX_WERROR}>:-Werror>
+  # GCC 12 reports false -Wrestrict overlaps inside std::string concatenation (GCC PR105329).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(TACTEX_SANITIZE)
   target_compile_options(tactex_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(tactex_warnings INTERFACE -fsanitize=address,undefined)
@@ -41,6 +43,8 @@ set(TACTEX_SOURCES
   src/world/scene.cc
   src/world/workspace.cc
   src/world/mujoco_world.cc
+  # io
+  src/io/json.cc
 )
 
 add_library(tactex ${TACTEX_SOURCES})
@@ -50,8 +54,8 @@ target_include_directories(tactex
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactex
-  PUBLIC Eigen3::Eigen mujoco::mujoco
-  PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC Eigen3::Eigen mujoco::mujoco nlohmann_json::nlohmann_json
+  PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp
           Threads::Threads)
 # Where the shipped data (hands, objects) lives when running from the build tree.
 target_compile_definitions(tactex PRIVATE TACTEX_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

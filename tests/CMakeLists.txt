@@ -27,6 +27,7 @@ tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
   world/workspace_test.cc
   world/mujoco_world_test.cc
+  io/json_test.cc
 )
 
 # The CLI, end to end: bad input gives one line on stderr and a non-zero exit.

@@ -1,0 +1,161 @@
+#include "commands.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "tactex/io/json.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+#include "tactex/world/mujoco_world.h"
+
+namespace tactex::cli {
+namespace {
+
+using geometry::RadToDeg;
+
+model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
+  std::vector<std::filesystem::path> roots = {model::DataDir() / "objects"};
+  roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
+  return model::ObjectLibrary(roots);
+}
+
+std::string FormatPoint(const Eigen::Vector3d& p) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "(%.3f, %.3f, %.3f)", p.x(), p.y(), p.z());
+  return buffer;
+}
+
+void PrintObservation(const estimation::Observation& observation, const model::HandModel& hand,
+                      double max_flex_rad) {
+  for (const estimation::MotionObservation& motion : observation.motions) {
+    const std::string name(estimation::MotionName(motion.motion));
+    std::printf("  %-8s ", name.c_str());
+    if (motion.motion == estimation::Motion::kArm) {
+      std::printf("stopped with the palm at %s m",
+                  FormatPoint(motion.stop.hand_in_world.translation()).c_str());
+    } else {
+      const double flex = motion.stop.flex_rad[static_cast<int>(motion.motion) - 1];
+      std::printf("%s at flexion %.0f deg", flex >= max_flex_rad - 0.03 ? "closed fully" : "stopped",
+                  RadToDeg(flex));
+    }
+    if (motion.contacts.empty()) {
+      std::printf(", no contact\n");
+      continue;
+    }
+    std::printf("\n");
+    for (const estimation::ContactReading& reading : motion.contacts) {
+      const model::SensorInfo& sensor = hand.sensors().at(reading.sensor);
+      if (reading.normal_measured) {
+        std::printf("           %-14s fingertip at %s, normal %s\n", sensor.name.c_str(),
+                    FormatPoint(reading.location_world).c_str(),
+                    FormatPoint(reading.normal_world).c_str());
+      } else {
+        std::printf("           %-14s pad, centre at %s\n", sensor.name.c_str(),
+                    FormatPoint(reading.location_world).c_str());
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int RunObjects(const ObjectsOptions& options) {
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  nlohmann::json list = nlohmann::json::array();
+  for (const std::string& name : library.names()) {
+    const model::ObjectModel object = library.Load(name);
+    list.push_back(io::ToJson(object));
+    if (options.json_path) continue;
+    const model::GoalRegion& goal = object.goal_region;
+    std::printf("%s — %s\n", object.name.c_str(), object.description.c_str());
+    if (object.symmetric) {
+      std::printf("  goal: %s, tolerance x ±%.3f m, y ±%.3f m, theta ignored (symmetric)\n",
+                  object.goal_wrt.c_str(), goal.x_m, goal.y_m);
+    } else {
+      std::printf("  goal: %s, tolerance x ±%.3f m, y ±%.3f m, theta ±%.1f deg\n",
+                  object.goal_wrt.c_str(), goal.x_m, goal.y_m, RadToDeg(goal.theta_rad));
+    }
+    for (const model::Wrt& wrt : object.wrts) {
+      std::printf("  %-10s %-8s cost %.1f  %s\n", wrt.name.c_str(),
+                  std::string(model::WrtKindName(wrt.kind)).c_str(), wrt.cost,
+                  wrt.description.c_str());
+    }
+  }
+  if (options.json_path) io::WriteJson(list, *options.json_path);
+  return 0;
+}
+
+int RunSimulate(const SimulateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  const model::ObjectModel object = library.Load(options.object);
+  const model::Wrt& wrt = object.FindWrt(options.wrt);
+  const model::HandModel hand = model::HandModel::LoadDefault();
+  const geometry::TablePose at = options.at.value_or(options.true_pose);
+
+  world::MujocoWorld world(object, hand, options.true_pose, options.seed);
+  const geometry::TablePose settled = world.TruePose();
+  estimation::Observation observation;
+  world::GraspOutcome outcome;
+  if (options.lift) {
+    outcome = world.GraspAndLift(wrt, at);
+    observation = outcome.observation;
+  } else {
+    observation = world.Execute(wrt, at);
+  }
+  const world::ActionTruth& truth = world.last_truth();
+  const geometry::TablePose moved{truth.object_after.x_m - truth.object_before.x_m,
+                                  truth.object_after.y_m - truth.object_before.y_m,
+                                  geometry::WrapAngle(truth.object_after.theta_rad -
+                                                      truth.object_before.theta_rad)};
+  const double wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json result = {{"object", object.name},
+                           {"wrt", wrt.name},
+                           {"seed", options.seed},
+                           {"true_pose", io::ToJson(options.true_pose)},
+                           {"at", io::ToJson(at)},
+                           {"feasible", observation.feasible},
+                           {"motions", io::MotionsToJson(observation, hand)},
+                           {"object_moved", io::ToJson(moved)},
+                           {"object_after", io::ToJson(truth.object_after)},
+                           {"object_toppled", truth.object_toppled},
+                           {"unsensed_contact_steps", truth.unsensed_contacts},
+                           {"sim_seconds", truth.sim_seconds},
+                           {"wall_ms", wall_ms}};
+  if (!observation.feasible) result["infeasible_reason"] = observation.infeasible_reason;
+  if (options.lift) {
+    result["outcome"] = {{"in_goal", outcome.in_goal.value_or(false)}, {"lifted", outcome.lifted}};
+  }
+
+  if (options.json_path) {
+    io::WriteJson(result, *options.json_path);
+    if (*options.json_path == "-") return 0;
+  }
+  std::printf("%s: WRT '%s' aimed at %s; object truly at %s\n", object.name.c_str(),
+              wrt.name.c_str(), at.ToString().c_str(), settled.ToString().c_str());
+  if (!observation.feasible) {
+    std::printf("  infeasible: %s\n", observation.infeasible_reason.c_str());
+    return 0;
+  }
+  PrintObservation(observation, hand, hand.max_flex_rad());
+  std::printf("  object moved by dx=%+.1f mm, dy=%+.1f mm, dtheta=%+.1f deg%s\n", 1000 * moved.x_m,
+              1000 * moved.y_m, RadToDeg(moved.theta_rad),
+              truth.object_toppled ? " and toppled over" : "");
+  if (truth.unsensed_contacts > 0) {
+    std::printf("  the hand touched the object on unsensed surfaces for %.0f ms\n",
+                1000.0 * truth.unsensed_contacts * world.options().timestep_s);
+  }
+  if (options.lift) {
+    std::printf("  grasp: %s the goal region; the object %s\n",
+                outcome.in_goal.value_or(false) ? "inside" : "outside",
+                outcome.lifted ? "came up with the hand (lifted)" : "was not lifted");
+  }
+  std::printf("  (%.1f s simulated in %.0f ms)\n", truth.sim_seconds, wall_ms);
+  return 0;
+}
+
+}  // namespace tactex::cli

@@ -1,1 +1,66 @@
-int main() { return 0; }
+// tactex: task-driven tactile exploration from the command line.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+#include "tactex/common/error.h"
+
+int main(int argc, char** argv) {
+  using namespace tactex;
+  CLI::App app{
+      "tactex: a robot hand with contact sensors localizes an object on a table by touching it,\n"
+      "and grasps it once the risk of a failed grasp is low enough.\n"
+      "Poses are X,Y,THETA_DEG in metres and degrees, in the table's frame."};
+  app.require_subcommand(1);
+
+  cli::ObjectsOptions objects;
+  CLI::App* objects_cmd = app.add_subcommand("objects", "List the objects, their WRTs and goal tolerances");
+  objects_cmd->add_option("--path", objects.extra_roots,
+                          "Also load objects from this folder (one subfolder per object)");
+  objects_cmd->add_option("--json", objects.json_path, "Write the list as JSON to FILE, or - for stdout");
+
+  cli::SimulateOptions simulate;
+  std::string true_pose_text, at_text;
+  CLI::App* simulate_cmd = app.add_subcommand(
+      "simulate", "Execute one WRT in the MuJoCo simulator and report what the sensors felt");
+  simulate_cmd->add_option("--object", simulate.object, "Object name (see `tactex objects`)")
+      ->required();
+  simulate_cmd->add_option("--wrt", simulate.wrt, "WRT name (see `tactex objects`)")->required();
+  simulate_cmd->add_option("--true-pose", true_pose_text, "Where the object really is: X,Y,THETA_DEG")
+      ->required();
+  simulate_cmd->add_option("--at", at_text,
+                           "Where the WRT is aimed (the estimate ŵ): X,Y,THETA_DEG; default the true pose");
+  simulate_cmd->add_flag("--lift", simulate.lift,
+                         "Grasp firmly and lift 10 cm; report in-goal and lifted");
+  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)");
+  simulate_cmd->add_option("--json", simulate.json_path, "Write the result as JSON to FILE, or - for stdout");
+  simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
+    return e.get_exit_code() == 0 ? 2 : e.get_exit_code();
+  }
+
+  try {
+    if (*objects_cmd) return cli::RunObjects(objects);
+    if (*simulate_cmd) {
+      simulate.true_pose = geometry::ParseTablePose(true_pose_text, "--true-pose");
+      if (!at_text.empty()) simulate.at = geometry::ParseTablePose(at_text, "--at");
+      return cli::RunSimulate(simulate);
+    }
+  } catch (const Error& e) {
+    std::cerr << "tactex: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "tactex: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

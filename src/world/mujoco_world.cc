@@ -1,0 +1,626 @@
+#include "tactex/world/mujoco_world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "tactex/common/error.h"
+#include "world/scene.h"
+
+namespace tactex::world {
+namespace {
+
+using estimation::ContactReading;
+using estimation::Motion;
+using estimation::MotionObservation;
+using estimation::Observation;
+using geometry::TablePose;
+using model::HandConfiguration;
+using model::SensorKind;
+
+constexpr double kSettleSeconds = 0.3;
+constexpr double kToppleCos = 0.9397;  // cos 20°
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) TACTEX_THROW(path.string() << ": cannot read the hand MJCF");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int RequireId(const mjModel* model, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(model, type, name.c_str());
+  if (id < 0) TACTEX_THROW("hand MJCF: the scene needs an element named '" << name << "'");
+  return id;
+}
+
+// A target of the arm's Cartesian servo: where the palm should be and how fast it moves.
+struct ArmTarget {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+};
+
+Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = (1.0 - t) * a.translation() + t * b.translation();
+  const Eigen::Quaterniond qa(a.linear());
+  const Eigen::Quaterniond qb(b.linear());
+  pose.linear() = qa.slerp(t, qb).toRotationMatrix();
+  return pose;
+}
+
+double RotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle();
+}
+
+// A unit vector rotated by a random angle ~ |N(0, sigma)| about a random perpendicular axis.
+Eigen::Vector3d PerturbDirection(const Eigen::Vector3d& direction, double sigma_rad,
+                                 std::mt19937_64& rng) {
+  if (sigma_rad <= 0.0) return direction;
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Vector3d random(normal(rng), normal(rng), normal(rng));
+  Eigen::Vector3d axis = direction.cross(random);
+  if (axis.norm() < 1e-9) return direction;
+  axis.normalize();
+  const double angle = sigma_rad * normal(rng);
+  return (Eigen::AngleAxisd(angle, axis) * direction).normalized();
+}
+
+}  // namespace
+
+class MujocoWorld::Impl {
+ public:
+  Impl(const model::ObjectModel& object, const model::HandModel& hand, const TablePose& pose,
+       uint64_t seed, const MujocoWorldOptions& options)
+      : object_(object), hand_(hand), options_(options), rng_(seed) {
+    const std::string xml = BuildSceneXml(ReadFile(hand.mjcf_path()), object, pose);
+    model_ = CompileXml(xml, "scene for object '" + object.name + "'");
+    model_->opt.timestep = options.timestep_s;
+    data_.reset(mj_makeData(model_.get()));
+    FindElements();
+    ResetHandToStart();
+    Settle(kSettleSeconds);
+  }
+
+  TablePose ObjectPose() const {
+    return TablePose::FromIsometry(BodyPose(object_body_));
+  }
+
+  bool ObjectToppled() const {
+    return data_->xmat[9 * object_body_ + 8] < kToppleCos;
+  }
+
+  double ObjectHeight() const { return data_->xipos[3 * object_body_ + 2]; }
+
+  double sim_time() const { return data_->time; }
+  bool GoalContains(const TablePose& true_pose, const TablePose& at) const {
+    return object_.goal_region.Contains(true_pose, at, object_.symmetric);
+  }
+  int unsensed_steps() const { return unsensed_steps_; }
+
+  // Runs one action: guarded move, closing, then (for a grasp) squeeze and lift, or (for a
+  // re-orientation) carry and turn; then open and retract. Returns the observation.
+  Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift,
+                  bool* lifted) {
+    Observation observation;
+    for (int i = 0; i < estimation::kNumMotions; ++i) {
+      observation.motions[i].motion = static_cast<Motion>(i);
+    }
+    const std::vector<Eigen::Isometry3d> waypoints = wrt.Instantiate(at);
+    if (auto reason = options_.workspace.CheckPath(waypoints)) {
+      observation.feasible = false;
+      observation.infeasible_reason = "WRT '" + wrt.name + "' at " + at.ToString() +
+                                      " leaves the workspace: " + *reason;
+      return observation;
+    }
+    unsensed_steps_ = 0;
+    ResetHandToStart();
+    spread_target_ = wrt.spread_rad;
+    flex_target_.fill(wrt.preshape_flex_rad);
+    // Let the fingers take their preshape at the start pose, far from the object.
+    HoldArm(0.4);
+
+    GuardedArmMove(waypoints, &observation.motions[0]);
+    CloseFingers(&observation);
+
+    if (grasp_and_lift || wrt.kind == model::WrtKind::kReorient) {
+      const double height_before = ObjectHeight();
+      Squeeze();
+      if (wrt.kind == model::WrtKind::kReorient && !grasp_and_lift) {
+        CarryAndTurn(wrt, at);
+      } else {
+        Lift(options_.lift_height_m);
+        if (lifted != nullptr) {
+          *lifted = ObjectHeight() - height_before >= options_.lifted_threshold_m;
+        }
+      }
+    }
+    OpenAndRetract();
+    return observation;
+  }
+
+ private:
+  void FindElements() {
+    const mjModel* m = model_.get();
+    hand_joint_ = RequireId(m, mjOBJ_JOINT, kHandJoint);
+    hand_qpos_ = m->jnt_qposadr[hand_joint_];
+    hand_dof_ = m->jnt_dofadr[hand_joint_];
+    hand_body_ = m->jnt_bodyid[hand_joint_];
+    palm_body_ = RequireId(m, mjOBJ_BODY, "palm");
+    const int object_joint = RequireId(m, mjOBJ_JOINT, kObjectJoint);
+    object_qpos_ = m->jnt_qposadr[object_joint];
+    object_dof_ = m->jnt_dofadr[object_joint];
+    object_body_ = RequireId(m, mjOBJ_BODY, kObjectBody);
+    spread_act_ = RequireId(m, mjOBJ_ACTUATOR, "spread_act");
+    for (int f = 0; f < model::kNumFingers; ++f) {
+      const std::string prefix = "f" + std::to_string(f + 1);
+      flex_act_[f] = RequireId(m, mjOBJ_ACTUATOR, prefix + "_flex_act");
+      flex_qpos_[f] = m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, prefix + "_flex")];
+    }
+    spread_qpos_ = m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, "f1_spread")];
+
+    // Each of the hand model's sensors, found in the compiled scene.
+    for (const model::SensorInfo& info : hand_.sensors()) {
+      SimSensor sensor;
+      sensor.site = RequireId(m, mjOBJ_SITE, info.name);
+      if (info.kind == SensorKind::kPad) {
+        const int id = RequireId(m, mjOBJ_SENSOR, info.name);
+        sensor.sensor_adr = m->sensor_adr[id];
+      } else {
+        sensor.tip_geom = RequireId(m, mjOBJ_GEOM, "f" + std::to_string(info.finger + 1) +
+                                                       "_tip_geom");
+      }
+      sensors_.push_back(sensor);
+    }
+    hand_dofs_.clear();
+    for (int dof = 0; dof < m->nv; ++dof) {
+      if (m->body_rootid[m->dof_bodyid[dof]] == hand_body_) hand_dofs_.push_back(dof);
+    }
+  }
+
+  Eigen::Isometry3d BodyPose(int body) const {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * body);
+    pose.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+        data_->xmat + 9 * body);
+    return pose;
+  }
+
+  bool IsHandGeom(int geom) const {
+    return model_->body_rootid[model_->geom_bodyid[geom]] == hand_body_;
+  }
+
+  HandConfiguration MeasuredConfiguration() const {
+    HandConfiguration config;
+    config.hand_in_world = BodyPose(palm_body_);
+    config.spread_rad = data_->qpos[spread_qpos_];
+    for (int f = 0; f < model::kNumFingers; ++f) config.flex_rad[f] = data_->qpos[flex_qpos_[f]];
+    return config;
+  }
+
+  void SetHandPose(const Eigen::Isometry3d& palm_in_world) {
+    // The free joint moves hand_base; the palm sits at a fixed offset in it.
+    const Eigen::Isometry3d base_in_palm = BodyPose(palm_body_).inverse() * BodyPose(hand_body_);
+    const Eigen::Isometry3d base = palm_in_world * base_in_palm;
+    const Eigen::Quaterniond q(base.linear());
+    double* qpos = data_->qpos + hand_qpos_;
+    qpos[0] = base.translation().x();
+    qpos[1] = base.translation().y();
+    qpos[2] = base.translation().z();
+    qpos[3] = q.w();
+    qpos[4] = q.x();
+    qpos[5] = q.y();
+    qpos[6] = q.z();
+    for (int i = 0; i < 6; ++i) data_->qvel[hand_dof_ + i] = 0.0;
+  }
+
+  Eigen::Isometry3d StartPose() const {
+    Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+    start.translation() = options_.start_position_m;
+    // Approach pointing down, finger 3 toward +y.
+    start.linear() = Eigen::AngleAxisd(geometry::kPi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return start;
+  }
+
+  void ResetHandToStart() {
+    mj_forward(model_.get(), data_.get());
+    SetHandPose(StartPose());
+    for (int f = 0; f < model::kNumFingers; ++f) data_->qpos[flex_qpos_[f]] = 0.0;
+    for (int dof : hand_dofs_) data_->qvel[dof] = 0.0;
+    spread_target_ = data_->qpos[spread_qpos_];
+    flex_target_.fill(0.0);
+    mj_forward(model_.get(), data_.get());
+    arm_target_ = ArmTarget{};
+    arm_target_.pose = BodyPose(palm_body_);
+  }
+
+  // One physics step with the arm servoing toward arm_target_ and the fingers toward their
+  // targets, the hand's own weight compensated as a real arm controller does.
+  void Step() {
+    const Eigen::Isometry3d palm = BodyPose(palm_body_);
+    // Palm velocity in the world frame.
+    double velocity[6];
+    mj_objectVelocity(model_.get(), data_.get(), mjOBJ_BODY, palm_body_, velocity, 0);
+    const Eigen::Vector3d angular(velocity[0], velocity[1], velocity[2]);
+    const Eigen::Vector3d linear(velocity[3], velocity[4], velocity[5]);
+
+    Eigen::Vector3d force =
+        options_.arm_stiffness_npm * (arm_target_.pose.translation() - palm.translation()) +
+        options_.arm_damping_nspm * (arm_target_.linear_velocity - linear);
+    if (force.norm() > options_.arm_max_force_n) force *= options_.arm_max_force_n / force.norm();
+    const Eigen::AngleAxisd error(arm_target_.pose.linear() * palm.linear().transpose());
+    Eigen::Vector3d torque = options_.arm_rot_stiffness_nmprad * error.angle() * error.axis() +
+                             options_.arm_rot_damping_nmsprad *
+                                 (arm_target_.angular_velocity - angular);
+    if (torque.norm() > options_.arm_max_torque_nm) {
+      torque *= options_.arm_max_torque_nm / torque.norm();
+    }
+    // xfrc_applied acts at the body's centre of mass: move the servo's force from the palm
+    // origin there.
+    const Eigen::Vector3d com = Eigen::Map<const Eigen::Vector3d>(data_->xipos + 3 * palm_body_);
+    torque += (palm.translation() - com).cross(force);
+    mju_zero(data_->xfrc_applied + 6 * palm_body_, 6);
+    for (int i = 0; i < 3; ++i) {
+      data_->xfrc_applied[6 * palm_body_ + i] = force[i];
+      data_->xfrc_applied[6 * palm_body_ + 3 + i] = torque[i];
+    }
+    for (int dof : hand_dofs_) data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
+
+    data_->ctrl[spread_act_] = spread_target_;
+    for (int f = 0; f < model::kNumFingers; ++f) data_->ctrl[flex_act_[f]] = flex_target_[f];
+    mj_step(model_.get(), data_.get());
+    CountUnsensedContact();
+  }
+
+  void CountUnsensedContact() {
+    bool touching = false;
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const bool hand1 = IsHandGeom(c.geom1);
+      const bool hand2 = IsHandGeom(c.geom2);
+      if (hand1 != hand2 && (model_->geom_bodyid[hand1 ? c.geom2 : c.geom1] == object_body_)) {
+        touching = true;
+        break;
+      }
+    }
+    if (!touching) return;
+    for (size_t s = 0; s < sensors_.size(); ++s) {
+      if (Fires(s)) return;
+    }
+    ++unsensed_steps_;
+  }
+
+  void HoldArm(double seconds) {
+    arm_target_.linear_velocity.setZero();
+    arm_target_.angular_velocity.setZero();
+    const int steps = static_cast<int>(std::ceil(seconds / options_.timestep_s));
+    for (int i = 0; i < steps; ++i) Step();
+  }
+
+  void Settle(double seconds) {
+    const int steps = static_cast<int>(std::ceil(seconds / options_.timestep_s));
+    for (int i = 0; i < steps; ++i) Step();
+  }
+
+  // The normal force a tip geom feels from geoms outside the hand, and the force-weighted
+  // contact location and normal (pointing from the touched surface into the tip).
+  double TipContact(int tip_geom, Eigen::Vector3d* location, Eigen::Vector3d* normal) const {
+    double total = 0.0;
+    Eigen::Vector3d weighted_location = Eigen::Vector3d::Zero();
+    Eigen::Vector3d weighted_normal = Eigen::Vector3d::Zero();
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      if (c.geom1 != tip_geom && c.geom2 != tip_geom) continue;
+      const int other = c.geom1 == tip_geom ? c.geom2 : c.geom1;
+      if (IsHandGeom(other)) continue;
+      double wrench[6];
+      mj_contactForce(model_.get(), data_.get(), i, wrench);
+      const double force = std::abs(wrench[0]);
+      // The frame's first row points from geom1 to geom2.
+      Eigen::Vector3d n(c.frame[0], c.frame[1], c.frame[2]);
+      if (c.geom1 == tip_geom) n = -n;
+      total += force;
+      weighted_location += force * Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]);
+      weighted_normal += force * n;
+    }
+    if (total > 0.0 && location != nullptr) {
+      *location = weighted_location / total;
+      *normal = weighted_normal.normalized();
+    }
+    return total;
+  }
+
+  bool Fires(size_t s) const {
+    const model::SensorInfo& info = hand_.sensors()[s];
+    if (info.kind == SensorKind::kPad) {
+      return data_->sensordata[sensors_[s].sensor_adr] > options_.pad_threshold_n;
+    }
+    return TipContact(sensors_[s].tip_geom, nullptr, nullptr) > options_.fingertip_threshold_n;
+  }
+
+  ContactReading Read(size_t s) {
+    const model::SensorInfo& info = hand_.sensors()[s];
+    ContactReading reading;
+    reading.sensor = static_cast<int>(s);
+    reading.kind = info.kind;
+    const int site = sensors_[s].site;
+    if (info.kind == SensorKind::kPad) {
+      reading.location_world = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rotation(
+          data_->site_xmat + 9 * site);
+      reading.normal_world = -rotation.col(2);
+      reading.normal_measured = false;
+      return reading;
+    }
+    Eigen::Vector3d location = Eigen::Vector3d::Zero();
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+    TipContact(sensors_[s].tip_geom, &location, &normal);
+    std::normal_distribution<double> noise(0.0, options_.fingertip_location_noise_m);
+    reading.location_world = location + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
+    reading.normal_world = PerturbDirection(normal, options_.fingertip_normal_noise_rad, rng_);
+    reading.normal_measured = true;
+    return reading;
+  }
+
+  // Readings of every firing sensor that belongs to `finger` (-1: any sensor at all).
+  std::vector<ContactReading> ReadFiring(int finger) {
+    std::vector<ContactReading> readings;
+    for (size_t s = 0; s < sensors_.size(); ++s) {
+      if (finger >= 0 && hand_.sensors()[s].finger != finger) continue;
+      if (Fires(s)) readings.push_back(Read(s));
+    }
+    return readings;
+  }
+
+  bool AnyFires(int finger) const {
+    for (size_t s = 0; s < sensors_.size(); ++s) {
+      if (finger >= 0 && hand_.sensors()[s].finger != finger) continue;
+      if (Fires(s)) return true;
+    }
+    return false;
+  }
+
+  // Follows the path start → above the first waypoint → the waypoints, stopping at the first
+  // sensed contact. The transit belongs to the motion: it is swept too.
+  void GuardedArmMove(const std::vector<Eigen::Isometry3d>& waypoints, MotionObservation* arm) {
+    std::vector<Eigen::Isometry3d> path;
+    path.push_back(BodyPose(palm_body_));
+    Eigen::Isometry3d above = waypoints.front();
+    above.translation().z() = std::max(above.translation().z(), options_.transit_height_m);
+    path.push_back(above);
+    path.insert(path.end(), waypoints.begin(), waypoints.end());
+
+    arm->swept_path.push_back(MeasuredConfiguration());
+    Eigen::Isometry3d last_sample = arm->swept_path.back().hand_in_world;
+    bool stopped = false;
+    for (size_t seg = 0; seg + 1 < path.size() && !stopped; ++seg) {
+      const Eigen::Isometry3d& a = path[seg];
+      const Eigen::Isometry3d& b = path[seg + 1];
+      const double distance = (b.translation() - a.translation()).norm();
+      const double angle = RotationAngle(a.linear(), b.linear());
+      const double duration = std::max({distance / options_.arm_speed_mps,
+                                        angle / options_.arm_turn_speed_radps, 1e-3});
+      const int steps = std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
+      const Eigen::AngleAxisd turn(b.linear() * a.linear().transpose());
+      arm_target_.linear_velocity = (b.translation() - a.translation()) / duration;
+      arm_target_.angular_velocity = turn.angle() * turn.axis() / duration;
+      for (int i = 1; i <= steps; ++i) {
+        arm_target_.pose = Interpolate(a, b, static_cast<double>(i) / steps);
+        Step();
+        const HandConfiguration now = MeasuredConfiguration();
+        if ((now.hand_in_world.translation() - last_sample.translation()).norm() >=
+                options_.path_sample_spacing_m ||
+            RotationAngle(now.hand_in_world.linear(), last_sample.linear()) >= 0.05) {
+          arm->swept_path.push_back(now);
+          last_sample = now.hand_in_world;
+        }
+        if (AnyFires(-1)) {
+          arm->contacts = ReadFiring(-1);
+          stopped = true;
+          break;
+        }
+      }
+    }
+    // Hold where the arm is (it stopped, or the trajectory ended).
+    arm_target_.pose = BodyPose(palm_body_);
+    HoldArm(0.05);
+    arm->stop = MeasuredConfiguration();
+    arm->swept_path.push_back(arm->stop);
+  }
+
+  // Closes each finger until its own sensors fire, it is fully closed, or it stalls.
+  void CloseFingers(Observation* observation) {
+    std::array<bool, model::kNumFingers> active{};
+    std::array<double, model::kNumFingers> last_progress_flex{};
+    std::array<double, model::kNumFingers> last_progress_time{};
+    std::array<double, model::kNumFingers> last_sample{};
+    for (int f = 0; f < model::kNumFingers; ++f) {
+      MotionObservation& motion = observation->motions[f + 1];
+      motion.swept_path.push_back(MeasuredConfiguration());
+      // A finger already touching (its contact is the arm's reading) does not move.
+      active[f] = !AnyFires(f);
+      last_progress_flex[f] = data_->qpos[flex_qpos_[f]];
+      last_progress_time[f] = data_->time;
+      last_sample[f] = last_progress_flex[f];
+    }
+    const double max_flex = hand_.max_flex_rad();
+    const double step_flex = options_.finger_speed_radps * options_.timestep_s;
+    const double timeout = data_->time + 2.0 * max_flex / options_.finger_speed_radps + 1.0;
+    while (std::any_of(active.begin(), active.end(), [](bool a) { return a; }) &&
+           data_->time < timeout) {
+      for (int f = 0; f < model::kNumFingers; ++f) {
+        if (active[f]) flex_target_[f] = std::min(max_flex, flex_target_[f] + step_flex);
+      }
+      Step();
+      for (int f = 0; f < model::kNumFingers; ++f) {
+        if (!active[f]) continue;
+        MotionObservation& motion = observation->motions[f + 1];
+        const double flex = data_->qpos[flex_qpos_[f]];
+        if (std::abs(flex - last_sample[f]) >= options_.finger_sample_spacing_rad) {
+          motion.swept_path.push_back(MeasuredConfiguration());
+          last_sample[f] = flex;
+        }
+        if (flex > last_progress_flex[f] + 0.005) {
+          last_progress_flex[f] = flex;
+          last_progress_time[f] = data_->time;
+        }
+        const bool fired = AnyFires(f);
+        const bool closed = flex >= max_flex - 0.02;
+        const bool stalled = data_->time - last_progress_time[f] > 0.3;
+        if (fired || closed || stalled) {
+          if (fired) motion.contacts = ReadFiring(f);
+          flex_target_[f] = flex;
+          active[f] = false;
+        }
+      }
+    }
+    for (int f = 0; f < model::kNumFingers; ++f) {
+      MotionObservation& motion = observation->motions[f + 1];
+      motion.stop = MeasuredConfiguration();
+      motion.swept_path.push_back(motion.stop);
+    }
+  }
+
+  // Drives every finger to full flexion; the torque-limited actuators squeeze what they hold.
+  void Squeeze() {
+    flex_target_.fill(hand_.max_flex_rad());
+    HoldArm(0.5);
+  }
+
+  void MoveArmTo(const Eigen::Isometry3d& goal, double speed_mps) {
+    const Eigen::Isometry3d start = arm_target_.pose;
+    const double distance = (goal.translation() - start.translation()).norm();
+    const double angle = RotationAngle(start.linear(), goal.linear());
+    const double duration =
+        std::max({distance / speed_mps, angle / options_.arm_turn_speed_radps, 1e-3});
+    const int steps = std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
+    const Eigen::AngleAxisd turn(goal.linear() * start.linear().transpose());
+    arm_target_.linear_velocity = (goal.translation() - start.translation()) / duration;
+    arm_target_.angular_velocity = turn.angle() * turn.axis() / duration;
+    for (int i = 1; i <= steps; ++i) {
+      arm_target_.pose = Interpolate(start, goal, static_cast<double>(i) / steps);
+      Step();
+    }
+    arm_target_.pose = goal;
+    arm_target_.linear_velocity.setZero();
+    arm_target_.angular_velocity.setZero();
+  }
+
+  void Lift(double height_m) {
+    Eigen::Isometry3d up = arm_target_.pose;
+    up.translation().z() += height_m;
+    MoveArmTo(up, 0.1);
+    HoldArm(0.5);
+  }
+
+  // Re-orientation: lift, turn about the vertical through the centre of mass at `at`, lower.
+  void CarryAndTurn(const model::Wrt& wrt, const TablePose& at) {
+    Lift(wrt.reorient_lift_m);
+    const Eigen::Vector3d com = at.ToIsometry() * object_.center_of_mass;
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.translation() = Eigen::Vector3d(com.x(), com.y(), 0.0);
+    turn.rotate(Eigen::AngleAxisd(wrt.reorient_rad, Eigen::Vector3d::UnitZ()));
+    turn.translate(-Eigen::Vector3d(com.x(), com.y(), 0.0));
+    // Turn in small steps so the palm sweeps the arc rather than its chord.
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(wrt.reorient_rad) / 0.1)));
+    const Eigen::Isometry3d held = arm_target_.pose;
+    for (int k = 1; k <= pieces; ++k) {
+      Eigen::Isometry3d partial = Eigen::Isometry3d::Identity();
+      partial.translation() = Eigen::Vector3d(com.x(), com.y(), 0.0);
+      partial.rotate(Eigen::AngleAxisd(wrt.reorient_rad * k / pieces, Eigen::Vector3d::UnitZ()));
+      partial.translate(-Eigen::Vector3d(com.x(), com.y(), 0.0));
+      MoveArmTo(partial * held, options_.arm_speed_mps);
+    }
+    Eigen::Isometry3d down = arm_target_.pose;
+    down.translation().z() -= wrt.reorient_lift_m;
+    MoveArmTo(down, 0.05);
+    HoldArm(0.2);
+  }
+
+  void OpenAndRetract() {
+    flex_target_.fill(0.0);
+    HoldArm(0.6);
+    Eigen::Isometry3d back = arm_target_.pose;
+    back.translation() -= 0.08 * back.linear().col(2);
+    MoveArmTo(back, 0.2);
+    Eigen::Isometry3d up = arm_target_.pose;
+    up.translation().z() = std::max(up.translation().z(), options_.transit_height_m);
+    MoveArmTo(up, 0.3);
+    ResetHandToStart();
+    Settle(kSettleSeconds);
+  }
+
+  struct SimSensor {
+    int site = -1;
+    int sensor_adr = -1;  // pads: the touch sensor's value in sensordata
+    int tip_geom = -1;    // fingertips
+  };
+
+  const model::ObjectModel& object_;
+  const model::HandModel& hand_;
+  MujocoWorldOptions options_;
+  std::mt19937_64 rng_;
+  MjModelPtr model_;
+  MjDataPtr data_;
+  int hand_joint_ = -1, hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
+  int object_qpos_ = -1, object_dof_ = -1, object_body_ = -1;
+  int spread_act_ = -1, spread_qpos_ = -1;
+  std::array<int, model::kNumFingers> flex_act_{}, flex_qpos_{};
+  std::vector<SimSensor> sensors_;
+  std::vector<int> hand_dofs_;
+  ArmTarget arm_target_;
+  double spread_target_ = 0.0;
+  std::array<double, model::kNumFingers> flex_target_{};
+  int unsensed_steps_ = 0;
+};
+
+MujocoWorld::MujocoWorld(const model::ObjectModel& object, const model::HandModel& hand,
+                         const TablePose& true_pose, uint64_t seed,
+                         const MujocoWorldOptions& options)
+    : options_(options) {
+  if (!true_pose.IsFinite()) TACTEX_THROW("true pose must be finite, got " << true_pose.ToString());
+  impl_ = std::make_unique<Impl>(object, hand, true_pose, seed, options);
+}
+
+MujocoWorld::~MujocoWorld() = default;
+
+TablePose MujocoWorld::TruePose() const { return impl_->ObjectPose(); }
+
+Observation MujocoWorld::Execute(const model::Wrt& wrt, const TablePose& at) {
+  if (!at.IsFinite()) TACTEX_THROW("WRT parameterization must be finite, got " << at.ToString());
+  const double t0 = impl_->sim_time();
+  last_truth_ = ActionTruth{};
+  last_truth_.object_before = impl_->ObjectPose();
+  Observation observation = impl_->Run(wrt, at, /*grasp_and_lift=*/false, nullptr);
+  last_truth_.object_after = impl_->ObjectPose();
+  last_truth_.object_toppled = impl_->ObjectToppled();
+  last_truth_.unsensed_contacts = impl_->unsensed_steps();
+  last_truth_.sim_seconds = impl_->sim_time() - t0;
+  return observation;
+}
+
+GraspOutcome MujocoWorld::GraspAndLift(const model::Wrt& wrt, const TablePose& at) {
+  if (!at.IsFinite()) TACTEX_THROW("WRT parameterization must be finite, got " << at.ToString());
+  const double t0 = impl_->sim_time();
+  last_truth_ = ActionTruth{};
+  last_truth_.object_before = impl_->ObjectPose();
+  GraspOutcome outcome;
+  bool lifted = false;
+  outcome.observation = impl_->Run(wrt, at, /*grasp_and_lift=*/true, &lifted);
+  outcome.lifted = outcome.observation.feasible && lifted;
+  // The goal region is judged from the truth before the grasp moved anything.
+  outcome.in_goal = outcome.observation.feasible &&
+                    impl_->GoalContains(last_truth_.object_before, at);
+  last_truth_.object_after = impl_->ObjectPose();
+  last_truth_.object_toppled = impl_->ObjectToppled();
+  last_truth_.unsensed_contacts = impl_->unsensed_steps();
+  last_truth_.sim_seconds = impl_->sim_time() - t0;
+  return outcome;
+}
+
+}  // namespace tactex::world

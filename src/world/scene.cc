@@ -1,0 +1,89 @@
+#include "world/scene.h"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "tactex/common/error.h"
+
+namespace tactex::world {
+namespace {
+
+// Collision bits (data/hands/bh280.xml): the hand's geoms have contype 1 and conaffinity 2,
+// so they never collide with each other; the table and the object have contype 1 and
+// conaffinity 1, so they collide with the hand and with each other.
+constexpr const char* kSceneCollision = "contype=\"1\" conaffinity=\"1\"";
+
+void AppendVertices(std::ostringstream& out, const geometry::TriangleMesh& part) {
+  out.precision(9);
+  for (size_t i = 0; i < part.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = part.vertices[i];
+    out << (i == 0 ? "" : " ") << v.x() << ' ' << v.y() << ' ' << v.z();
+  }
+}
+
+}  // namespace
+
+std::string BuildSceneXml(const std::string& hand_mjcf, const model::ObjectModel& object,
+                          const geometry::TablePose& object_pose) {
+  const size_t close = hand_mjcf.rfind("</mujoco>");
+  if (close == std::string::npos) TACTEX_THROW("hand MJCF has no closing </mujoco> tag");
+
+  std::vector<double> volumes;
+  double total_volume = 0.0;
+  for (const auto& part : object.convex_parts) {
+    volumes.push_back(std::max(std::abs(part.Volume()), 1e-12));
+    total_volume += volumes.back();
+  }
+
+  std::ostringstream scene;
+  scene.precision(9);
+  scene << "\n  <size njmax=\"6000\" nconmax=\"1500\"/>\n  <asset>\n";
+  for (size_t i = 0; i < object.convex_parts.size(); ++i) {
+    scene << "    <mesh name=\"object_part_" << i << "\" vertex=\"";
+    AppendVertices(scene, object.convex_parts[i]);
+    scene << "\"/>\n";
+  }
+  scene << "  </asset>\n  <worldbody>\n";
+  scene << "    <geom name=\"" << kTableGeom << "\" type=\"box\" size=\"0.6 0.6 0.02\" "
+        << "pos=\"0 0 -0.02\" friction=\"0.6 0.005 0.0001\" " << kSceneCollision << "/>\n";
+  const double half = 0.5 * object_pose.theta_rad;
+  scene << "    <body name=\"" << kObjectBody << "\" pos=\"" << object_pose.x_m << ' '
+        << object_pose.y_m << " 0\" quat=\"" << std::cos(half) << " 0 0 " << std::sin(half)
+        << "\">\n      <freejoint name=\"" << kObjectJoint << "\"/>\n";
+  for (size_t i = 0; i < object.convex_parts.size(); ++i) {
+    scene << "      <geom name=\"object_part_" << i << "\" type=\"mesh\" mesh=\"object_part_" << i
+          << "\" mass=\"" << object.mass_kg * volumes[i] / total_volume << "\" friction=\""
+          << object.friction << " 0.005 0.0001\" " << kSceneCollision << "/>\n";
+  }
+  scene << "    </body>\n  </worldbody>\n";
+
+  std::string xml = hand_mjcf;
+  xml.insert(close, scene.str());
+  return xml;
+}
+
+MjModelPtr CompileXml(const std::string& xml, const std::string& what) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* kFileName = "tactex_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kFileName, static_cast<int>(xml.size())) != 0) {
+    mj_deleteVFS(vfs.get());
+    TACTEX_THROW(what << ": could not allocate a MuJoCo virtual file");
+  }
+  const int index = mj_findFileVFS(vfs.get(), kFileName);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(kFileName, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (model == nullptr) {
+    std::string message = error;
+    for (char& c : message) {
+      if (c == '\n') c = ' ';
+    }
+    TACTEX_THROW(what << ": MuJoCo could not compile the scene: " << message);
+  }
+  return MjModelPtr(model);
+}
+
+}  // namespace tactex::world

@@ -1,1 +1,88 @@
-exit 0
+#!/usr/bin/env bash
+# End-to-end checks of the tactex command line: good runs produce the documented JSON, and
+# every kind of bad input gives exactly one line on stderr and a non-zero exit.
+# Run by ctest with TACTEX pointing at the binary.
+set -u
+TACTEX=${TACTEX:?set TACTEX to the tactex binary}
+DATA="$(cd "$(dirname "$0")/../../data" && pwd)"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+passed=0
+failed=0
+
+pass() { passed=$((passed + 1)); }
+fail() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# expect_error "what" "stderr substring" -- args...
+expect_error() {
+  local what=$1 needle=$2
+  shift 3
+  "$TACTEX" "$@" >"$work/out" 2>"$work/err"
+  local code=$?
+  local lines
+  lines=$(wc -l <"$work/err")
+  if [ "$code" -eq 0 ]; then fail "$what: exit 0"; return; fi
+  if [ "$code" -ge 128 ]; then fail "$what: crashed with signal $((code - 128))"; return; fi
+  if [ "$lines" -ne 1 ]; then fail "$what: $lines lines on stderr: $(cat "$work/err")"; return; fi
+  if ! grep -qF -- "$needle" "$work/err"; then fail "$what: stderr lacks '$needle': $(cat "$work/err")"; return; fi
+  pass
+}
+
+# A user object folder, broken in one way per case.
+make_object() {  # make_object DIR
+  mkdir -p "$1/mycan"
+  cp "$DATA/objects/can/"* "$1/mycan/"
+  sed -i 's/^name: can/name: mycan/' "$1/mycan/object.yaml"
+}
+
+# --- good runs ---
+if "$TACTEX" objects --json - >"$work/objects.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); n={o["name"] for o in d}; assert {"can","box","power_drill"} <= n, n; o=d[0]; assert set(o) >= {"name","symmetric","goal","wrts"}; assert set(o["goal"]["tolerance"]) >= {"x","y","theta_deg"}; assert all(w["kind"] in ("goal","info","reorient") for o in d for w in o["wrts"])' "$work/objects.json"; then
+  pass
+else
+  fail "objects --json: $(cat "$work/err")"
+fi
+
+if "$TACTEX" simulate --object can --wrt grasp --true-pose 0,0,0 --at 0.15,0,0 --json - >"$work/sim.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert set(d) >= {"object","wrt","true_pose","at","feasible","motions","object_moved"}; assert [m["motion"] for m in d["motions"]] == ["arm","finger1","finger2","finger3"]; assert sum(len(m["contacts"]) for m in d["motions"]) == 0; assert abs(d["at"]["x"] - 0.15) < 1e-12' "$work/sim.json"; then
+  pass
+else
+  fail "simulate --json: $(cat "$work/err")"
+fi
+
+if "$TACTEX" simulate --object can --wrt grasp --true-pose 0,0,0 --lift --json "$work/lift.json" >/dev/null 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["outcome"]["in_goal"] is True and d["outcome"]["lifted"] is True, d["outcome"]; c=[c for m in d["motions"] for c in m["contacts"]]; assert c; assert all(c["kind"] in ("fingertip","pad") and len(c["location"]) == 3 for c in c); assert all((c["normal"] is None) == (c["kind"] == "pad") for c in c)' "$work/lift.json"; then
+  pass
+else
+  fail "simulate --lift: $(cat "$work/err")"
+fi
+
+# --- bad input ---
+expect_error "unknown object" "valid: box, can" -- simulate --object teapot --wrt grasp --true-pose 0,0,0
+expect_error "unknown WRT" "valid:" -- simulate --object can --wrt wiggle --true-pose 0,0,0
+expect_error "NaN pose" "--true-pose" -- simulate --object can --wrt grasp --true-pose nan,0,0
+expect_error "infinite pose" "--at" -- simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,inf,0
+expect_error "two numbers" "--true-pose" -- simulate --object can --wrt grasp --true-pose 0,0
+expect_error "missing option" "--object" -- simulate --wrt grasp --true-pose 0,0,0
+expect_error "unknown verb" "frobnicate" -- frobnicate
+
+make_object "$work/tab"
+printf 'mass_kg: 0.3\n\tbroken: [\n' >>"$work/tab/mycan/object.yaml"
+expect_error "malformed YAML" "object.yaml:" -- objects --path "$work/tab"
+
+make_object "$work/nomesh"
+rm "$work/nomesh/mycan/mesh.obj"
+expect_error "missing mesh" "mesh.obj" -- objects --path "$work/nomesh"
+
+make_object "$work/empty"
+: >"$work/empty/mycan/mesh.obj"
+expect_error "empty mesh" "mesh.obj" -- objects --path "$work/empty"
+
+make_object "$work/nan"
+sed -i '0,/^v /s/^v .*/v nan 0 0/' "$work/nan/mycan/mesh.obj"
+expect_error "non-finite mesh" "mesh.obj" -- objects --path "$work/nan"
+
+expect_error "unwritable JSON" "/nonexistent-dir/out.json" -- objects --json /nonexistent-dir/out.json
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,168 @@
+#include "tactex/world/mujoco_world.h"
+
+#include <gtest/gtest.h>
+
+#include "tactex/common/error.h"
+#include "world/test_objects.h"
+
+namespace tactex::world {
+namespace {
+
+using estimation::Motion;
+using geometry::TablePose;
+
+const model::HandModel& Hand() {
+  static const model::HandModel hand = model::HandModel::LoadDefault();
+  return hand;
+}
+
+model::ObjectModel LoadShipped(const std::string& name) {
+  return model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / name);
+}
+
+// A box too heavy for the arm's 60 N to move: it stands still like a fixture.
+model::ObjectModel FixedBox() {
+  return testing::BoxObject("fixed_box", Eigen::Vector3d(0.05, 0.05, 0.05), 80.0);
+}
+
+TEST(MujocoWorldTest, GuardedMoveStopsAtFirstContactOnTheFaceItTouched) {
+  const model::ObjectModel box = FixedBox();
+  // Palm at mid-height, approaching the box's -x face (x = -0.05) along +x; the fingertips
+  // lead the hand and meet the face first.
+  const model::Wrt wrt = testing::StraightWrt("push_x", {-0.30, 0, 0.05}, {0.0, 0, 0.05},
+                                              {1, 0, 0}, {0, 0, 1});
+  MujocoWorld world(box, Hand(), TablePose{0.1, 0.05, 0.0}, 7);
+  const estimation::Observation observation = world.Execute(wrt, TablePose{0.1, 0.05, 0.0});
+  ASSERT_TRUE(observation.feasible) << observation.infeasible_reason;
+  const auto& arm = observation.motions[static_cast<int>(Motion::kArm)];
+  ASSERT_FALSE(arm.contacts.empty());
+  const double face_x = 0.1 - 0.05;
+  for (const auto& reading : arm.contacts) {
+    if (reading.kind != model::SensorKind::kFingertip) continue;
+    EXPECT_NEAR(reading.location_world.x(), face_x, 0.005) << Hand().sensors()[reading.sensor].name;
+    EXPECT_LT(reading.normal_world.x(), -0.7);  // the face's outward normal is -x
+  }
+  // The hand stopped at the contact rather than pushing on: no fingertip went past the face.
+  for (int f = 0; f < model::kNumFingers; ++f) {
+    const Eigen::Vector3d tip = Hand().FingertipPosition(arm.stop, static_cast<model::Finger>(f));
+    EXPECT_LT(tip.x(), face_x + 0.005);
+  }
+  EXPECT_NEAR(world.TruePose().x_m, 0.1, 0.002);
+}
+
+TEST(MujocoWorldTest, PadContactReportsThePadCentre) {
+  // A narrow post passes between the open fingers and meets the palm pad from below.
+  const model::ObjectModel post =
+      testing::BoxObject("post", Eigen::Vector3d(0.008, 0.008, 0.075), 80.0);
+  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.30}, {0, 0, 0.10}, {0, 0, -1},
+                                              {0, 1, 0});
+  MujocoWorld world(post, Hand(), TablePose{0.0, 0.0, 0.0}, 3);
+  const estimation::Observation observation = world.Execute(wrt, TablePose{0.0, 0.0, 0.0});
+  const auto& arm = observation.motions[static_cast<int>(Motion::kArm)];
+  const int palm_pad = Hand().SensorIndex("palm_pad");
+  bool found = false;
+  for (const auto& reading : arm.contacts) {
+    if (reading.sensor != palm_pad) continue;
+    found = true;
+    const model::SensorInfo& info = Hand().sensors()[palm_pad];
+    const Eigen::Vector3d centre =
+        Hand().LinkPoses(arm.stop)[info.link] * info.site_in_link.translation();
+    EXPECT_LT((reading.location_world - centre).norm(), 1e-3);
+    EXPECT_FALSE(reading.normal_measured);
+    EXPECT_GT(reading.normal_world.z(), 0.9);  // the post's top faces up, toward the palm
+  }
+  EXPECT_TRUE(found) << "the palm pad did not fire";
+  EXPECT_NEAR(arm.stop.hand_in_world.translation().z(), 0.15, 0.01);
+}
+
+TEST(MujocoWorldTest, ContactOnAnUnsensedSurfaceProducesNoReading) {
+  // With the fingers curled to 90°, the backs of the medial links face the box top and meet
+  // it first: those surfaces carry no sensor, so the hand presses on without a reading.
+  const model::ObjectModel box = FixedBox();
+  const model::Wrt wrt = testing::StraightWrt("curled_down", {0, 0, 0.30}, {0, 0, 0.10},
+                                              {0, 0, -1}, {0, 1, 0}, 0.0, geometry::DegToRad(90));
+  MujocoWorld world(box, Hand(), TablePose{0.0, 0.0, 0.0}, 5);
+  const estimation::Observation observation = world.Execute(wrt, TablePose{0.0, 0.0, 0.0});
+  EXPECT_GT(world.last_truth().unsensed_contacts, 0);
+  for (const auto& reading : observation.motions[0].contacts) {
+    const model::SensorInfo& info = Hand().sensors()[reading.sensor];
+    ADD_FAILURE() << "unexpected reading on " << info.name;
+  }
+}
+
+TEST(MujocoWorldTest, CanGoalGraspAtTheTruePoseLiftsTheCan) {
+  const model::ObjectModel can = LoadShipped("can");
+  const TablePose pose{0.03, -0.02, 0.4};
+  MujocoWorld world(can, Hand(), pose, 11);
+  const GraspOutcome outcome = world.GraspAndLift(can.goal(), pose);
+  ASSERT_TRUE(outcome.observation.feasible) << outcome.observation.infeasible_reason;
+  EXPECT_GT(outcome.observation.num_contacts(), 0);
+  EXPECT_TRUE(outcome.in_goal.value_or(false));
+  EXPECT_TRUE(outcome.lifted);
+}
+
+TEST(MujocoWorldTest, CanGoalGraspAimedFifteenCentimetresAwayTouchesNothing) {
+  const model::ObjectModel can = LoadShipped("can");
+  const TablePose pose{0.0, 0.0, 0.0};
+  MujocoWorld world(can, Hand(), pose, 13);
+  const estimation::Observation observation = world.Execute(can.goal(), TablePose{0.15, 0.0, 0.0});
+  ASSERT_TRUE(observation.feasible) << observation.infeasible_reason;
+  EXPECT_EQ(observation.num_contacts(), 0);
+  EXPECT_EQ(world.last_truth().unsensed_contacts, 0);
+  const TablePose after = world.TruePose();
+  EXPECT_NEAR(after.x_m, 0.0, 1e-3);
+  EXPECT_NEAR(after.y_m, 0.0, 1e-3);
+}
+
+TEST(MujocoWorldTest, SameSeedGivesTheSameObservation) {
+  const model::ObjectModel can = LoadShipped("can");
+  const TablePose pose{0.01, 0.0, 0.0};
+  auto run = [&] {
+    MujocoWorld world(can, Hand(), pose, 99);
+    return world.Execute(can.goal(), TablePose{0.0, 0.0, 0.0});
+  };
+  const estimation::Observation a = run();
+  const estimation::Observation b = run();
+  ASSERT_EQ(a.num_contacts(), b.num_contacts());
+  for (int m = 0; m < estimation::kNumMotions; ++m) {
+    for (size_t c = 0; c < a.motions[m].contacts.size(); ++c) {
+      EXPECT_EQ(a.motions[m].contacts[c].location_world, b.motions[m].contacts[c].location_world);
+    }
+  }
+}
+
+TEST(MujocoWorldTest, WrtOutsideTheWorkspaceIsInfeasibleAndMovesNothing) {
+  const model::ObjectModel can = LoadShipped("can");
+  MujocoWorld world(can, Hand(), TablePose{0.0, 0.0, 0.0}, 1);
+  // Aimed 1.5 m away: beyond the arm's reach.
+  const estimation::Observation observation = world.Execute(can.goal(), TablePose{1.5, 0.0, 0.0});
+  EXPECT_FALSE(observation.feasible);
+  EXPECT_NE(observation.infeasible_reason.find("reach"), std::string::npos)
+      << observation.infeasible_reason;
+  EXPECT_EQ(observation.num_contacts(), 0);
+}
+
+TEST(MujocoWorldTest, NonFinitePoseIsRejected) {
+  const model::ObjectModel can = LoadShipped("can");
+  EXPECT_THROW(MujocoWorld(can, Hand(), TablePose{std::nan(""), 0.0, 0.0}, 1), Error);
+  MujocoWorld world(can, Hand(), TablePose{0.0, 0.0, 0.0}, 1);
+  EXPECT_THROW(world.Execute(can.goal(), TablePose{0.0, INFINITY, 0.0}), Error);
+}
+
+class EveryObjectTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryObjectTest, GoalWrtAtTheTruePoseEndsInTheGoalRegionAndLifts) {
+  const model::ObjectModel object = LoadShipped(GetParam());
+  const TablePose pose{0.0, 0.0, 0.0};
+  MujocoWorld world(object, Hand(), pose, 21);
+  const GraspOutcome outcome = world.GraspAndLift(object.goal(), pose);
+  ASSERT_TRUE(outcome.observation.feasible) << outcome.observation.infeasible_reason;
+  EXPECT_TRUE(outcome.in_goal.value_or(false));
+  EXPECT_TRUE(outcome.lifted);
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedObjects, EveryObjectTest,
+                         ::testing::Values("can", "box", "power_drill"));
+
+}  // namespace
+}  // namespace tactex::world

@@ -15,7 +15,11 @@ namespace tactex::estimation {
 /// closing of each finger.
 enum class Motion { kArm = 0, kFinger1 = 1, kFinger2 = 2, kFinger3 = 3 };
 constexpr int kNumMotions = 4;
-std::string_view MotionName(Motion motion);  ///< "arm", "finger1", ...
+/// "arm", "finger1", "finger2", "finger3" (the JSON's names).
+constexpr std::string_view MotionName(Motion motion) {
+  constexpr std::string_view kNames[kNumMotions] = {"arm", "finger1", "finger2", "finger3"};
+  return kNames[static_cast<int>(motion)];
+}
 
 /// One contact sensor's reading, in the world frame.
 struct ContactReading {

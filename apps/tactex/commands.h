@@ -1,0 +1,33 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactex/geometry/table_pose.h"
+
+namespace tactex::cli {
+
+/// `tactex objects`: lists the objects, their WRTs and goal tolerances.
+struct ObjectsOptions {
+  std::vector<std::filesystem::path> extra_roots;  ///< --path DIR, searched after data/objects.
+  std::optional<std::string> json_path;            ///< --json FILE|-
+};
+int RunObjects(const ObjectsOptions& options);
+
+/// `tactex simulate`: one action in MuJoCo.
+struct SimulateOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string object;
+  std::string wrt;
+  geometry::TablePose true_pose;
+  std::optional<geometry::TablePose> at;  ///< ŵ; the true pose when absent.
+  bool lift = false;
+  uint64_t seed = 1;
+  std::optional<std::string> json_path;
+};
+int RunSimulate(const SimulateOptions& options);
+
+}  // namespace tactex::cli

@@ -1,0 +1,88 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+#include "tactex/world/workspace.h"
+#include "tactex/world/world.h"
+
+namespace tactex::world {
+
+/// How the simulated robot moves and how its sensors behave. Defaults are what the
+/// experiments use; every number is in SI units.
+struct MujocoWorldOptions {
+  double timestep_s = 0.002;
+  double arm_speed_mps = 0.10;         ///< Palm speed along a guarded move.
+  double arm_turn_speed_radps = 0.8;   ///< Palm turning speed along a guarded move.
+  double finger_speed_radps = 1.2;     ///< Flexion speed while closing.
+  double transit_height_m = 0.35;      ///< The start pose's height and the transit height.
+  Eigen::Vector3d start_position_m = Eigen::Vector3d(0.0, -0.30, 0.35);
+  double pad_threshold_n = 0.3;        ///< A pad fires above this normal force.
+  double fingertip_threshold_n = 0.3;  ///< A fingertip fires above this contact force.
+  /// Simulated sensor noise (the real sensor's, smaller than the estimator's model σ).
+  double fingertip_location_noise_m = 0.002;
+  double fingertip_normal_noise_rad = 0.17;  // ~10°
+  double lift_height_m = 0.10;
+  double lifted_threshold_m = 0.05;    ///< The object rose at least this much with the hand.
+  double path_sample_spacing_m = 0.005;  ///< Swept-path samples along the arm's motion.
+  double finger_sample_spacing_rad = 0.05;
+  /// The arm's Cartesian servo: stiffness, damping and the largest force and torque it
+  /// exerts (a guarded move pushes an object it meets on an unsensed surface, but never
+  /// crushes it).
+  double arm_stiffness_npm = 3000.0;
+  double arm_damping_nspm = 120.0;
+  double arm_max_force_n = 60.0;
+  double arm_rot_stiffness_nmprad = 40.0;
+  double arm_rot_damping_nmsprad = 1.5;
+  double arm_max_torque_nm = 6.0;
+  Workspace workspace;
+};
+
+/// What the simulator knows and the estimator must not: for reports and experiments only.
+struct ActionTruth {
+  geometry::TablePose object_before;
+  geometry::TablePose object_after;
+  bool object_toppled = false;     ///< The object's z axis tilted more than 20°.
+  int unsensed_contacts = 0;       ///< Hand-object contacts that no sensor noticed (steps).
+  double sim_seconds = 0.0;
+};
+
+/// The physics ground truth (DESIGN.md, "Honest simulation"): a MuJoCo scene of table,
+/// object (a free body colliding as its convex parts) and the Barrett hand driven by a
+/// Cartesian servo. Contacts are decided by MuJoCo, the object moves when it is bumped,
+/// readings carry noise from the seeded generator, and unsensed surfaces stay silent.
+/// Not thread-safe; make one per thread.
+class MujocoWorld final : public World {
+ public:
+  /// @throws tactex::Error when the scene does not compile or the pose is not finite.
+  MujocoWorld(const model::ObjectModel& object, const model::HandModel& hand,
+              const geometry::TablePose& true_pose, uint64_t seed,
+              const MujocoWorldOptions& options = {});
+  ~MujocoWorld() override;
+  MujocoWorld(const MujocoWorld&) = delete;
+  MujocoWorld& operator=(const MujocoWorld&) = delete;
+
+  estimation::Observation Execute(const model::Wrt& wrt, const geometry::TablePose& at) override;
+  GraspOutcome GraspAndLift(const model::Wrt& wrt, const geometry::TablePose& at) override;
+
+  /// The object's true pose now (ground truth).
+  geometry::TablePose TruePose() const;
+  /// What the simulator saw during the last Execute or GraspAndLift.
+  const ActionTruth& last_truth() const { return last_truth_; }
+  const MujocoWorldOptions& options() const { return options_; }
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+  MujocoWorldOptions options_;
+  ActionTruth last_truth_;
+};
+
+}  // namespace tactex::world

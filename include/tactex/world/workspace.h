@@ -1,0 +1,31 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <span>
+#include <string>
+
+namespace tactex::world {
+
+/// Where the robot can put its hand, relative to its base (an arm standing at the table's
+/// near edge). A hand pose is reachable when the palm is within `reach_radius_m` of the
+/// shoulder and at least `min_horizontal_reach_m` from the base's vertical axis, and when
+/// the approach direction (the hand's +z) points no more than `max_approach_angle_rad` away
+/// from the horizontal direction out of the base toward the hand: an arm cannot reach
+/// around an object to grasp it from the far side facing back toward itself.
+struct Workspace {
+  Eigen::Vector3d base_in_world = Eigen::Vector3d(0.0, -0.60, 0.0);
+  double shoulder_height_m = 0.35;
+  double reach_radius_m = 0.95;
+  double min_horizontal_reach_m = 0.20;
+  double max_approach_angle_rad = 1.92;  // 110°
+
+  /// Empty when reachable, else a one-line reason ("hand 1.02 m from the shoulder, reach
+  /// is 0.95 m").
+  std::optional<std::string> CheckReachable(const Eigen::Isometry3d& hand_in_world) const;
+
+  /// The first unreachable pose of a path and why, or empty when all are reachable.
+  std::optional<std::string> CheckPath(std::span<const Eigen::Isometry3d> hand_in_world) const;
+};
+
+}  // namespace tactex::world
