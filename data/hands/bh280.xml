@@ -2,16 +2,19 @@
   Barrett BH8-280 hand, built from primitives, for tactex.
 
   Loadable on its own (HandModel reads it) and meant to be pulled into a simulator scene
-  with <include file="/abs/path/bh280.xml"/> beside the scene's own <worldbody>. The
-  worldbody below holds only the hand; there is no floor and no light.
+  with <include file="..."/> beside the scene's own <worldbody> (or spliced in as text).
+  The worldbody below holds only the hand; there is no floor and no light. MuJoCo 2.2.2
+  prefixes an include's file name with the scene file's directory even when the name is
+  absolute: name this file relative to the scene's directory.
 
   Frames and names are an interface (include/tactex/model/hand_model.h):
-  - hand_base sits at the world origin and carries the six "arm" joints, applied in this
-    order: slides arm_x, arm_y, arm_z, then hinges arm_yaw (z), arm_pitch (y), arm_roll (x),
-    so hand_in_world = T(x, y, z) * Rz(yaw) * Ry(pitch) * Rx(roll).
-  - palm (identity in hand_base) is the hand frame: origin at the centre of the palm's front
-    face, +z the approach direction (out of the palm, along the fingers at zero flexion),
-    +y toward finger 3.
+  - hand_base sits at the world origin and carries the free joint hand_free, the hand's only
+    joint to the world: its qpos (x, y, z, then the quaternion w, x, y, z) is hand_base's
+    pose, and so hand_in_world. There is no arm: the scene drives the hand by applying a
+    wrench to body "palm" (xfrc_applied), a force-limited Cartesian servo.
+  - palm (identity in hand_base and without a joint, so one rigid body with it) is the hand
+    frame: origin at the centre of the palm's front face, +z the approach direction (out of
+    the palm, along the fingers at zero flexion), +y toward finger 3.
   - Fingers 1 and 2 turn about spread axes (+z for finger 1, -z for finger 2, so both joints
     read the same value 0..pi and the fingers mirror) at x = +0.025 and x = -0.025. At
     spread 0 their 50 mm knuckles run toward -y and they flex toward +y; at spread pi/2 they
@@ -32,18 +35,20 @@
   - table and object geoms must have contype="1" conaffinity="1" (MuJoCo's defaults): they
     then collide with the hand (hand contype 1 & scene conaffinity 1) and with each other
     (1 & 1). MuJoCo collides two geoms when (contype1 & conaffinity2) or
-    (contype2 & conaffinity1) is non-zero, so the one thing a scene geom must keep is bit 0
-    of its conaffinity (to meet the hand) and bit 0 of contype or conaffinity (to meet the
-    other scene geoms).
+    (contype2 & conaffinity1) is non-zero: a scene geom without bit 0 in its conaffinity
+    would pass through the hand.
 
   Units: this file sets <compiler angle="radian"/>, which applies to the whole scene it is
   included in: write scene angles in radians (or use quat). Do not set compiler
   fusestatic="true" in the scene: it would merge the fingertip bodies into the distal links
   and the fingertip force/torque sensors would then read the whole distal link.
 
-  The timestep is left to the scene (the hand is stable at 0.002 s and below). The arm is
-  driven by position actuators; the scene is expected to cancel the hand's own weight with
-  qfrc_applied = qfrc_bias on the hand's dofs.
+  The timestep is left to the scene (the hand is stable at 0.002 s and below). The scene
+  is expected to cancel the hand's own weight with qfrc_applied = qfrc_bias on the hand's
+  dofs (the free joint's six and the fingers'); the free joint has no damping, so the
+  scene's servo supplies it. The finger joints' qpos0 is zero, which is off the distal
+  coupling: set each fi_distal to 0.698 + fi_flex / 3 when resetting (otherwise the
+  equality pulls it there within ~0.1 s).
 -->
 <mujoco model="bh280">
   <compiler angle="radian"/>
@@ -54,12 +59,6 @@
             solref="0.005 1" solimp="0.95 0.99 0.001" rgba="0.75 0.75 0.78 1"/>
       <joint type="hinge" limited="true" damping="0.5" armature="0.001"/>
       <site group="3" rgba="0.9 0.2 0.2 0.4"/>
-      <default class="bh280_arm_slide">
-        <joint type="slide" limited="false" damping="100" armature="0"/>
-      </default>
-      <default class="bh280_arm_hinge">
-        <joint type="hinge" limited="false" damping="3" armature="0.01"/>
-      </default>
       <default class="bh280_spread">
         <joint damping="0.5" armature="0.002"/>
       </default>
@@ -80,13 +79,11 @@
 
   <worldbody>
     <body name="hand_base" pos="0 0 0" childclass="bh280">
-      <inertial pos="0 0 0" mass="0.01" diaginertia="1e-6 1e-6 1e-6"/>
-      <joint name="arm_x" class="bh280_arm_slide" axis="1 0 0"/>
-      <joint name="arm_y" class="bh280_arm_slide" axis="0 1 0"/>
-      <joint name="arm_z" class="bh280_arm_slide" axis="0 0 1"/>
-      <joint name="arm_yaw" class="bh280_arm_hinge" axis="0 0 1"/>
-      <joint name="arm_pitch" class="bh280_arm_hinge" axis="0 1 0"/>
-      <joint name="arm_roll" class="bh280_arm_hinge" axis="1 0 0"/>
+      <!-- The wrist flange. The free joint sees hand_base and palm as one rigid body (palm
+           has no joint), so the palm's 0.75 kg and the fingers make it well-conditioned;
+           this inertia only keeps hand_base physical on its own. -->
+      <inertial pos="0 0 0" mass="0.05" diaginertia="2e-5 2e-5 2e-5"/>
+      <freejoint name="hand_free"/>
 
       <!-- Palm: cylinder 89 mm across, 75 mm deep, behind the hand frame's origin. -->
       <body name="palm" pos="0 0 0">
@@ -206,14 +203,6 @@
   </equality>
 
   <actuator>
-    <!-- Arm: stiff enough to track a slow guarded move (lag = damping * speed / kp, 1 mm at
-         3 cm/s), force-limited so the hand cannot crush an object. -->
-    <position name="arm_x_act" joint="arm_x" kp="3000" forcelimited="true" forcerange="-60 60"/>
-    <position name="arm_y_act" joint="arm_y" kp="3000" forcelimited="true" forcerange="-60 60"/>
-    <position name="arm_z_act" joint="arm_z" kp="3000" forcelimited="true" forcerange="-60 60"/>
-    <position name="arm_yaw_act" joint="arm_yaw" kp="300" forcelimited="true" forcerange="-10 10"/>
-    <position name="arm_pitch_act" joint="arm_pitch" kp="300" forcelimited="true" forcerange="-10 10"/>
-    <position name="arm_roll_act" joint="arm_roll" kp="300" forcelimited="true" forcerange="-10 10"/>
     <!-- Fingers: torque-limited so a closed finger squeezes but does not explode. -->
     <position name="spread_act" joint="f1_spread" kp="10" forcelimited="true" forcerange="-1.5 1.5"
               ctrllimited="true" ctrlrange="0 3.14159265"/>

@@ -60,17 +60,19 @@ struct SensorInfo {
 /// model's body and joint parameters without MuJoCo state, so a const HandModel is safe to
 /// share between threads.
 ///
-/// The MJCF's names are an interface (the world drives them): slide joints arm_x, arm_y,
-/// arm_z and hinges arm_yaw, arm_pitch, arm_roll carry body "palm" (the hand frame); per
-/// finger i: bodies fi_knuckle, fi_medial, fi_distal, fi_tip; joints f1_spread, f2_spread
-/// (coupled), fi_flex, fi_distal (coupled to fi_flex); position actuators arm_*_act,
+/// The MJCF's names are an interface (the world drives them): the free joint hand_free on
+/// body hand_base, which carries body "palm" (the hand frame) rigidly, with no joint between
+/// them; the hand has no arm joints or arm actuators (the world moves it by a wrench on the
+/// palm). Per finger i: bodies fi_knuckle, fi_medial, fi_distal, fi_tip; joints f1_spread,
+/// f2_spread (coupled), fi_flex, fi_distal (coupled to fi_flex); position actuators
 /// spread_act, fi_flex_act; pad sites *_pad with touch sensors of the same name; fingertip
 /// sites fi_tip_site with force and torque sensors fi_tip_force, fi_tip_torque; fingertip
 /// geoms fi_tip_geom.
 class HandModel {
  public:
   /// Reads and compiles the MJCF.
-  /// @throws tactex::Error when the file is missing, does not compile, or lacks a name above.
+  /// @throws tactex::Error when the file is missing, does not compile, lacks a name above, or
+  /// hand_free is not a free joint carrying the palm.
   static HandModel Load(const std::filesystem::path& mjcf_path);
 
   /// The shipped Barrett hand, `data/hands/bh280.xml`.
@@ -104,7 +106,13 @@ class HandModel {
   struct KinematicBody {
     int parent = -1;  ///< Index into bodies_, or -1 for the palm.
     Eigen::Isometry3d body_in_parent = Eigen::Isometry3d::Identity();
-    int joint_role = -1;  ///< -1 none; else which configuration value drives its hinge.
+    /// -1 none; else which configuration value drives its hinge: 0 the spread, 1 + i the
+    /// flexion of finger i.
+    int joint_role = -1;
+    /// The hinge angle is joint_offset_rad + joint_ratio * value (the MJCF's joint
+    /// equalities, less the joint's qpos0).
+    double joint_offset_rad = 0.0;
+    double joint_ratio = 1.0;
     Eigen::Vector3d joint_axis_in_body = Eigen::Vector3d::UnitX();
     Eigen::Vector3d joint_pos_in_body = Eigen::Vector3d::Zero();
   };
@@ -113,7 +121,8 @@ class HandModel {
   std::vector<HandLink> links_;
   std::vector<SensorInfo> sensors_;
   std::vector<SurfaceSample> samples_;
-  std::vector<KinematicBody> bodies_;
+  std::vector<KinematicBody> bodies_;  ///< Parallel to links_; bodies_[0] is the palm.
+  std::array<int, kNumFingers> tip_sensor_{};  ///< Index into sensors_ of each fingertip.
   double sample_spacing_m_ = 0.005;
   double max_flex_rad_ = 0.0;
   double max_spread_rad_ = 0.0;
