@@ -1,6 +1,5 @@
 #include "tactex/geometry/mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -8,12 +7,16 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <assimp/Importer.hpp>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include "tactex/common/error.h"
 
@@ -195,17 +198,16 @@ void ValidateMesh(const TriangleMesh& mesh, const std::string& what) {
   for (size_t i = 0; i < mesh.vertices.size(); ++i) {
     if (!mesh.vertices[i].allFinite()) {
       const Eigen::Vector3d& v = mesh.vertices[i];
-      TACTEX_THROW(what << ": vertex " << i << " is not finite (" << v.x() << ", " << v.y()
-                        << ", " << v.z() << ")");
+      TACTEX_THROW(what << ": vertex " << i << " is not finite (" << v.x() << ", " << v.y() << ", "
+                        << v.z() << ")");
     }
   }
   const int num_vertices = static_cast<int>(mesh.vertices.size());
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     const Eigen::Vector3i& t = mesh.triangles[i];
     if (t.minCoeff() < 0 || t.maxCoeff() >= num_vertices) {
-      TACTEX_THROW(what << ": triangle " << i << " has a vertex index outside [0, "
-                        << num_vertices << "): (" << t[0] << ", " << t[1] << ", " << t[2]
-                        << ")");
+      TACTEX_THROW(what << ": triangle " << i << " has a vertex index outside [0, " << num_vertices
+                        << "): (" << t[0] << ", " << t[1] << ", " << t[2] << ")");
     }
   }
   const double extent = (mesh.max_corner() - mesh.min_corner()).maxCoeff();
@@ -243,9 +245,8 @@ std::vector<TriangleMesh> LoadMeshParts(const std::filesystem::path& path, doubl
   std::vector<TriangleMesh> parts = ReadParts(path, scale);
   if (parts.empty()) TACTEX_THROW(path.string() << ": mesh has no triangles");
   for (size_t i = 0; i < parts.size(); ++i) {
-    ValidateMesh(parts[i],
-                 path.string() + " (part " + std::to_string(i) + " of " +
-                     std::to_string(parts.size()) + ")");
+    ValidateMesh(parts[i], path.string() + " (part " + std::to_string(i) + " of " +
+                               std::to_string(parts.size()) + ")");
   }
   return parts;
 }
@@ -270,8 +271,7 @@ void WriteObj(const std::vector<TriangleMesh>& parts, const std::filesystem::pat
       const Eigen::Vector3i& t = part.triangles[i];
       if (t.minCoeff() < 0 || t.maxCoeff() >= num_vertices) {
         TACTEX_THROW(path.string() << ": cannot write part " << p << ": triangle " << i
-                                   << " has a vertex index outside [0, " << num_vertices
-                                   << ")");
+                                   << " has a vertex index outside [0, " << num_vertices << ")");
       }
       text += "f " + std::to_string(t[0] + offset) + ' ' + std::to_string(t[1] + offset) + ' ' +
               std::to_string(t[2] + offset) + '\n';

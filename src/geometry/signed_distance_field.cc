@@ -7,11 +7,11 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,6 +23,8 @@
 #include <system_error>
 #include <thread>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "tactex/common/error.h"
 
@@ -42,6 +44,7 @@ using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 constexpr uint32_t kCacheFormatVersion = 1;
 constexpr char kCacheMagic[8] = {'T', 'A', 'C', 'T', 'X', 'S', 'D', 'F'};
 constexpr int64_t kMaxNodes = int64_t{1} << 27;  // 512 MB of floats.
+// Distance queries run on two threads: the machines we target have two cores.
 constexpr int kBuildThreads = 2;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -53,9 +56,7 @@ struct Grid {
   double resolution_m;
 
   int64_t num_nodes() const { return int64_t{dims.x()} * dims.y() * dims.z(); }
-  int64_t Index(int i, int j, int k) const {
-    return (int64_t{k} * dims.y() + j) * dims.x() + i;
-  }
+  int64_t Index(int i, int j, int k) const { return (int64_t{k} * dims.y() + j) * dims.x() + i; }
   Eigen::Vector3d Node(int i, int j, int k) const {
     return origin + resolution_m * Eigen::Vector3d(i, j, k);
   }
@@ -166,7 +167,8 @@ void VoteAlongAxis(const TriangleMesh& mesh, const Grid& grid, int axis, int ori
                                               Eigen::Vector2d(p[1][u], p[1][v]),
                                               Eigen::Vector2d(p[2][u], p[2][v])};
     // Twice the signed area of the projection: the normal's component along the axis.
-    const double area2 = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
+    const double area2 =
+        (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
     if (area2 == 0.0) continue;  // Parallel to the lines.
     const double sign = area2 > 0.0 ? 1.0 : -1.0;
     const Eigen::Vector2d low = q[0].cwiseMin(q[1]).cwiseMin(q[2]);
@@ -379,13 +381,14 @@ SignedDistanceField SignedDistanceField::Build(const TriangleMesh& mesh,
             const int i = j % 2 == 0 ? step : grid.dims.x() - 1 - step;
             const Eigen::Vector3d node = grid.Node(i, j, k);
             const Point query = to_point(node);
-            const Point closest = hint ? tree.closest_point(query, *hint) : tree.closest_point(query);
+            const Point closest =
+                hint ? tree.closest_point(query, *hint) : tree.closest_point(query);
             hint = closest;
             const double distance = std::sqrt(CGAL::squared_distance(query, closest));
             const int64_t index = grid.Index(i, j, k);
-            const bool inside = votes[index] > 0 ||
-                                (votes[index] == 0 && orientation * GeneralizedWindingNumber(
-                                                                        mesh, node) > 0.5);
+            const bool inside =
+                votes[index] > 0 ||
+                (votes[index] == 0 && orientation * GeneralizedWindingNumber(mesh, node) > 0.5);
             field.values_[index] = static_cast<float>(inside ? -distance : distance);
           }
         }
@@ -408,6 +411,7 @@ SignedDistanceField SignedDistanceField::LoadOrBuild(const TriangleMesh& mesh,
                                                      const SdfOptions& options,
                                                      const std::filesystem::path& cache_dir,
                                                      bool* loaded_from_cache) {
+  if (cache_dir.empty()) TACTEX_THROW("SignedDistanceField::LoadOrBuild: cache_dir is empty");
   ValidateMesh(mesh, "signed distance field mesh");
   const Grid grid = MakeGrid(mesh, options);
   const uint64_t key = CacheKey(mesh, options);

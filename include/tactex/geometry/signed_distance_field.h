@@ -23,12 +23,18 @@ struct SdfOptions {
 /// Immutable after construction; queries are thread-safe.
 class SignedDistanceField {
  public:
-  /// Builds the field from the mesh (exact distances at every grid node).
+  /// Builds the field from the mesh (exact distances at every grid node), on two threads.
+  /// A mesh whose volume is negative (inward normals) gives the same field as its flip.
+  /// @throws tactex::Error when the mesh fails ValidateMesh, when resolution_m is not > 0 or
+  /// padding_m is negative (or either is not finite), or when the grid would need more
+  /// than 2^27 nodes.
   static SignedDistanceField Build(const TriangleMesh& mesh, const SdfOptions& options = {});
 
   /// Loads the field from `cache_dir` if a file keyed by the mesh's content and the
   /// options is there, otherwise builds it and writes it there (atomically). A corrupt or
-  /// mismatched cache file is rebuilt, never trusted.
+  /// mismatched cache file is rebuilt, never trusted. When the folder cannot be created or
+  /// written, the built field is returned all the same (and rebuilt next time).
+  /// @throws tactex::Error as Build, and when `cache_dir` is empty.
   static SignedDistanceField LoadOrBuild(const TriangleMesh& mesh, const SdfOptions& options,
                                          const std::filesystem::path& cache_dir,
                                          bool* loaded_from_cache = nullptr);
@@ -37,7 +43,8 @@ class SignedDistanceField {
   double Distance(const Eigen::Vector3d& point) const;
 
   /// Signed distance and its gradient (the outward normal of the nearest surface where the
-  /// field is smooth) at a point in the mesh frame.
+  /// field is smooth) at a point in the mesh frame. The gradient is the exact gradient of
+  /// the trilinear interpolant, not normalized. A non-finite point gives NaN.
   double DistanceAndGradient(const Eigen::Vector3d& point, Eigen::Vector3d* gradient) const;
 
   const Eigen::Vector3d& origin() const { return origin_; }  ///< Grid node (0, 0, 0).
