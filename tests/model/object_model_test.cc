@@ -1,0 +1,676 @@
+#include "tactex/model/object_model.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tactex/common/error.h"
+
+namespace tactex::model {
+namespace {
+
+namespace fs = std::filesystem;
+using geometry::DegToRad;
+using geometry::TablePose;
+
+const fs::path kObjectsDir = fs::path(TACTEX_DATA_DIR) / "objects";
+
+// Nominal reach of the fingertips along the approach at zero flexion (the far side of the
+// fingertip cylinders in data/hands/bh280.xml: 0.003 + 0.03 + 0.07 + 0.045 cos 40° + 0.011).
+constexpr double kFingertipReach_m = 0.1485;
+
+// ---------------------------------------------------------------------------------------
+// Helpers
+
+// The message of the tactex::Error that `call` throws, or a test failure if it throws none.
+template <typename Call>
+std::string ErrorMessage(Call call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a tactex::Error";
+  return "";
+}
+
+#define EXPECT_CONTAINS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
+
+// Distance from a point to a triangle (Ericson, Real-Time Collision Detection, 5.1.5).
+double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  return (p - (a + ab * vb * denom + ac * vc * denom)).norm();
+}
+
+double DistanceToMesh(const Eigen::Vector3d& p, const geometry::TriangleMesh& mesh) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    best = std::min(best, PointTriangleDistance(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                                mesh.vertices[t[2]]));
+  }
+  return best;
+}
+
+double SignedVolume(const geometry::TriangleMesh& mesh) {
+  double volume = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    volume += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]])) / 6.0;
+  }
+  return volume;
+}
+
+// Whether every edge is used exactly once in each direction (closed and consistently wound).
+bool IsClosedAndConsistent(const geometry::TriangleMesh& mesh) {
+  std::vector<std::pair<int, int>> edges;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) edges.emplace_back(t[k], t[(k + 1) % 3]);
+  }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+  for (const auto& [a, b] : edges) {
+    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(b, a))) return false;
+  }
+  return true;
+}
+
+// Whether no vertex lies in front of any face's plane.
+bool IsConvex(const geometry::TriangleMesh& mesh) {
+  for (int i = 0; i < static_cast<int>(mesh.triangles.size()); ++i) {
+    const Eigen::Vector3d normal = mesh.TriangleNormal(i);
+    const Eigen::Vector3d& on_plane = mesh.vertices[mesh.triangles[i][0]];
+    for (const Eigen::Vector3d& v : mesh.vertices) {
+      if (normal.dot(v - on_plane) > 1e-7) return false;
+    }
+  }
+  return true;
+}
+
+// A fresh folder under the system's temporary directory, removed with everything in it.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("tactex_object_model_test_" + std::string(info->test_suite_name()) + "_" +
+             info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+// `text` with the only occurrence of `from` replaced by `to`; a fixture edit that misses
+// would make its test pass for the wrong reason, so it throws instead.
+std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    throw std::logic_error("fixture edit: '" + from + "' must occur exactly once");
+  }
+  return text.substr(0, at) + to + text.substr(at + from.size());
+}
+
+// The 1-based number of the first line of `text` that contains `needle`.
+int LineOf(const std::string& text, const std::string& needle) {
+  const size_t at = text.find(needle);
+  if (at == std::string::npos) throw std::logic_error("no line contains '" + needle + "'");
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+// A small valid object using the shipped can's meshes. Tests break one thing in it.
+const std::string kValidYaml = R"(# test fixture
+name: can
+description: fixture
+mesh: mesh.obj
+convex_parts: convex_parts.obj
+mass_kg: 0.35
+symmetric: true
+goal:
+  wrt: grasp
+  tolerance: {x: 0.02, y: 0.02}
+wrts:
+  - name: grasp
+    kind: goal
+    waypoints:
+      - {position: [-0.25, 0, 0.055], approach: [1, 0, 0], finger3: [0, 1, 0]}
+      - {position: [-0.06, 0, 0.055], approach: [1, 0, 0], finger3: [0, 1, 0]}
+  - name: poke
+    kind: info
+    spread_deg: 90
+    waypoints:
+      - {position: [0, 0, 0.30], approach: [0, 0, -1], finger3: [0, 1, 0]}
+)";
+
+// Writes `<root>/<folder>/object.yaml` with `yaml` beside copies of the can's meshes.
+fs::path MakeObject(const fs::path& root, const std::string& yaml,
+                    const std::string& folder = "can") {
+  const fs::path dir = root / folder;
+  fs::create_directories(dir);
+  for (const char* mesh : {"mesh.obj", "convex_parts.obj"}) {
+    fs::copy_file(kObjectsDir / "can" / mesh, dir / mesh, fs::copy_options::overwrite_existing);
+  }
+  WriteFile(dir / "object.yaml", yaml);
+  return dir;
+}
+
+// The error LoadObject gives for `yaml`; it must name the file and the line of `needle`.
+std::string LoadErrorAt(const std::string& yaml, const std::string& needle) {
+  TempDir temp;
+  const fs::path dir = MakeObject(temp.path(), yaml);
+  const std::string message = ErrorMessage([&] { LoadObject(dir); });
+  const std::string where =
+      (dir / "object.yaml").string() + ":" + std::to_string(LineOf(yaml, needle)) + ": ";
+  EXPECT_EQ(message.rfind(where, 0), 0u)
+      << "expected it to start with '" << where << "', got: " << message;
+  return message;
+}
+
+// ---------------------------------------------------------------------------------------
+// The shipped objects
+
+TEST(ObjectLibraryTest, ListsTheShippedObjectsSorted) {
+  const std::vector<std::string> expected = {"box", "can", "power_drill"};
+  EXPECT_EQ(ObjectLibrary({kObjectsDir}).names(), expected);
+  EXPECT_EQ(ObjectLibrary::Default().names(), expected);
+}
+
+class ShippedObjectTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  static const ObjectModel& Object(const std::string& name) {
+    static const auto* objects = [] {
+      auto* loaded = new std::map<std::string, ObjectModel>;
+      const ObjectLibrary library({kObjectsDir});
+      for (const std::string& n : library.names()) loaded->emplace(n, library.Load(n));
+      return loaded;
+    }();
+    return objects->at(name);
+  }
+  const ObjectModel& object() const { return Object(GetParam()); }
+};
+
+TEST_P(ShippedObjectTest, LoadsWithItsFolderNameAndAGoalWrtOfKindGoal) {
+  const ObjectModel& o = object();
+  EXPECT_EQ(o.name, GetParam());
+  EXPECT_FALSE(o.description.empty());
+  EXPECT_GT(o.mass_kg, 0.0);
+  EXPECT_GT(o.friction, 0.0);
+  EXPECT_EQ(o.goal().name, o.goal_wrt);
+  EXPECT_EQ(o.goal().kind, WrtKind::kGoal);
+  int goals = 0;
+  for (const Wrt& wrt : o.wrts) {
+    goals += wrt.kind == WrtKind::kGoal;
+    EXPECT_FALSE(wrt.description.empty()) << wrt.name;
+    EXPECT_GE(wrt.waypoints.size(), 2u) << wrt.name;
+  }
+  EXPECT_EQ(goals, 1);
+}
+
+TEST_P(ShippedObjectTest, MeshIsClosedOutwardAndRestsOnTheTableAroundTheOrigin) {
+  const ObjectModel& o = object();
+  EXPECT_TRUE(IsClosedAndConsistent(o.mesh));
+  EXPECT_GT(SignedVolume(o.mesh), 0.0);
+  EXPECT_NEAR(o.mesh.min_corner().z(), 0.0, 1e-6);
+  // The origin is the footprint's centre: the lowest vertices surround it.
+  Eigen::Vector2d low_min(1, 1), low_max(-1, -1);
+  for (const Eigen::Vector3d& v : o.mesh.vertices) {
+    if (v.z() > 1e-9) continue;
+    low_min = low_min.cwiseMin(v.head<2>());
+    low_max = low_max.cwiseMax(v.head<2>());
+  }
+  EXPECT_LT(((low_min + low_max) / 2).norm(), 1e-6);
+}
+
+TEST_P(ShippedObjectTest, ConvexPartsAreClosedConvexAndCoverTheMesh) {
+  const ObjectModel& o = object();
+  ASSERT_FALSE(o.convex_parts.empty());
+  Eigen::Vector3d lo = o.convex_parts[0].min_corner(), hi = o.convex_parts[0].max_corner();
+  for (const geometry::TriangleMesh& part : o.convex_parts) {
+    EXPECT_TRUE(IsClosedAndConsistent(part));
+    EXPECT_GT(SignedVolume(part), 0.0);
+    EXPECT_TRUE(IsConvex(part));
+    lo = lo.cwiseMin(part.min_corner());
+    hi = hi.cwiseMax(part.max_corner());
+  }
+  EXPECT_LT((lo - o.mesh.min_corner()).norm(), 1e-6);
+  EXPECT_LT((hi - o.mesh.max_corner()).norm(), 1e-6);
+}
+
+TEST_P(ShippedObjectTest, WaypointsStayAboveTheTable) {
+  // The palm is a disc of radius 0.0445: its centre at z >= 0.05 keeps a side approach clear
+  // of the table, and the fingertips must not reach below it either.
+  for (const Wrt& wrt : object().wrts) {
+    for (size_t i = 0; i < wrt.waypoints.size(); ++i) {
+      const Eigen::Isometry3d& pose = wrt.waypoints[i];
+      EXPECT_GE(pose.translation().z(), 0.05) << wrt.name << " waypoint " << i;
+      const Eigen::Vector3d tips = pose.translation() + kFingertipReach_m * pose.linear().col(2);
+      EXPECT_GE(tips.z(), 0.01) << wrt.name << " waypoint " << i;
+    }
+  }
+}
+
+TEST_P(ShippedObjectTest, EveryWrtStartsWellClearOfTheObject) {
+  const ObjectModel& o = object();
+  for (const Wrt& wrt : o.wrts) {
+    const Eigen::Isometry3d& start = wrt.waypoints.front();
+    EXPECT_GE(DistanceToMesh(start.translation(), o.mesh), 0.10) << wrt.name << ": palm";
+    const Eigen::Vector3d tips = start.translation() + kFingertipReach_m * start.linear().col(2);
+    EXPECT_GE(DistanceToMesh(tips, o.mesh), 0.05) << wrt.name << ": fingertips";
+  }
+}
+
+TEST_P(ShippedObjectTest, GoalRegionIsPositiveAndSymmetryIgnoresTheta) {
+  const ObjectModel& o = object();
+  EXPECT_GT(o.goal_region.x_m, 0.0);
+  EXPECT_GT(o.goal_region.y_m, 0.0);
+  EXPECT_GT(o.goal_region.theta_rad, 0.0);
+  // A grasp at the true pose is always in the goal.
+  const TablePose pose{0.05, -0.03, 0.7};
+  EXPECT_TRUE(o.goal_region.Contains(pose, pose, o.symmetric));
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, ShippedObjectTest,
+                         ::testing::Values("box", "can", "power_drill"));
+
+TEST(ShippedObjectsTest, DimensionsMassesAndWrtSetsAreAsDocumented) {
+  const ObjectLibrary library({kObjectsDir});
+  const ObjectModel can = library.Load("can");
+  EXPECT_TRUE(can.symmetric);
+  EXPECT_NEAR(can.mass_kg, 0.35, 1e-12);
+  EXPECT_NEAR(can.horizontal_radius_m(), 0.034, 1e-6);
+  // Meshes come through assimp in single precision: compare to 1e-6.
+  EXPECT_NEAR(can.mesh.max_corner().z(), 0.10, 1e-6);
+  // No center_of_mass in the file: the volume centroid, half-way up.
+  EXPECT_LT((can.center_of_mass - Eigen::Vector3d(0, 0, 0.05)).norm(), 1e-6);
+
+  const ObjectModel box = library.Load("box");
+  EXPECT_FALSE(box.symmetric);
+  EXPECT_LT((box.mesh.max_corner() - Eigen::Vector3d(0.15, 0.03, 0.10)).norm(), 1e-6);
+  EXPECT_GT(box.goal_region.x_m, 3 * box.goal_region.y_m);  // long along x, tight across
+  EXPECT_NO_THROW(box.FindWrt("end_touch"));
+
+  const ObjectModel drill = library.Load("power_drill");
+  EXPECT_NEAR(drill.mass_kg, 1.3, 1e-12);
+  EXPECT_NEAR(drill.mesh.max_corner().z(), 0.25, 1e-6);
+  EXPECT_EQ(drill.convex_parts.size(), 5u);
+  // Uniform density: the volume centroid of the five parts, forward of the handle.
+  EXPECT_LT((drill.center_of_mass - Eigen::Vector3d(0.02329, 0.0, 0.12737)).norm(), 1e-4);
+  std::vector<std::string> names;
+  for (const Wrt& wrt : drill.wrts) names.push_back(wrt.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"grasp", "info1", "info2", "sweep", "reorient"}));
+  const Wrt& reorient = drill.FindWrt("reorient");
+  EXPECT_EQ(reorient.kind, WrtKind::kReorient);
+  EXPECT_NEAR(reorient.reorient_rad, DegToRad(180), 1e-12);
+  EXPECT_NEAR(reorient.reorient_lift_m, 0.03, 1e-12);
+  // The re-orientation grasps above the centre of mass (to 1 mm).
+  const Eigen::Vector3d grasp_at = reorient.waypoints.back().translation();
+  EXPECT_NEAR(grasp_at.x(), drill.center_of_mass.x(), 1e-3);
+  EXPECT_NEAR(grasp_at.y(), drill.center_of_mass.y(), 1e-3);
+}
+
+TEST(ShippedObjectsTest, GoalWrtInstantiatedAtATurnedPoseLandsWhereExpected) {
+  const ObjectModel can = ObjectLibrary({kObjectsDir}).Load("can");
+  // The can's grasp ends at (0, -0.06, 0.055) approaching along +y with finger 3 toward +x.
+  // With the can at (0.1, 0.2) turned by 30 deg, that is R(30 deg) (0, -0.06) = (0.03,
+  // -0.05196) from the can, approaching along (-sin 30, cos 30).
+  const std::vector<Eigen::Isometry3d> hand_in_world =
+      can.goal().Instantiate(TablePose{0.1, 0.2, DegToRad(30)});
+  ASSERT_EQ(hand_in_world.size(), 2u);
+  const Eigen::Isometry3d& stop = hand_in_world.back();
+  EXPECT_LT((stop.translation() - Eigen::Vector3d(0.13, 0.2 - 0.0519615, 0.055)).norm(), 1e-6);
+  EXPECT_LT((stop.linear().col(2) - Eigen::Vector3d(-0.5, 0.8660254, 0)).norm(), 1e-6);
+  EXPECT_LT((stop.linear().col(1) - Eigen::Vector3d(0.8660254, 0.5, 0)).norm(), 1e-6);
+}
+
+TEST(ShippedObjectsTest, UnknownWrtNameListsTheValidOnes) {
+  const ObjectModel can = ObjectLibrary({kObjectsDir}).Load("can");
+  EXPECT_EQ(ErrorMessage([&] { can.FindWrt("foo"); }),
+            "unknown WRT 'foo' for object 'can'; valid: grasp, poke_top, sweep");
+}
+
+// ---------------------------------------------------------------------------------------
+// GoalRegion
+
+TEST(GoalRegionTest, ErrorOfAnAsymmetricObjectIsTheGraspSeenFromTheTruePose) {
+  // True pose turned by 30 deg; the grasp is 1 cm off in world x and y and 10 deg further.
+  const TablePose truth{0.10, 0.20, DegToRad(30)};
+  const TablePose at{0.11, 0.21, DegToRad(40)};
+  const TablePose error = GoalRegion::Error(truth, at, false);
+  // R(-30 deg) (0.01, 0.01) = (0.01 (cos 30 + sin 30), 0.01 (cos 30 - sin 30)).
+  EXPECT_NEAR(error.x_m, 0.0136603, 1e-6);
+  EXPECT_NEAR(error.y_m, 0.0036603, 1e-6);
+  EXPECT_NEAR(error.theta_rad, DegToRad(10), 1e-12);
+
+  EXPECT_TRUE((GoalRegion{0.014, 0.004, DegToRad(11)}).Contains(truth, at, false));
+  EXPECT_FALSE((GoalRegion{0.013, 0.004, DegToRad(11)}).Contains(truth, at, false));
+  EXPECT_FALSE((GoalRegion{0.014, 0.003, DegToRad(11)}).Contains(truth, at, false));
+  EXPECT_FALSE((GoalRegion{0.014, 0.004, DegToRad(9)}).Contains(truth, at, false));
+}
+
+TEST(GoalRegionTest, SymmetricObjectTakesTheOffsetInTheGraspFrameAndIgnoresTheta) {
+  const TablePose truth{0.10, 0.20, DegToRad(30)};
+  const TablePose at{0.11, 0.21, DegToRad(90)};
+  const TablePose error = GoalRegion::Error(truth, at, true);
+  // R(-90 deg) (0.01, 0.01) = (0.01, -0.01); the 60 deg difference does not count.
+  EXPECT_NEAR(error.x_m, 0.01, 1e-12);
+  EXPECT_NEAR(error.y_m, -0.01, 1e-12);
+  EXPECT_EQ(error.theta_rad, 0.0);
+  const GoalRegion region{0.0101, 0.0101, DegToRad(1)};
+  EXPECT_TRUE(region.Contains(truth, at, true));
+  EXPECT_FALSE(region.Contains(truth, at, false));
+}
+
+TEST(GoalRegionTest, ThetaErrorWrapsAcrossPlusMinus180Degrees) {
+  const TablePose truth{0.0, 0.0, DegToRad(179)};
+  const TablePose at{0.0, 0.0, DegToRad(-179)};
+  EXPECT_NEAR(GoalRegion::Error(truth, at, false).theta_rad, DegToRad(2), 1e-12);
+  EXPECT_TRUE((GoalRegion{0.01, 0.01, DegToRad(3)}).Contains(truth, at, false));
+}
+
+// ---------------------------------------------------------------------------------------
+// LoadObject: the fixture, then one broken thing per test
+
+TEST(LoadObjectTest, FixtureLoadsWithDefaultsForOmittedFields) {
+  TempDir temp;
+  const ObjectModel o = LoadObject(MakeObject(temp.path(), kValidYaml));
+  EXPECT_EQ(o.name, "can");
+  EXPECT_EQ(o.friction, 0.8);
+  EXPECT_EQ(o.goal_wrt, "grasp");
+  EXPECT_NEAR(o.goal_region.theta_rad, geometry::kPi, 1e-12);  // symmetric: ignored
+  ASSERT_EQ(o.wrts.size(), 2u);
+  EXPECT_EQ(o.wrts[1].kind, WrtKind::kInfo);
+  EXPECT_EQ(o.wrts[1].cost, 1.0);
+  EXPECT_NEAR(o.wrts[1].spread_rad, DegToRad(90), 1e-12);
+  EXPECT_EQ(o.wrts[1].preshape_flex_rad, 0.0);
+  EXPECT_TRUE(o.wrts[0].waypoints[1].translation().isApprox(Eigen::Vector3d(-0.06, 0, 0.055)));
+  EXPECT_LT((o.center_of_mass - o.mesh.VolumeCentroid()).norm(), 1e-12);
+}
+
+TEST(LoadObjectTest, TabIndentationIsMalformedYamlAtItsLine) {
+  const std::string yaml = Replace(kValidYaml, "  wrt: grasp", "\twrt: grasp");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "\twrt: grasp"), "malformed YAML");
+}
+
+TEST(LoadObjectTest, BadIndentationIsMalformedYamlAtItsLine) {
+  const std::string yaml = Replace(kValidYaml, "  tolerance: {x: 0.02", " tolerance: {x: 0.02");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, " tolerance:"), "malformed YAML");
+}
+
+TEST(LoadObjectTest, UnknownTopLevelFieldIsRejectedWithTheValidOnes) {
+  const std::string yaml = Replace(kValidYaml, "mass_kg: 0.35\n", "mass_kg: 0.35\nfrition: 0.5\n");
+  const std::string message = LoadErrorAt(yaml, "frition");
+  EXPECT_CONTAINS(message,
+                  "unknown field 'frition'; valid: name, description, mesh, "
+                  "convex_parts, mass_kg, friction, symmetric, center_of_mass, goal, "
+                  "wrts");
+}
+
+TEST(LoadObjectTest, UnknownWrtFieldIsRejectedWithTheValidOnes) {
+  const std::string yaml = Replace(kValidYaml, "    spread_deg: 90", "    spred_deg: 90");
+  const std::string message = LoadErrorAt(yaml, "spred_deg");
+  EXPECT_CONTAINS(message, "unknown field 'spred_deg' in wrts[1]; valid: name, kind, description");
+}
+
+TEST(LoadObjectTest, UnknownWaypointFieldIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "[0, 0, 0.30], approach", "[0, 0, 0.30], aproach");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "aproach"),
+                  "unknown field 'aproach' in wrts[1].waypoints[0]; valid: position, approach, "
+                  "finger3");
+}
+
+TEST(LoadObjectTest, DuplicateFieldIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "mass_kg: 0.35\n", "mass_kg: 0.35\nmass_kg: 3.5\n");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "mass_kg: 3.5"), "duplicate field 'mass_kg'");
+}
+
+TEST(LoadObjectTest, MissingMeshFieldIsNamed) {
+  const std::string yaml = Replace(kValidYaml, "mesh: mesh.obj\n", "");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "name: can"), "missing required field 'mesh'");
+}
+
+TEST(LoadObjectTest, MissingMeshFileIsNamedWithWhereItWasLookedFor) {
+  const std::string yaml = Replace(kValidYaml, "mesh: mesh.obj", "mesh: missing.obj");
+  const std::string message = LoadErrorAt(yaml, "mesh: missing.obj");
+  EXPECT_CONTAINS(message, "mesh: file 'missing.obj' not found (looked for ");
+  EXPECT_CONTAINS(message, "missing.obj)");
+}
+
+TEST(LoadObjectTest, EmptyMeshFileIsRejectedAtTheLineThatNamesIt) {
+  TempDir temp;
+  const std::string yaml = Replace(kValidYaml, "mesh: mesh.obj", "mesh: empty.obj");
+  const fs::path dir = MakeObject(temp.path(), yaml);
+  WriteFile(dir / "empty.obj", "");
+  const std::string message = ErrorMessage([&] { LoadObject(dir); });
+  EXPECT_CONTAINS(message, (dir / "object.yaml").string() + ":" +
+                               std::to_string(LineOf(yaml, "mesh: empty.obj")) + ": mesh: ");
+  EXPECT_CONTAINS(message, "empty.obj");
+}
+
+TEST(LoadObjectTest, ConvexPartsOfAnotherObjectAreRejected) {
+  TempDir temp;
+  const fs::path dir = MakeObject(temp.path(), kValidYaml);
+  fs::copy_file(kObjectsDir / "box" / "convex_parts.obj", dir / "convex_parts.obj",
+                fs::copy_options::overwrite_existing);
+  EXPECT_CONTAINS(ErrorMessage([&] { LoadObject(dir); }),
+                  "the parts must cover the same object in the same frame");
+}
+
+TEST(LoadObjectTest, NegativeToleranceIsRejectedWithItsValue) {
+  const std::string yaml = Replace(kValidYaml, "{x: 0.02, y", "{x: -0.01, y");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "{x: -0.01"), "goal.tolerance.x must be > 0, got -0.01");
+}
+
+TEST(LoadObjectTest, ThetaToleranceIsRequiredUnlessSymmetric) {
+  const std::string yaml = Replace(kValidYaml, "symmetric: true", "symmetric: false");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "tolerance:"),
+                  "missing required field 'goal.tolerance.theta_deg'");
+}
+
+TEST(LoadObjectTest, NonPositiveMassIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "mass_kg: 0.35", "mass_kg: 0");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "mass_kg: 0"), "mass_kg must be > 0, got 0");
+}
+
+TEST(LoadObjectTest, TextWhereANumberBelongsIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "mass_kg: 0.35", "mass_kg: heavy");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "mass_kg: heavy"), "mass_kg must be a number, got 'heavy'");
+}
+
+TEST(LoadObjectTest, GoalNamingNoWrtListsTheValidOnes) {
+  const std::string yaml = Replace(kValidYaml, "wrt: grasp", "wrt: grab");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "wrt: grab"),
+                  "goal.wrt names no WRT: 'grab'; valid: grasp, poke");
+}
+
+TEST(LoadObjectTest, GoalNamingAnInfoWrtIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "wrt: grasp", "wrt: poke");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "wrt: poke"),
+                  "goal.wrt 'poke' has kind info; the goal WRT must have kind goal");
+}
+
+TEST(LoadObjectTest, TwoWrtsOfKindGoalAreRejected) {
+  const std::string yaml = Replace(kValidYaml, "kind: info", "kind: goal");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "  - name: grasp"),
+                  "exactly one WRT must have kind goal (the one goal.wrt names), found 2: grasp, "
+                  "poke");
+}
+
+TEST(LoadObjectTest, UnknownKindIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "kind: info", "kind: inf");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "kind: inf"),
+                  "wrts[1].kind must be goal, info or reorient, got 'inf'");
+}
+
+TEST(LoadObjectTest, DuplicateWrtNamesAreRejected) {
+  const std::string yaml = Replace(kValidYaml, "name: poke", "name: grasp");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "  - name: grasp\n    kind: info"),
+                  "wrts[1].name 'grasp' is already used by wrts[0]");
+}
+
+TEST(LoadObjectTest, NanInAWaypointIsRejected) {
+  const std::string yaml =
+      Replace(kValidYaml, "[-0.06, 0, 0.055], approach", "[-0.06, .nan, 0.055], approach");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, ".nan"),
+                  "wrts[0].waypoints[1].position[1] must be finite, got .nan");
+}
+
+TEST(LoadObjectTest, WaypointBelowTheTableIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "[0, 0, 0.30]", "[0, 0, -0.30]");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "-0.30"), "wrts[1].waypoints[0].position is below the table");
+}
+
+TEST(LoadObjectTest, ApproachParallelToFinger3IsRejected) {
+  const std::string yaml = Replace(kValidYaml, "approach: [0, 0, -1], finger3: [0, 1, 0]",
+                                   "approach: [0, 0, -1], finger3: [0, 0, 1]");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "finger3: [0, 0, 1]"),
+                  "wrts[1].waypoints[0]: hand pose: finger3");
+}
+
+TEST(LoadObjectTest, VectorOfTwoNumbersIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "[0, 0, 0.30]", "[0, 0.30]");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "[0, 0.30]"),
+                  "wrts[1].waypoints[0].position must be a list of three numbers [x, y, z], got "
+                  "2 items");
+}
+
+TEST(LoadObjectTest, WrtWithoutWaypointsIsRejected) {
+  const std::string yaml =
+      Replace(kValidYaml,
+              "    waypoints:\n      - {position: [0, 0, 0.30], approach: [0, 0, -1], finger3: "
+              "[0, 1, 0]}\n",
+              "    waypoints: []\n");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "waypoints: []"),
+                  "wrts[1].waypoints must be a list of at least one");
+}
+
+TEST(LoadObjectTest, ReorientFieldsOnAnInfoWrtAreRejected) {
+  const std::string yaml = Replace(kValidYaml, "    spread_deg: 90", "    reorient_deg: 90");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "reorient_deg"),
+                  "wrts[1].reorient_deg is only valid for kind reorient");
+}
+
+TEST(LoadObjectTest, ReorientWrtNeedsItsTurn) {
+  const std::string yaml = Replace(kValidYaml, "kind: info", "kind: reorient");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "  - name: poke"),
+                  "missing required field 'wrts[1].reorient_deg'");
+  const ObjectModel o = [&] {
+    TempDir temp;
+    return LoadObject(
+        MakeObject(temp.path(), Replace(yaml, "    spread_deg: 90", "    reorient_deg: -45")));
+  }();
+  EXPECT_NEAR(o.wrts[1].reorient_rad, DegToRad(-45), 1e-12);
+  EXPECT_NEAR(o.wrts[1].reorient_lift_m, 0.02, 1e-12);  // the default
+}
+
+TEST(LoadObjectTest, SpreadOutsideTheHandsRangeIsRejected) {
+  const std::string yaml = Replace(kValidYaml, "spread_deg: 90", "spread_deg: 200");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "spread_deg: 200"),
+                  "wrts[1].spread_deg must be in [0, 180] deg, got 200");
+}
+
+TEST(LoadObjectTest, NameMustMatchTheFolder) {
+  const std::string yaml = Replace(kValidYaml, "name: can", "name: tin");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "name: tin"),
+                  "name 'tin' must match the object's folder name 'can'");
+}
+
+TEST(LoadObjectTest, ExplicitCenterOfMassReplacesTheVolumeCentroid) {
+  TempDir temp;
+  const ObjectModel o = LoadObject(
+      MakeObject(temp.path(), Replace(kValidYaml, "symmetric: true\n",
+                                      "symmetric: true\ncenter_of_mass: [0.01, 0, 0.03]\n")));
+  EXPECT_TRUE(o.center_of_mass.isApprox(Eigen::Vector3d(0.01, 0, 0.03)));
+}
+
+TEST(LoadObjectTest, CenterOfMassOutsideTheMeshIsRejected) {
+  const std::string yaml =
+      Replace(kValidYaml, "symmetric: true\n", "symmetric: true\ncenter_of_mass: [0, 0, 0.5]\n");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "center_of_mass"), "center_of_mass [0, 0, 0.5] m lies outside");
+}
+
+TEST(LoadObjectTest, EmptyOrMissingFileIsNamed) {
+  TempDir temp;
+  const fs::path dir = MakeObject(temp.path(), "# nothing but a comment\n");
+  EXPECT_CONTAINS(ErrorMessage([&] { LoadObject(dir); }), "the file is empty");
+  fs::remove(dir / "object.yaml");
+  EXPECT_CONTAINS(ErrorMessage([&] { LoadObject(dir); }),
+                  (dir / "object.yaml").string() + ": object description not found");
+}
+
+// ---------------------------------------------------------------------------------------
+// ObjectLibrary and DataDir
+
+TEST(ObjectLibraryTest, UnknownObjectNameListsTheValidOnes) {
+  EXPECT_EQ(ErrorMessage([] { ObjectLibrary({kObjectsDir}).Load("foo"); }),
+            "unknown object 'foo'; valid: box, can, power_drill");
+}
+
+TEST(ObjectLibraryTest, LaterRootsShadowEarlierOnesAndFoldersWithoutYamlAreSkipped) {
+  TempDir temp;
+  MakeObject(temp.path(), Replace(kValidYaml, "mass_kg: 0.35", "mass_kg: 0.5"));
+  fs::create_directories(temp.path() / "not_an_object");
+  const ObjectLibrary library({kObjectsDir, temp.path()});
+  EXPECT_EQ(library.names(), (std::vector<std::string>{"box", "can", "power_drill"}));
+  EXPECT_EQ(library.Load("can").mass_kg, 0.5);
+  EXPECT_EQ(ObjectLibrary({temp.path(), kObjectsDir}).Load("can").mass_kg, 0.35);
+}
+
+TEST(ObjectLibraryTest, MissingRootIsAnError) {
+  EXPECT_CONTAINS(ErrorMessage([] { ObjectLibrary({"/nonexistent/tactex/objects"}); }),
+                  "'/nonexistent/tactex/objects' is not a folder");
+}
+
+TEST(DataDirTest, EnvironmentOverridesTheSourceTree) {
+  const char* saved = std::getenv("TACTEX_DATA_DIR");
+  const std::string restore = saved ? saved : "";
+  ::setenv("TACTEX_DATA_DIR", "/somewhere/else", 1);
+  EXPECT_EQ(DataDir(), fs::path("/somewhere/else"));
+  ::unsetenv("TACTEX_DATA_DIR");
+  EXPECT_TRUE(fs::equivalent(DataDir(), fs::path(TACTEX_DATA_DIR)));
+  if (saved) ::setenv("TACTEX_DATA_DIR", restore.c_str(), 1);
+}
+
+}  // namespace
+}  // namespace tactex::model
