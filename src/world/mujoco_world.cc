@@ -161,6 +161,7 @@ class MujocoWorld::Impl {
       const std::string prefix = "f" + std::to_string(f + 1);
       flex_act_[f] = RequireId(m, mjOBJ_ACTUATOR, prefix + "_flex_act");
       flex_qpos_[f] = m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, prefix + "_flex")];
+      distal_qpos_[f] = m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, prefix + "_distal")];
     }
     spread_qpos_ = m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, "f1_spread")];
 
@@ -230,7 +231,11 @@ class MujocoWorld::Impl {
   void ResetHandToStart() {
     mj_forward(model_.get(), data_.get());
     SetHandPose(StartPose());
-    for (int f = 0; f < model::kNumFingers; ++f) data_->qpos[flex_qpos_[f]] = 0.0;
+    // Open fingers, the distal joints already on their coupling.
+    for (int f = 0; f < model::kNumFingers; ++f) {
+      data_->qpos[flex_qpos_[f]] = 0.0;
+      data_->qpos[distal_qpos_[f]] = hand_.DistalAngle(0.0);
+    }
     for (int dof : hand_dofs_) data_->qvel[dof] = 0.0;
     spread_target_ = data_->qpos[spread_qpos_];
     flex_target_.fill(0.0);
@@ -403,8 +408,11 @@ class MujocoWorld::Impl {
       const Eigen::Isometry3d& b = path[seg + 1];
       const double distance = (b.translation() - a.translation()).norm();
       const double angle = RotationAngle(a.linear(), b.linear());
-      const double duration = std::max({distance / options_.arm_speed_mps,
-                                        angle / options_.arm_turn_speed_radps, 1e-3});
+      const double speed = seg == 0   ? options_.transit_speed_mps
+                           : seg == 1 ? options_.descent_speed_mps
+                                      : options_.arm_speed_mps;
+      const double duration =
+          std::max({distance / speed, angle / options_.arm_turn_speed_radps, 1e-3});
       const int steps = std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
       const Eigen::AngleAxisd turn(b.linear() * a.linear().transpose());
       arm_target_.linear_velocity = (b.translation() - a.translation()) / duration;
@@ -570,7 +578,7 @@ class MujocoWorld::Impl {
   int hand_joint_ = -1, hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
   int object_qpos_ = -1, object_dof_ = -1, object_body_ = -1;
   int spread_act_ = -1, spread_qpos_ = -1;
-  std::array<int, model::kNumFingers> flex_act_{}, flex_qpos_{};
+  std::array<int, model::kNumFingers> flex_act_{}, flex_qpos_{}, distal_qpos_{};
   std::vector<SimSensor> sensors_;
   std::vector<int> hand_dofs_;
   ArmTarget arm_target_;

@@ -38,15 +38,19 @@ std::string BuildSceneXml(const std::string& hand_mjcf, const model::ObjectModel
 
   std::ostringstream scene;
   scene.precision(9);
-  scene << "\n  <size njmax=\"6000\" nconmax=\"1500\"/>\n  <asset>\n";
+  // MuJoCo 2.2 allocates njmax x njmax dense constraint matrices and clears them every step:
+  // keep njmax to what the hand and an object can need (condim 3: 4 rows per contact).
+  scene << "\n  <size njmax=\"800\" nconmax=\"200\"/>\n  <asset>\n";
   for (size_t i = 0; i < object.convex_parts.size(); ++i) {
     scene << "    <mesh name=\"object_part_" << i << "\" vertex=\"";
     AppendVertices(scene, object.convex_parts[i]);
     scene << "\"/>\n";
   }
   scene << "  </asset>\n  <worldbody>\n";
-  scene << "    <geom name=\"" << kTableGeom << "\" type=\"box\" size=\"0.6 0.6 0.02\" "
-        << "pos=\"0 0 -0.02\" friction=\"0.6 0.005 0.0001\" " << kSceneCollision << "/>\n";
+  // The table top is a plane: a mesh resting on a box geom gets a single contact point in
+  // MuJoCo 2.2 and creeps across it, while a plane gives it a stable contact patch.
+  scene << "    <geom name=\"" << kTableGeom << "\" type=\"plane\" size=\"0.6 0.6 0.01\" "
+        << "friction=\"0.6 0.005 0.0001\" " << kSceneCollision << "/>\n";
   const double half = 0.5 * object_pose.theta_rad;
   scene << "    <body name=\"" << kObjectBody << "\" pos=\"" << object_pose.x_m << ' '
         << object_pose.y_m << " 0\" quat=\"" << std::cos(half) << " 0 0 " << std::sin(half)

@@ -27,9 +27,10 @@ model::ObjectModel FixedBox() {
 
 TEST(MujocoWorldTest, GuardedMoveStopsAtFirstContactOnTheFaceItTouched) {
   const model::ObjectModel box = FixedBox();
-  // Palm at mid-height, approaching the box's -x face (x = -0.05) along +x; the fingertips
-  // lead the hand and meet the face first.
-  const model::Wrt wrt = testing::StraightWrt("push_x", {-0.30, 0, 0.05}, {0.0, 0, 0.05},
+  // Approaching the box's -x face (x = -0.05) along +x with finger 3 up: fingers 1 and 2 hang
+  // 5 cm below the palm, at the box's mid-height, and their tips lead the hand to the face;
+  // finger 3 passes above the box.
+  const model::Wrt wrt = testing::StraightWrt("push_x", {-0.30, 0, 0.10}, {0.0, 0, 0.10},
                                               {1, 0, 0}, {0, 0, 1});
   MujocoWorld world(box, Hand(), TablePose{0.1, 0.05, 0.0}, 7);
   const estimation::Observation observation = world.Execute(wrt, TablePose{0.1, 0.05, 0.0});

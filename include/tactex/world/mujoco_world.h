@@ -19,7 +19,9 @@ namespace tactex::world {
 /// experiments use; every number is in SI units.
 struct MujocoWorldOptions {
   double timestep_s = 0.002;
-  double arm_speed_mps = 0.10;         ///< Palm speed along a guarded move.
+  double arm_speed_mps = 0.10;         ///< Palm speed along the WRT's own waypoints.
+  double transit_speed_mps = 0.30;     ///< Palm speed from the start to above the first waypoint.
+  double descent_speed_mps = 0.20;     ///< Palm speed from there down to the first waypoint.
   double arm_turn_speed_radps = 0.8;   ///< Palm turning speed along a guarded move.
   double finger_speed_radps = 1.2;     ///< Flexion speed while closing.
   double transit_height_m = 0.35;      ///< The start pose's height and the transit height.
