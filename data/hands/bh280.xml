@@ -20,7 +20,7 @@
     spread 0 their 50 mm knuckles run toward -y and they flex toward +y; at spread pi/2 they
     face each other across x. Finger 3 is fixed at y = +0.05 and flexes toward -y.
   - Per finger i: medial link 70 mm (joint fi_flex, 0..140 deg), distal link 56 mm to the end
-    of the tip (joint fi_distal = 0.698 rad + fi_flex / 3, a joint equality), and the tip
+    of the tip (joint fi_distal = fi_flex / 3, 0..47 deg, a joint equality), and the tip
     body fi_tip (no joint, 1 g) with cylinder geom fi_tip_geom (r 11 mm) and site
     fi_tip_site at its origin, read by the force/torque sensors fi_tip_force, fi_tip_torque.
   - Binary pads: box sites palm_pad, fi_medial_pad, fi_distal_pad, each with a touch sensor
@@ -28,6 +28,11 @@
     than the pad geom it covers and lies on the pad's body. The pads cover only the palm's
     front face and the inner faces of the medial and distal links: the backs and sides of
     the links and the knuckles carry no sensor, and a contact there reads nothing.
+  - The fingertips are straight at zero flexion, as on the real BH8-280 (fingertip 0..48 deg,
+    coupled at about 1/3 of the 0..140 deg proximal flexion): distal = flex / 3, 0..47 deg.
+    DESIGN.md's "fixed offset near 40 deg" was tried and made the open hand a claw (opposed
+    fingertips ~2 cm apart 14 cm in front of the palm) that could not admit the paper's
+    objects (a 6.8 cm can, a 6 cm wide box).
 
   Collision convention (what the scene must use):
   - every hand geom has contype="1" conaffinity="2" (the bh280 default class), so hand
@@ -46,9 +51,9 @@
   The timestep is left to the scene (the hand is stable at 0.002 s and below). The scene
   is expected to cancel the hand's own weight with qfrc_applied = qfrc_bias on the hand's
   dofs (the free joint's six and the fingers'); the free joint has no damping, so the
-  scene's servo supplies it. The finger joints' qpos0 is zero, which is off the distal
-  coupling: set each fi_distal to 0.698 + fi_flex / 3 when resetting (otherwise the
-  equality pulls it there within ~0.1 s).
+  scene's servo supplies it. The finger joints' qpos0 is zero, which is on the distal
+  coupling (straight fingertips at zero flexion); when resetting to another flexion set each
+  fi_distal to fi_flex / 3 (otherwise the equality pulls it there within ~0.1 s).
 -->
 <mujoco model="bh280">
   <compiler angle="radian"/>
@@ -111,7 +116,7 @@
                   size="0.012 0.026 0.0025"/>
             <body name="f1_distal" pos="0 0 0.07">
               <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.3e-5 1.4e-5 3.2e-6"/>
-              <joint name="f1_distal" class="bh280_distal" axis="-1 0 0" range="0 1.6"/>
+              <joint name="f1_distal" class="bh280_distal" axis="-1 0 0" range="0 0.85"/>
               <geom name="f1_distal_geom" type="box" pos="0 0 0.0225" size="0.0115 0.009 0.0225"/>
               <geom name="f1_distal_pad_geom" class="bh280_pad_geom" pos="0 0.0105 0.023"
                     size="0.010 0.0015 0.015"/>
@@ -143,7 +148,7 @@
                   size="0.012 0.026 0.0025"/>
             <body name="f2_distal" pos="0 0 0.07">
               <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.3e-5 1.4e-5 3.2e-6"/>
-              <joint name="f2_distal" class="bh280_distal" axis="-1 0 0" range="0 1.6"/>
+              <joint name="f2_distal" class="bh280_distal" axis="-1 0 0" range="0 0.85"/>
               <geom name="f2_distal_geom" type="box" pos="0 0 0.0225" size="0.0115 0.009 0.0225"/>
               <geom name="f2_distal_pad_geom" class="bh280_pad_geom" pos="0 0.0105 0.023"
                     size="0.010 0.0015 0.015"/>
@@ -175,7 +180,7 @@
                   size="0.012 0.026 0.0025"/>
             <body name="f3_distal" pos="0 0 0.07">
               <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.3e-5 1.4e-5 3.2e-6"/>
-              <joint name="f3_distal" class="bh280_distal" axis="-1 0 0" range="0 1.6"/>
+              <joint name="f3_distal" class="bh280_distal" axis="-1 0 0" range="0 0.85"/>
               <geom name="f3_distal_geom" type="box" pos="0 0 0.0225" size="0.0115 0.009 0.0225"/>
               <geom name="f3_distal_pad_geom" class="bh280_pad_geom" pos="0 0.0105 0.023"
                     size="0.010 0.0015 0.015"/>
@@ -196,10 +201,11 @@
   <equality>
     <!-- Both spread joints read the same angle; their axes (+z, -z) make them mirror. -->
     <joint name="bh280_spread_coupling" joint1="f2_spread" joint2="f1_spread" polycoef="0 1 0 0 0"/>
-    <!-- Distal = 40 deg + proximal / 3 (the BH8-280's breakaway-free coupling). -->
-    <joint name="bh280_f1_distal_coupling" joint1="f1_distal" joint2="f1_flex" polycoef="0.698132 0.333333 0 0 0"/>
-    <joint name="bh280_f2_distal_coupling" joint1="f2_distal" joint2="f2_flex" polycoef="0.698132 0.333333 0 0 0"/>
-    <joint name="bh280_f3_distal_coupling" joint1="f3_distal" joint2="f3_flex" polycoef="0.698132 0.333333 0 0 0"/>
+    <!-- Distal = proximal / 3, straight at zero flexion (the BH8-280's breakaway-free
+         coupling; its fingertips are straight when open). -->
+    <joint name="bh280_f1_distal_coupling" joint1="f1_distal" joint2="f1_flex" polycoef="0 0.333333 0 0 0"/>
+    <joint name="bh280_f2_distal_coupling" joint1="f2_distal" joint2="f2_flex" polycoef="0 0.333333 0 0 0"/>
+    <joint name="bh280_f3_distal_coupling" joint1="f3_distal" joint2="f3_flex" polycoef="0 0.333333 0 0 0"/>
   </equality>
 
   <actuator>

@@ -31,7 +31,7 @@ constexpr double kKnuckleLengthM = 0.05;  // spread axis to flex axis, along -y 
 constexpr double kFlexHeightM = 0.03;     // flex axis above the knuckle origin
 constexpr double kMedialLengthM = 0.07;   // flex axis to distal axis
 constexpr double kDistalToTipM = 0.045;   // distal axis to the tip site (cylinder axis)
-constexpr double kDistalOffsetRad = 0.698132;
+constexpr double kDistalOffsetRad = 0.0;  // straight fingertips at zero flexion
 constexpr double kDistalRatio = 0.333333;
 
 std::filesystem::path HandPath() {
@@ -45,7 +45,7 @@ const HandModel& Hand() {
 
 // Tip site in the knuckle frame: the finger lies in the knuckle's y-z plane and flexes
 // toward +y; the medial link points along (0, sin φ, cos φ), the distal along
-// (0, sin(φ + δ), cos(φ + δ)) with δ = 40° + φ / 3.
+// (0, sin(φ + δ), cos(φ + δ)) with δ = φ / 3.
 Eigen::Vector3d TipInKnuckle(double flex_rad) {
   const double distal = kDistalOffsetRad + kDistalRatio * flex_rad;
   return Eigen::Vector3d(0.0,
@@ -119,16 +119,16 @@ class TempFile {
 TEST(HandModelTest, FingertipsAtZeroFlexAndSpreadMatchTheLinkLengths) {
   const HandModel& hand = Hand();
   HandConfiguration config;
-  // φ = 0, δ = 40°: tip at y = -0.05 + 0.045 sin 40° = -0.021075,
-  // z = 0.003 + 0.03 + 0.07 + 0.045 cos 40° = 0.137472 (finger 3 mirrored in y).
-  const Eigen::Vector3d expected1(0.025, -0.021075, 0.137472);
-  EXPECT_TRUE(TipInKnuckle(0.0).isApprox(Eigen::Vector3d(0, -0.021075, 0.134472), 1e-5));
+  // φ = 0, δ = 0 (the finger straight along +z): tip at y = -0.05 + 0.07 sin 0 + 0.045 sin 0
+  // = -0.05, z = 0.003 + 0.03 + 0.07 + 0.045 = 0.148 (finger 3 mirrored in y).
+  const Eigen::Vector3d expected1(0.025, -0.05, 0.148);
+  EXPECT_TRUE(TipInKnuckle(0.0).isApprox(Eigen::Vector3d(0, -0.05, 0.145), 1e-5));
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger1).isApprox(expected1, 1e-5))
       << hand.FingertipPosition(config, Finger::kFinger1).transpose();
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger2)
-                  .isApprox(Eigen::Vector3d(-0.025, -0.021075, 0.137472), 1e-5));
+                  .isApprox(Eigen::Vector3d(-0.025, -0.05, 0.148), 1e-5));
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger3)
-                  .isApprox(Eigen::Vector3d(0.0, 0.021075, 0.137472), 1e-5));
+                  .isApprox(Eigen::Vector3d(0.0, 0.05, 0.148), 1e-5));
 }
 
 TEST(HandModelTest, AtNinetyDegreeSpreadFingersOneAndTwoFaceEachOtherAcrossX) {
@@ -136,15 +136,16 @@ TEST(HandModelTest, AtNinetyDegreeSpreadFingersOneAndTwoFaceEachOtherAcrossX) {
   HandConfiguration config;
   config.spread_rad = 90 * kDeg;
   config.flex_rad = {90 * kDeg, 90 * kDeg, 0.0};
-  // φ = 90°, δ = 70°: in the knuckle frame y = -0.05 + 0.07 + 0.045 sin 160° = 0.035391,
-  // z = 0.03 + 0.045 cos 160° = -0.012286. Finger 1 turns by +90° about z (knuckle -y →
-  // hand +x, flexing toward -x), finger 2 by -90°.
+  // φ = 90°, δ = 30°: in the knuckle frame y = -0.05 + 0.07 + 0.045 sin 120° = 0.058971,
+  // z = 0.03 + 0.045 cos 120° = 0.0075. Finger 1 turns by +90° about z (knuckle -y →
+  // hand +x, flexing toward -x), finger 2 by -90°: finger 1's tip is at
+  // x = 0.025 - 0.058971 = -0.033971, z = 0.003 + 0.0075 = 0.0105.
   const Eigen::Vector3d tip = TipInKnuckle(90 * kDeg);
-  EXPECT_NEAR(tip.y(), 0.035391, 1e-5);
-  EXPECT_NEAR(tip.z(), -0.012286, 1e-5);
+  EXPECT_NEAR(tip.y(), 0.058971, 1e-5);
+  EXPECT_NEAR(tip.z(), 0.0075, 1e-5);
   const Eigen::Vector3d expected1 = kKnuckle1 + Rz(90 * kDeg) * tip;
   const Eigen::Vector3d expected2 = kKnuckle2 + Rz(-90 * kDeg) * tip;
-  EXPECT_TRUE(expected1.isApprox(Eigen::Vector3d(-0.010391, 0.0, -0.009286), 1e-4));
+  EXPECT_TRUE(expected1.isApprox(Eigen::Vector3d(-0.033971, 0.0, 0.0105), 1e-4));
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger1).isApprox(expected1, 1e-5))
       << hand.FingertipPosition(config, Finger::kFinger1).transpose();
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger2).isApprox(expected2, 1e-5))
@@ -166,22 +167,22 @@ TEST(HandModelTest, FingerThreeAtFortyFiveDegreesFlexesTowardMinusY) {
   const HandModel& hand = Hand();
   HandConfiguration config;
   config.flex_rad = {0.0, 0.0, 45 * kDeg};
-  // φ = 45°, δ = 55°: knuckle frame y = -0.05 + 0.07 sin 45° + 0.045 sin 100° = 0.043814,
-  // z = 0.03 + 0.07 cos 45° + 0.045 cos 100° = 0.071683; turned by π about z.
-  const Eigen::Vector3d expected(0.0, -0.043814, 0.003 + 0.071683);
+  // φ = 45°, δ = 15°: knuckle frame y = -0.05 + 0.07 sin 45° + 0.045 sin 60° = 0.038469,
+  // z = 0.03 + 0.07 cos 45° + 0.045 cos 60° = 0.101997; turned by π about z.
+  const Eigen::Vector3d expected(0.0, -0.038469, 0.003 + 0.101997);
   EXPECT_TRUE((kKnuckle3 + Rz(kPi) * TipInKnuckle(45 * kDeg)).isApprox(expected, 1e-5));
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger3).isApprox(expected, 1e-5))
       << hand.FingertipPosition(config, Finger::kFinger3).transpose();
   // The other fingers did not move.
   EXPECT_TRUE(hand.FingertipPosition(config, Finger::kFinger1)
-                  .isApprox(Eigen::Vector3d(0.025, -0.021075, 0.137472), 1e-5));
+                  .isApprox(Eigen::Vector3d(0.025, -0.05, 0.148), 1e-5));
 }
 
 TEST(HandModelTest, DistalJointFollowsTheCoupling) {
   const HandModel& hand = Hand();
-  EXPECT_NEAR(hand.DistalAngle(0.0), 40 * kDeg, 1e-5);
-  EXPECT_NEAR(hand.DistalAngle(90 * kDeg), 70 * kDeg, 1e-5);
-  EXPECT_NEAR(hand.DistalAngle(140 * kDeg), (40 + 140.0 / 3) * kDeg, 1e-5);
+  EXPECT_NEAR(hand.DistalAngle(0.0), 0.0, 1e-5);  // straight fingertips when open
+  EXPECT_NEAR(hand.DistalAngle(90 * kDeg), 30 * kDeg, 1e-5);
+  EXPECT_NEAR(hand.DistalAngle(140 * kDeg), 140.0 / 3 * kDeg, 1e-5);
   EXPECT_NEAR(hand.max_flex_rad(), 140 * kDeg, 1e-6);
   EXPECT_NEAR(hand.max_spread_rad(), kPi, 1e-6);
 
@@ -191,8 +192,7 @@ TEST(HandModelTest, DistalJointFollowsTheCoupling) {
   const std::vector<Eigen::Isometry3d> poses = hand.LinkPoses(config);
   const Eigen::Isometry3d distal_in_medial =
       poses[hand.LinkIndex("f1_medial")].inverse() * poses[hand.LinkIndex("f1_distal")];
-  EXPECT_NEAR(Eigen::AngleAxisd(distal_in_medial.linear()).angle(), 60 * kDeg / 3 + 40 * kDeg,
-              1e-5);
+  EXPECT_NEAR(Eigen::AngleAxisd(distal_in_medial.linear()).angle(), 60 * kDeg / 3, 1e-5);
   EXPECT_TRUE(distal_in_medial.translation().isApprox(Eigen::Vector3d(0, 0, kMedialLengthM), 1e-9));
 }
 
@@ -213,13 +213,13 @@ TEST(HandModelTest, LinkPosesFollowTheHandInWorld) {
         << hand.links()[i].name;
   }
 
-  // Finger 3 at zero flexion with the hand at T(0.1, 0.2, 0.3) Rz(90°): the tip (0, 0.021075,
-  // 0.137472) in the hand goes to (0.1 - 0.021075, 0.2, 0.3 + 0.137472).
+  // Finger 3 at zero flexion with the hand at T(0.1, 0.2, 0.3) Rz(90°): the tip (0, 0.05,
+  // 0.148) in the hand goes to (0.1 - 0.05, 0.2, 0.3 + 0.148).
   HandConfiguration turned;
   turned.hand_in_world =
       Eigen::Translation3d(0.1, 0.2, 0.3) * Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ());
   EXPECT_TRUE(hand.FingertipPosition(turned, Finger::kFinger3)
-                  .isApprox(Eigen::Vector3d(0.078925, 0.2, 0.437472), 1e-5));
+                  .isApprox(Eigen::Vector3d(0.05, 0.2, 0.448), 1e-5));
 }
 
 TEST(HandModelTest, LinkPosesAgreeWithMujocoKinematics) {
@@ -669,7 +669,7 @@ const char* const kTouchSensors[7] = {"palm_pad",      "f1_medial_pad", "f1_dist
                                       "f3_distal_pad"};
 
 // The box sits 1 mm off finger 1's medial link, over its upper part (clear of the knuckle
-// below and the inward-bent distal link above), and the anchor moves 3 mm toward it along y
+// below and the distal link above), and the anchor moves 3 mm toward it along y
 // over 200 steps, so the weld presses the link ~2 mm into it.
 constexpr double kGapM = 0.001;
 constexpr double kPushM = 0.003;
