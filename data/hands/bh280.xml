@@ -167,7 +167,9 @@
              +y to the flex axis at y = +0.05 and it flexes toward -y. -->
         <body name="f3_knuckle" pos="0 0 0.003" quat="0 0 0 1">
           <inertial pos="0 -0.03 0.015" mass="0.06" diaginertia="2.7e-5 1.1e-5 2.2e-5"/>
-          <geom name="f3_knuckle_geom" type="box" pos="0 -0.031 0.009" size="0.0125 0.031 0.009"/>
+          <!-- Finger 3 has no spread: its knuckle is a short fixed block at the palm's edge,
+               leaving the palm pad open between the knuckles of fingers 1 and 2. -->
+          <geom name="f3_knuckle_geom" type="box" pos="0 -0.05 0.009" size="0.0125 0.014 0.009"/>
           <geom name="f3_knuckle_hub_geom" type="cylinder" fromto="-0.0125 -0.05 0.03 0.0125 -0.05 0.03"
                 size="0.012"/>
           <body name="f3_medial" pos="0 -0.05 0.03">

@@ -52,10 +52,11 @@ TEST(MujocoWorldTest, GuardedMoveStopsAtFirstContactOnTheFaceItTouched) {
 }
 
 TEST(MujocoWorldTest, PadContactReportsThePadCentre) {
-  // A narrow post passes between the open fingers and meets the palm pad from below.
+  // A narrow post, taller than the fingers are long, passes between the open fingers and
+  // meets the palm pad from below.
   const model::ObjectModel post =
-      testing::BoxObject("post", Eigen::Vector3d(0.008, 0.008, 0.075), 80.0);
-  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.30}, {0, 0, 0.10}, {0, 0, -1},
+      testing::BoxObject("post", Eigen::Vector3d(0.008, 0.008, 0.125), 80.0);
+  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.40}, {0, 0, 0.20}, {0, 0, -1},
                                               {0, 1, 0});
   MujocoWorld world(post, Hand(), TablePose{0.0, 0.0, 0.0}, 3);
   const estimation::Observation observation = world.Execute(wrt, TablePose{0.0, 0.0, 0.0});
@@ -72,8 +73,11 @@ TEST(MujocoWorldTest, PadContactReportsThePadCentre) {
     EXPECT_FALSE(reading.normal_measured);
     EXPECT_GT(reading.normal_world.z(), 0.9);  // the post's top faces up, toward the palm
   }
-  EXPECT_TRUE(found) << "the palm pad did not fire";
-  EXPECT_NEAR(arm.stop.hand_in_world.translation().z(), 0.15, 0.01);
+  std::string fired;
+  for (const auto& reading : arm.contacts) fired += Hand().sensors()[reading.sensor].name + " ";
+  EXPECT_TRUE(found) << "the palm pad did not fire; fired: " << fired << "; palm stopped at z "
+                     << arm.stop.hand_in_world.translation().z();
+  EXPECT_NEAR(arm.stop.hand_in_world.translation().z(), 0.25, 0.01);
 }
 
 TEST(MujocoWorldTest, ContactOnAnUnsensedSurfaceProducesNoReading) {

@@ -24,8 +24,8 @@ struct MujocoWorldOptions {
   double descent_speed_mps = 0.20;     ///< Palm speed from there down to the first waypoint.
   double arm_turn_speed_radps = 0.8;   ///< Palm turning speed along a guarded move.
   double finger_speed_radps = 1.2;     ///< Flexion speed while closing.
-  double transit_height_m = 0.35;      ///< The start pose's height and the transit height.
-  Eigen::Vector3d start_position_m = Eigen::Vector3d(0.0, -0.30, 0.35);
+  double transit_height_m = 0.45;  ///< Start and transit height: fingertips hang 16 cm lower.
+  Eigen::Vector3d start_position_m = Eigen::Vector3d(0.0, -0.30, 0.45);
   double pad_threshold_n = 0.3;        ///< A pad fires above this normal force.
   double fingertip_threshold_n = 0.3;  ///< A fingertip fires above this contact force.
   /// Simulated sensor noise (the real sensor's, smaller than the estimator's model σ).
