@@ -39,12 +39,24 @@ set(TACTEX_SOURCES
   src/model/hand_model.cc
   src/model/wrt.cc
   src/model/object_model.cc
+  # belief
+  src/belief/pose_grid.cc
+  src/belief/belief.cc
+  # estimation
+  src/estimation/observation_model.cc
+  src/estimation/transition_model.cc
+  src/estimation/filter.cc
+  # planning
+  src/planning/risk.cc
+  src/planning/policy.cc
   # world
   src/world/scene.cc
   src/world/workspace.cc
   src/world/mujoco_world.cc
   # io
   src/io/json.cc
+  # experiment
+  src/experiment/episode.cc
 )
 
 add_library(tactex ${TACTEX_SOURCES})

@@ -23,6 +23,18 @@ tactex_add_test_binary(tactex_model_tests
   model/wrt_test.cc
   model/object_model_test.cc
 )
+tactex_add_test_binary(tactex_belief_tests
+  belief/pose_grid_test.cc
+  belief/belief_test.cc
+)
+tactex_add_test_binary(tactex_estimation_tests
+  estimation/observation_model_test.cc
+  estimation/transition_model_test.cc
+  estimation/filter_test.cc
+)
+tactex_add_test_binary(tactex_planning_tests
+  planning/risk_test.cc
+)
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
   world/workspace_test.cc

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "tactex/experiment/episode.h"
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
@@ -155,6 +156,63 @@ int RunSimulate(const SimulateOptions& options) {
                 outcome.lifted ? "came up with the hand (lifted)" : "was not lifted");
   }
   std::printf("  (%.1f s simulated in %.0f ms)\n", truth.sim_seconds, wall_ms);
+  return 0;
+}
+
+int RunEpisode(const EpisodeOptions& options) {
+  experiment::EpisodeConfig config;
+  config.strategy = planning::ParseStrategy(options.strategy);
+  config.depth = options.depth;
+  config.uncertainty = experiment::Uncertainty::Parse(options.uncertainty);
+  config.target_success = options.target_success;
+  config.seed = options.seed;
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  const model::ObjectModel object = library.Load(options.object);
+  const model::HandModel hand = model::HandModel::LoadDefault();
+  bool cached = false;
+  const auto sdf_start = std::chrono::steady_clock::now();
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, &cached);
+  const double sdf_ms = std::chrono::duration<double, std::milli>(
+                            std::chrono::steady_clock::now() - sdf_start).count();
+  const experiment::EpisodeRunner runner(object, hand, sdf);
+  const experiment::EpisodeResult result = runner.Run(config);
+
+  if (options.json_path) {
+    nlohmann::json json = experiment::ToJson(result);
+    json["sdf_ms"] = sdf_ms;
+    io::WriteJson(json, *options.json_path);
+    if (*options.json_path == "-") return 0;
+  }
+  const experiment::Uncertainty& u = config.uncertainty;
+  std::printf("%s, %s, seed %llu: prior at %s with sigma %.1f cm, %.1f cm, %.0f deg\n",
+              object.name.c_str(), options.strategy.c_str(),
+              static_cast<unsigned long long>(config.seed), config.prior_mean.ToString().c_str(),
+              100 * u.sigma_x_m, 100 * u.sigma_y_m, RadToDeg(u.sigma_theta_rad));
+  std::printf("true pose %s; target success %.0f%% (risk threshold %.2f)%s\n",
+              result.true_pose.ToString().c_str(), 100 * config.target_success,
+              1 - config.target_success,
+              cached ? "" : "; built the object's distance field (cached for next time)");
+  std::printf("%-4s %-10s %-26s %-8s %-26s %6s %7s %8s %8s\n", "step", "wrt", "aimed at (m, m, deg)",
+              "contacts", "MAP after (m, m, deg)", "risk", "entropy", "select", "update");
+  for (size_t i = 0; i < result.steps.size(); ++i) {
+    const experiment::EpisodeStep& step = result.steps[i];
+    char at[40], map[40];
+    std::snprintf(at, sizeof(at), "%+.3f %+.3f %+6.1f", step.at.x_m, step.at.y_m,
+                  RadToDeg(step.at.theta_rad));
+    std::snprintf(map, sizeof(map), "%+.3f %+.3f %+6.1f", step.map.x_m, step.map.y_m,
+                  RadToDeg(step.map.theta_rad));
+    std::printf("%-4zu %-10s %-26s %-8d %-26s %6.3f %7.2f %6.1fms %6.1fms%s%s\n", i + 1,
+                step.final_grasp ? "grasp+lift" : step.wrt.c_str(), at, step.num_contacts,
+                step.final_grasp ? "-" : map, step.risk, step.entropy, step.select_ms,
+                step.update_ms, step.feasible ? "" : "  (infeasible)",
+                step.explained ? "" : ("  (unexplained: " + step.recovery + ")").c_str());
+  }
+  std::printf("outcome: %s the goal region, %s, %d action%s (%.1f s)\n",
+              result.in_goal ? "inside" : "outside",
+              result.lifted ? "lifted" : "not lifted", result.actions,
+              result.actions == 1 ? "" : "s", result.wall_ms / 1000.0);
+  std::printf("%s\n", result.success ? "SUCCESS: the final grasp was in the goal region"
+                                      : "FAILURE: the final grasp was outside the goal region");
   return 0;
 }
 

@@ -30,4 +30,17 @@ struct SimulateOptions {
 };
 int RunSimulate(const SimulateOptions& options);
 
+/// `tactex episode`: one tactile localization and grasp episode in MuJoCo.
+struct EpisodeOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string object;
+  std::string strategy = "rrg-goal";
+  int depth = 1;
+  std::string uncertainty = "high";
+  double target_success = 0.9;
+  uint64_t seed = 1;
+  std::optional<std::string> json_path;
+};
+int RunEpisode(const EpisodeOptions& options);
+
 }  // namespace tactex::cli

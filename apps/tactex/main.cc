@@ -37,6 +37,24 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--json", simulate.json_path, "Write the result as JSON to FILE, or - for stdout");
   simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
 
+  cli::EpisodeOptions episode;
+  CLI::App* episode_cmd = app.add_subcommand(
+      "episode",
+      "Localize an object by touch and grasp it: a true pose is drawn from the prior, the\n"
+      "policy acts in MuJoCo, and each step shows the belief's MAP, risk and entropy");
+  episode_cmd->add_option("--object", episode.object, "Object name (see `tactex objects`)")
+      ->required();
+  episode_cmd->add_option("--strategy", episode.strategy, "open-loop or rrg-goal (default rrg-goal)");
+  episode_cmd->add_option("--depth", episode.depth, "Lookahead depth for rrg-info (default 1)");
+  episode_cmd->add_option("--uncertainty", episode.uncertainty,
+                          "Prior: low (1 cm, 1 cm, 3 deg), high (5 cm, 5 cm, 30 deg), or "
+                          "SX_CM,SY_CM,STHETA_DEG (default high)");
+  episode_cmd->add_option("--target-success", episode.target_success,
+                          "Stop touching once the estimated success exceeds P (default 0.9)");
+  episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise");
+  episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
+  episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -55,6 +73,7 @@ int main(int argc, char** argv) {
       if (!at_text.empty()) simulate.at = geometry::ParseTablePose(at_text, "--at");
       return cli::RunSimulate(simulate);
     }
+    if (*episode_cmd) return cli::RunEpisode(episode);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

@@ -1,0 +1,182 @@
+// One full belief update on the power drill (data/objects/power_drill) from the high-
+// uncertainty prior (σ 5 cm, 5 cm, 30°) on the default 31 × 31 × 25 grid, for a contact
+// observation and for a no-contact one, with the default FilterConfig (2 threads). The
+// drill's SDF is 2.5 mm (geometry::SdfOptions' default), loaded from the disk cache.
+//
+// The observations are built by hand, as proprioception and the sensors would report them:
+// - contact: the hand palm-down (finger 3 toward +x) descends over the drill's barrel at
+//   x = 0.04 from 60 cm until finger 3's tip touches the barrel's top (z = 0.25); finger 3
+//   stays, fingers 1 and 2 close fully without touching;
+// - no contact: the same hand descends 13 cm behind the drill (palm x = −0.13) to 20 cm,
+//   its fingertips down beside the battery pack, and closes its fingers on nothing.
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tactex/belief/belief.h"
+#include "tactex/estimation/filter.h"
+#include "tactex/estimation/observation.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+
+namespace tactex::estimation {
+namespace {
+
+namespace fs = std::filesystem;
+using geometry::TablePose;
+using model::HandConfiguration;
+
+struct DrillScene {
+  model::HandModel hand;
+  model::ObjectModel drill;
+  geometry::SignedDistanceField sdf;
+  std::unique_ptr<Filter> filter;
+};
+
+const DrillScene& Scene() {
+  static const DrillScene* scene = [] {
+    auto* s = new DrillScene{model::HandModel::LoadDefault(),
+                             model::LoadObject(fs::path(TACTEX_DATA_DIR) / "objects" / "power_drill"),
+                             {}, nullptr};
+    s->sdf = geometry::SignedDistanceField::LoadOrBuild(s->drill.mesh, geometry::SdfOptions{},
+                                                        geometry::DefaultCacheDir());
+    s->filter = std::make_unique<Filter>(s->hand, s->drill, s->sdf);
+    return s;
+  }();
+  return *scene;
+}
+
+// Palm down (approach −z), finger 3 toward +x, palm centre at `palm`.
+HandConfiguration PalmDown(const Eigen::Vector3d& palm, double flex_rad = 0.0) {
+  HandConfiguration config;
+  config.hand_in_world.linear().col(0) = Eigen::Vector3d::UnitY();
+  config.hand_in_world.linear().col(1) = Eigen::Vector3d::UnitX();
+  config.hand_in_world.linear().col(2) = -Eigen::Vector3d::UnitZ();
+  config.hand_in_world.translation() = palm;
+  config.flex_rad = {flex_rad, flex_rad, flex_rad};
+  return config;
+}
+
+// The lowest point of the hand's samples.
+double LowestZ(const model::HandModel& hand, const HandConfiguration& config) {
+  const std::vector<Eigen::Isometry3d> links = hand.LinkPoses(config);
+  double lowest = 1e9;
+  for (const model::SurfaceSample& sample : hand.surface_samples()) {
+    lowest = std::min(lowest, (links[sample.link] * sample.point_in_link).z());
+  }
+  return lowest;
+}
+
+// An observation: the palm descends at (x, y) from z = 0.60 until its lowest point is at
+// `lowest_z`, sampled every 5 mm; then the fingers in `closing` close fully (sampled every
+// 0.05 rad) and the others stay.
+Observation Descend(const model::HandModel& hand, double x, double y, double lowest_z,
+                    const std::vector<ContactReading>& arm_contacts, std::vector<int> closing) {
+  HandConfiguration stop = PalmDown({x, y, 0.60});
+  stop.hand_in_world.translation().z() += lowest_z - LowestZ(hand, stop);
+  Observation o;
+  for (int m = 0; m < kNumMotions; ++m) o.motions[m].motion = static_cast<Motion>(m);
+  MotionObservation& arm = o.motions[0];
+  for (double z = 0.60; z > stop.hand_in_world.translation().z(); z -= 0.005) {
+    arm.swept_path.push_back(PalmDown({x, y, z}));
+  }
+  arm.swept_path.push_back(stop);
+  arm.stop = stop;
+  arm.contacts = arm_contacts;
+  for (int f = 0; f < model::kNumFingers; ++f) {
+    MotionObservation& finger = o.motions[f + 1];
+    finger.swept_path.push_back(stop);
+    if (std::find(closing.begin(), closing.end(), f) != closing.end()) {
+      for (double flex = 0.05; flex < hand.max_flex_rad(); flex += 0.05) {
+        HandConfiguration c = stop;
+        c.flex_rad[f] = flex;
+        finger.swept_path.push_back(c);
+      }
+      HandConfiguration closed = stop;
+      closed.flex_rad[f] = hand.max_flex_rad();
+      finger.swept_path.push_back(closed);
+    } else {
+      finger.swept_path.push_back(stop);  // Touching already: it does not move.
+    }
+    finger.stop = finger.swept_path.back();
+  }
+  return o;
+}
+
+Observation ContactObservation(const model::HandModel& hand) {
+  Observation probe = Descend(hand, 0.04, 0.0, 0.25, {}, {});
+  const Eigen::Vector3d tip = hand.FingertipPosition(probe.motions[0].stop, model::Finger::kFinger3);
+  ContactReading reading;
+  reading.sensor = hand.SensorIndex("f3_tip_site");
+  reading.kind = model::SensorKind::kFingertip;
+  reading.location_world = {tip.x(), tip.y(), 0.25};
+  reading.normal_world = Eigen::Vector3d::UnitZ();
+  reading.normal_measured = true;
+  return Descend(hand, 0.04, 0.0, 0.25, {reading}, {0, 1});
+}
+
+Observation NoContactObservation(const model::HandModel& hand) {
+  return Descend(hand, -0.13, 0.0, 0.04, {}, {0, 1, 2});
+}
+
+belief::Belief HighUncertaintyPrior() {
+  const TablePose mean{0, 0, 0};
+  const double sx = 0.05, sy = 0.05, st = geometry::DegToRad(30);
+  return belief::Belief::FromGaussian(mean, sx, sy, st,
+                                      belief::PoseGrid::ForPrior(mean, sx, sy, st));
+}
+
+void RunUpdate(benchmark::State& state, const Observation& observation) {
+  const DrillScene& scene = Scene();
+  const belief::Belief prior = HighUncertaintyPrior();
+  const model::Wrt& wrt = scene.drill.FindWrt("sweep");
+  double transition_ms = 0.0, observation_ms = 0.0;
+  int runs = 0;
+  UpdateResult last{.belief = prior};
+  for (auto _ : state) {
+    last = scene.filter->Update(prior, wrt, prior.Map(), observation);
+    transition_ms += last.transition_ms;
+    observation_ms += last.observation_ms;
+    ++runs;
+    benchmark::DoNotOptimize(last);
+  }
+  state.counters["transition_ms"] = transition_ms / runs;
+  state.counters["observation_ms"] = observation_ms / runs;
+  state.counters["cells"] = last.num_cells_evaluated;
+  state.counters["terms"] = last.num_terms;
+  state.counters["explained"] = last.explained;
+  state.counters["belief_bytes"] = static_cast<double>(prior.memory_bytes());
+  state.counters["posterior_entropy"] = last.belief.Entropy();
+}
+
+void BM_FilterUpdateDrillContact(benchmark::State& state) {
+  RunUpdate(state, ContactObservation(Scene().hand));
+}
+BENCHMARK(BM_FilterUpdateDrillContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FilterUpdateDrillNoContact(benchmark::State& state) {
+  RunUpdate(state, NoContactObservation(Scene().hand));
+}
+BENCHMARK(BM_FilterUpdateDrillNoContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The transition alone, for a contact observation (the stay and bump mixture).
+void BM_TransitionDrillContact(benchmark::State& state) {
+  const DrillScene& scene = Scene();
+  const belief::Belief prior = HighUncertaintyPrior();
+  const Observation observation = ContactObservation(scene.hand);
+  const model::Wrt& wrt = scene.drill.FindWrt("sweep");
+  for (auto _ : state) {
+    TransitionResult result = scene.filter->transition_model().Apply(prior, wrt, prior.Map(), observation);
+    benchmark::DoNotOptimize(result);
+  }
+}
+BENCHMARK(BM_TransitionDrillContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace tactex::estimation

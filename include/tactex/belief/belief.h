@@ -1,0 +1,88 @@
+#pragma once
+
+#include <array>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "tactex/belief/pose_grid.h"
+#include "tactex/geometry/table_pose.h"
+
+namespace tactex::belief {
+
+/// The belief state b: a multinomial distribution over the cells of a PoseGrid (the paper,
+/// sections III-A and IV). Probabilities are doubles, non-negative, and sum to 1; every
+/// constructor normalizes. A cell stands for its canonical pose (PoseGrid::CanonicalPose).
+/// A value type: copies are deep, and a default belief (31 × 31 × 25 cells) takes 192 kB.
+class Belief {
+ public:
+  /// The uniform belief over `grid`.
+  explicit Belief(PoseGrid grid);
+
+  /// A belief from unnormalized weights, one per cell, in PoseGrid index order.
+  /// @throws tactex::Error when the size is not grid.num_cells(), a weight is negative or
+  /// not finite, or all weights are zero.
+  Belief(PoseGrid grid, std::vector<double> weights);
+
+  /// The discretized Gaussian prior (the paper, section V): each cell gets the mass of the
+  /// axis-aligned Gaussian N(mean, diag(σx², σy², σθ²)) over the cell (products of normal
+  /// CDF differences, exact for the separable density), θ taken as a wrapped normal (the
+  /// images ±2π, ±4π are added), then normalized over the grid.
+  /// @throws tactex::Error when a sigma is not finite and > 0 or the mean is not finite.
+  static Belief FromGaussian(const geometry::TablePose& mean, double sigma_x_m, double sigma_y_m,
+                             double sigma_theta_rad, const PoseGrid& grid);
+
+  const PoseGrid& grid() const { return grid_; }
+  int num_cells() const { return grid_.num_cells(); }
+  std::span<const double> probabilities() const { return probabilities_; }
+  double probability(int index) const { return probabilities_[index]; }
+
+  /// The index of the most probable cell; ties go to the lowest index.
+  int MapIndex() const;
+  /// ŵ(b): the MAP cell's canonical pose (the paper, section III-C.1).
+  geometry::TablePose Map() const;
+
+  /// The marginal distribution along one axis: count(axis) probabilities summing to 1.
+  std::vector<double> Marginal(Axis axis) const;
+
+  /// The mean of the canonical poses: arithmetic in x and y, circular in θ (the direction
+  /// of Σ b(s) (cos θ_s, sin θ_s); 0 when that sum vanishes).
+  geometry::TablePose Mean() const;
+
+  /// Per-axis variance of the canonical poses about Mean(): m² for x and y; for θ, rad², the
+  /// mean squared wrapped deviation Σ b(s) wrap(θ_s − θ̄)², which equals the ordinary
+  /// variance for a belief narrower than the circle and stays ≤ π² when it is not. The
+  /// within-cell spread (w²/12 per axis) is not included.
+  std::array<double, kNumAxes> Variance() const;
+
+  /// Shannon entropy −Σ b(s) log b(s) of the cell distribution, in nats.
+  double Entropy() const;
+
+  /// A pose drawn from the belief: a cell with probability b(s), then a point uniformly
+  /// within it (θ wrapped). Linear in the number of cells per call.
+  geometry::TablePose Sample(std::mt19937_64& rng) const;
+
+  /// The indices of cells with probability > `threshold`, increasing: the cells that carry
+  /// mass, which every estimator loop iterates over. Never empty: the MAP cell is always
+  /// included.
+  std::vector<int> Support(double threshold = BeliefConfig{}.support_threshold) const;
+
+  /// The belief moved onto another grid (a different centre, span or resolution), keeping
+  /// mass where it was: each old cell with mass is split into m_x · m_y · m_θ equal parts
+  /// at evenly spaced points, m_a = ceil(old width / new width) (1 when coarsening), and each
+  /// part goes to the new cell that contains it. This is the piecewise-constant density of
+  /// the old belief integrated over the new cells (approximately, at the sub-cell points),
+  /// and unlike a lookup at the new cell centres it never loses a narrow peak when
+  /// coarsening. Mass outside the new grid is dropped and the rest renormalized.
+  /// @throws tactex::Error when the new grid holds none of the belief's mass.
+  Belief Resample(const PoseGrid& new_grid) const;
+
+  /// Bytes held: the probabilities plus the object itself.
+  size_t memory_bytes() const { return sizeof(*this) + probabilities_.capacity() * sizeof(double); }
+
+ private:
+  PoseGrid grid_;
+  std::vector<double> probabilities_;
+};
+
+}  // namespace tactex::belief

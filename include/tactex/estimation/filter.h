@@ -1,0 +1,121 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tactex/belief/belief.h"
+#include "tactex/estimation/observation.h"
+#include "tactex/estimation/observation_model.h"
+#include "tactex/estimation/transition_model.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+#include "tactex/model/wrt.h"
+
+namespace tactex::estimation {
+
+/// Parameters of the filter: its two models and how it treats what they cannot explain.
+struct FilterConfig {
+  ObservationModelConfig observation;
+  TransitionModelConfig transition;
+  /// A cell explains an observation when every factor's residual (TermValues) is at most
+  /// this many σ there; an observation is explained when some cell with mass explains it.
+  double explain_sigmas = 4.0;
+  /// Cells at or below this probability (after the transition) are not evaluated and get
+  /// probability 0.
+  double support_threshold = belief::BeliefConfig{}.support_threshold;
+};
+
+/// How an update dealt with an observation that no cell explains.
+enum class Recovery {
+  kNone,          ///< Explained: the full likelihood was applied.
+  kDroppedTerms,  ///< Factors that no cell explains on its own were left out (dropped_terms).
+  kTempered,      ///< Still unexplained without them: the rest was tempered (`temper`).
+};
+std::string_view RecoveryName(Recovery recovery);  ///< "none", "dropped_terms", "tempered".
+
+/// A factor the update left out.
+struct DroppedTerm {
+  TermKind kind = TermKind::kContact;
+  Motion motion = Motion::kArm;
+  int contact = -1;  ///< Index into the motion's contacts, or -1 for its swept path.
+  int sensor = -1;
+  double min_residual_sigmas = 0.0;  ///< Its smallest residual over the cells with mass.
+};
+
+/// What Filter::Update did.
+struct UpdateResult {
+  belief::Belief belief;  ///< SE(b, a, o), normalized.
+  /// False when the observation was infeasible: nothing moved, the belief is unchanged.
+  bool applied = true;
+  /// log Σ_s' Pr(o | s', a) b̄(s') of the likelihood actually applied (after any recovery),
+  /// b̄ the predicted belief; in the model's units (Gaussian densities), so comparable
+  /// between cells and beliefs for one observation rather than between observations.
+  double log_evidence = 0.0;
+  /// Whether some cell with mass explained the whole observation (FilterConfig::explain_sigmas).
+  bool explained = true;
+  /// The smallest, over the cells with mass, of the largest factor residual there.
+  double best_residual_sigmas = 0.0;
+  Recovery recovery = Recovery::kNone;
+  std::vector<DroppedTerm> dropped_terms{};
+  /// The factor the remaining log-likelihood was multiplied by (1 unless kTempered).
+  double temper = 1.0;
+  /// One line saying what was unexplained and what was done; empty when explained.
+  std::string message{};
+  int num_cells_evaluated = 0;
+  int num_terms = 0;
+  /// Mass the transition pushed off the grid (dropped before renormalizing).
+  double transition_dropped_mass = 0.0;
+  /// Whether the belief moved to another grid (a widened re-orientation grid).
+  bool grid_changed = false;
+  double transition_ms = 0.0;
+  double observation_ms = 0.0;
+};
+
+/// The belief update SE(b, a, o)(s') ∝ Pr(o | s', a) Σ_s Pr(s' | s, a) b(s) (the paper,
+/// section III-B), with the observation model of IV-A.1 and the transition model of IV-B.
+///
+/// - An infeasible observation (Observation::feasible false) leaves the belief unchanged.
+/// - Goal and information WRTs: predict with the transition model, then weigh each cell with
+///   mass by the likelihood, as the formula reads.
+/// - Re-orientation WRTs: the contacts are sensed while grasping, before the object is
+///   turned, so the likelihood is applied first (at the pre-turn poses) and the transition
+///   after it.
+/// - Unexplained observations (no cell with mass has all residuals ≤ explain_sigmas, e.g. a
+///   contact 10 cm from every surface the belief allows, or on the table): first the factors
+///   that no cell explains even on its own are dropped; if the rest is still unexplained
+///   (factors each explainable, but by no single cell) it is tempered, multiplied by
+///   β = (k²/2) / min_s Σ_t z_t(s)²/2 so that the best cell's misfit is that of a single
+///   k-σ residual. Never NaN, never an empty belief; UpdateResult says what happened.
+///
+/// Holds references to the hand, object and SDF (which must outlive it). Immutable; Update
+/// may be called from several threads.
+class Filter {
+ public:
+  /// @throws tactex::Error as ObservationModel and TransitionModel, and when explain_sigmas
+  /// is not > 0 or support_threshold is negative.
+  Filter(const model::HandModel& hand, const model::ObjectModel& object,
+         const geometry::SignedDistanceField& sdf, FilterConfig config = {});
+
+  /// SE(b, a, o) for the action `wrt` parameterized at `at` that observed `observation`.
+  /// @throws tactex::Error for a malformed observation (see ObservationModel::Evaluate).
+  UpdateResult Update(const belief::Belief& belief, const model::Wrt& wrt,
+                      const geometry::TablePose& at, const Observation& observation) const;
+
+  const ObservationModel& observation_model() const { return observation_model_; }
+  const TransitionModel& transition_model() const { return transition_model_; }
+  const FilterConfig& config() const { return config_; }
+
+ private:
+  // Applies the likelihood to `prior`, filling the observation fields of `result`.
+  belief::Belief Observe(const belief::Belief& prior, const Observation& observation,
+                         UpdateResult* result) const;
+
+  FilterConfig config_;
+  ObservationModel observation_model_;
+  TransitionModel transition_model_;
+};
+
+}  // namespace tactex::estimation

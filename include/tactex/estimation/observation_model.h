@@ -1,0 +1,184 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <span>
+#include <vector>
+
+#include "tactex/belief/pose_grid.h"
+#include "tactex/estimation/observation.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+
+namespace tactex::estimation {
+
+/// Parameters of the observation model Pr(o | w, a) (the paper, section IV-A.1), with the
+/// defaults docs/estimation.md justifies. Lengths in metres, angles in radians.
+struct ObservationModelConfig {
+  /// σp of the no-contact factor P_f(ψ, w) = G(d*(ψ, w); 0, σp²).
+  double sigma_penetration_m = 0.005;
+  /// Treat a cell as the spread of poses it stands for, not only its centre: add in
+  /// quadrature to σp and to each contact's σl the displacement, along one direction, of a
+  /// point at horizontal radius r when the pose is uniform over the cell,
+  /// s² = (Δx² + Δy²) / 24 + r² Δθ² / 24 (r: the contact's distance from the object's
+  /// vertical axis at that cell; for σp the object's horizontal radius). Not applied by
+  /// EvaluatePoses, whose poses are exact.
+  bool inflate_for_cell_size = true;
+  /// [ψ] of a motion that made contact is its swept path minus the configurations within
+  /// this much arm travel of the stop (arm travel: palm translation plus
+  /// `arm_metres_per_radian` per radian of palm rotation).
+  double arm_tail_m = 0.015;
+  /// ... and for a finger motion, within this much proximal flexion of its stop.
+  double finger_tail_rad = 0.1;
+  /// When the arm motion made contact, the first this-much flexion of each finger motion is
+  /// not checked either: it starts at the arm's stop, whose neighbourhood the arm's tail
+  /// already excuses (the arm's contact may be on that very finger).
+  double finger_head_rad = 0.1;
+  /// Weight of palm rotation in arm travel, metres per radian (the paper's d_p: 1 cm ~ 0.1 rad).
+  double arm_metres_per_radian = 0.1;
+  /// The swept path is resampled so that consecutive checked configurations are about this
+  /// far apart: palm translation...
+  double path_spacing_m = 0.01;
+  /// ... and palm rotation, spread and flexion. Sparse paths are interpolated, dense ones
+  /// thinned. The deepest penetration between two checked configurations is missed by at
+  /// most about half a spacing.
+  double path_spacing_rad = 0.1;
+  /// Hand surface samples used for penetration are thinned to one per cube of this edge (in
+  /// each link's frame); 0 uses every sample of model::HandModel::surface_samples().
+  double penetration_sample_spacing_m = 0.0;
+  /// Samples are grouped into clusters of at most this radius for pruning.
+  double cluster_radius_m = 0.015;
+  /// Penetration deeper than this many σp counts as exactly this deep: the cell is ruled
+  /// out either way (log-likelihood −k²/2 = −18 for 6), and the search stops early.
+  double max_penetration_sigmas = 6.0;
+  /// Worker threads over cells. Each cell's value is the same for any count.
+  int num_threads = 2;
+};
+
+/// What a factor of the likelihood stands for.
+enum class TermKind {
+  kSweptPath,  ///< P_f([ψ], w) of one motion: its moving part swept without penetrating.
+  kContact,    ///< G(d_l; 0, σl²) · G(d_n; 0, σn²) of one contact reading.
+};
+
+/// One factor of Pr(o | w) at every evaluated pose.
+struct TermValues {
+  TermKind kind = TermKind::kSweptPath;
+  Motion motion = Motion::kArm;
+  int contact = -1;  ///< Index into the motion's contacts (kContact), else -1.
+  int sensor = -1;   ///< The reading's sensor (kContact), else -1.
+  /// log of the factor at each pose (Gaussian densities with their normalizing constants).
+  std::vector<double> log_likelihood;
+  /// The factor's standardized residual at each pose: d*/σp for a swept path,
+  /// max(d_l/σl, d_n/σn) for a contact.
+  std::vector<double> residual_sigmas;
+
+  /// The smallest residual over the evaluated poses (+inf when there are none).
+  double min_residual_sigmas() const;
+};
+
+/// Pr(o | w) factor by factor at a list of poses (the motions independent given the pose,
+/// the paper's assumption 2, so the log-likelihood is the sum of the factors).
+struct ObservationLikelihood {
+  /// The grid cells evaluated (Evaluate), parallel to each term's values; empty for
+  /// EvaluatePoses.
+  std::vector<int> cells;
+  int num_poses = 0;
+  std::vector<TermValues> terms;
+  double evaluate_ms = 0.0;  ///< Wall time of the evaluation.
+
+  /// Σ of the log-likelihoods of the terms with keep[t] (every term when `keep` is empty).
+  std::vector<double> Total(const std::vector<bool>& keep = {}) const;
+};
+
+/// The observation model of section IV-A.1, evaluated in log space.
+///
+/// For each of the four motions ⟨φ, c, ψ⟩:
+/// - the swept-path factor G(d*; 0, σp²), d* the deepest penetration max(0, −SDF) over the
+///   motion's moving part (the whole hand for the arm; for a finger, that finger's links that
+///   move) at the checked configurations of its swept path ψ, or of [ψ] when the motion made
+///   contact (see ObservationModelConfig for the tail and the resampling); an empty swept
+///   path contributes no factor;
+/// - for each contact reading, G(d_l; 0, σl²) · G(d_n; 0, σn²) with d_l = |SDF(l)| the
+///   distance to the nearest surface f* and d_n the angle between the reading's normal and
+///   the SDF's gradient at l (π/2 where the gradient vanishes), σl, σn from the sensor
+///   (model::SensorInfo).
+/// Points are taken into each pose's object frame, p_obj = w⁻¹ p. Penetration is found by
+/// branch and bound over bounding spheres (configuration, link, cluster of samples) with
+/// the SDF's value at each sphere's centre, assuming the SDF is 1-Lipschitz up to one voxel.
+///
+/// Holds references: the hand, object and SDF must outlive the model. Immutable; Evaluate
+/// may be called from several threads.
+class ObservationModel {
+ public:
+  /// `sdf` is the signed distance field of `object.mesh`, in the object frame.
+  /// @throws tactex::Error when a parameter is out of range (a sigma or spacing not > 0, a
+  /// tail negative, num_threads < 1) or the object's mesh is empty.
+  ObservationModel(const model::HandModel& hand, const model::ObjectModel& object,
+                   const geometry::SignedDistanceField& sdf, ObservationModelConfig config = {});
+
+  /// The factors at the canonical poses of `cells` of `grid` (with the cell-size inflation
+  /// when configured).
+  /// @throws tactex::Error when the observation holds a non-finite value or a sensor index
+  /// the hand does not have; std::logic_error for a cell index outside the grid.
+  ObservationLikelihood Evaluate(const belief::PoseGrid& grid, std::span<const int> cells,
+                                 const Observation& observation) const;
+
+  /// The factors at exact poses (no cell-size inflation).
+  /// @throws tactex::Error as Evaluate.
+  ObservationLikelihood EvaluatePoses(std::span<const geometry::TablePose> poses,
+                                      const Observation& observation) const;
+
+  /// log Pr(o | w) at one exact pose: the sum of the factors.
+  double LogLikelihood(const geometry::TablePose& pose, const Observation& observation) const;
+
+  /// d* of one motion at an exact pose, as the swept-path factor computes it (capped at
+  /// max_penetration_sigmas · σp; 0 when the motion has no checked configuration).
+  double Penetration(const geometry::TablePose& pose, const Observation& observation,
+                     Motion motion) const;
+
+  const ObservationModelConfig& config() const { return config_; }
+  const model::HandModel& hand() const { return hand_; }
+  const model::ObjectModel& object() const { return object_; }
+  const geometry::SignedDistanceField& sdf() const { return sdf_; }
+  /// Hand surface samples used for penetration (after thinning).
+  int num_penetration_samples() const;
+
+ private:
+  // Samples of one link within a bounding sphere, contiguous in LinkGeometry::points_in_link.
+  struct Cluster {
+    Eigen::Vector3d centre_in_link = Eigen::Vector3d::Zero();
+    double radius_m = 0.0;
+    int begin = 0;
+    int end = 0;
+  };
+  // One hand link's penetration samples, grouped into clusters, and its bounding sphere.
+  struct LinkGeometry {
+    std::vector<Eigen::Vector3d> points_in_link;
+    std::vector<Cluster> clusters;
+    Eigen::Vector3d centre_in_link = Eigen::Vector3d::Zero();
+    double radius_m = 0.0;
+  };
+  struct Prepared;
+  struct CellSpread {
+    double position_variance_m2 = 0.0;  ///< (Δx² + Δy²) / 24.
+    double rotation_variance_rad2 = 0.0;  ///< Δθ² / 24.
+  };
+  Prepared Prepare(const Observation& observation) const;
+  ObservationLikelihood EvaluateImpl(std::span<const geometry::TablePose> poses,
+                                     const CellSpread& spread,
+                                     const Eigen::Vector2d& reach_centre, double reach_radius_m,
+                                     const Observation& observation) const;
+
+  const model::HandModel& hand_;
+  const model::ObjectModel& object_;
+  const geometry::SignedDistanceField& sdf_;
+  ObservationModelConfig config_;
+  std::vector<LinkGeometry> links_;
+  Eigen::Vector3d object_centre_ = Eigen::Vector3d::Zero();  ///< Bounding sphere, object frame.
+  double object_radius_m_ = 0.0;
+  double object_horizontal_radius_m_ = 0.0;
+};
+
+}  // namespace tactex::estimation

@@ -1,0 +1,110 @@
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tactex/belief/pose_grid.h"
+#include "tactex/estimation/filter.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+#include "tactex/planning/policy.h"
+#include "tactex/world/mujoco_world.h"
+
+namespace tactex::experiment {
+
+/// The standard deviations of the Gaussian prior over the object's pose.
+struct Uncertainty {
+  double sigma_x_m = 0.05;
+  double sigma_y_m = 0.05;
+  double sigma_theta_rad = geometry::DegToRad(30.0);
+
+  static Uncertainty Low();   ///< The paper's Fig. 4: 1 cm, 1 cm, 3°.
+  static Uncertainty High();  ///< The paper's Fig. 5: 5 cm, 5 cm, 30°.
+  /// "low", "high", or "SX_CM,SY_CM,STHETA_DEG". @throws tactex::Error otherwise.
+  static Uncertainty Parse(std::string_view text);
+};
+
+/// Everything that determines an episode; with the same config the same episode follows,
+/// bit for bit on one machine.
+struct EpisodeConfig {
+  planning::Strategy strategy = planning::Strategy::kRrgGoal;
+  int depth = 1;  ///< Lookahead depth (RRG-Info only).
+  Uncertainty uncertainty;
+  geometry::TablePose prior_mean;  ///< Where the prior believes the object is.
+  double target_success = 0.9;     ///< δ = 1 − target_success.
+  uint64_t seed = 1;
+  int max_actions = 10;
+  belief::BeliefConfig belief;
+  estimation::FilterConfig filter;
+  world::MujocoWorldOptions world;
+};
+
+/// One action of an episode and the belief after it.
+struct EpisodeStep {
+  std::string wrt;
+  geometry::TablePose at;
+  bool final_grasp = false;
+  bool feasible = true;
+  int num_contacts = 0;
+  std::vector<std::string> contact_sensors;
+  geometry::TablePose map;  ///< ŵ after the update.
+  double risk = 0.0;        ///< ρ0 after the update.
+  double entropy = 0.0;     ///< Nats, after the update.
+  bool explained = true;
+  std::string recovery;     ///< How an unexplained observation was handled ("none", ...).
+  std::string reason;       ///< Why the policy chose this action.
+  double select_ms = 0.0;
+  double update_ms = 0.0;
+  double simulate_ms = 0.0;
+};
+
+/// What happened in an episode. Success is the paper's criterion: the final grasp ended in
+/// the goal region; `lifted` is reported beside it.
+struct EpisodeResult {
+  std::string object;
+  EpisodeConfig config;
+  geometry::TablePose true_pose;  ///< Drawn from the prior.
+  std::vector<EpisodeStep> steps;
+  bool in_goal = false;
+  bool lifted = false;
+  bool success = false;
+  int actions = 0;  ///< Actions counted as the paper counts them (see RrgGoalPolicy).
+  double wall_ms = 0.0;
+};
+
+/// Runs episodes of one object: draws a true pose from the prior, lets the policy act in a
+/// fresh MujocoWorld, updates the belief with the filter after every action, and ends with
+/// the final grasp. Holds references to the models, which must outlive it; const and so
+/// usable from several threads at once.
+class EpisodeRunner {
+ public:
+  EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
+                const geometry::SignedDistanceField& sdf);
+  /// @throws tactex::Error for a bad config (target success outside (0, 1), depth < 1, ...).
+  EpisodeResult Run(const EpisodeConfig& config) const;
+
+ private:
+  const model::ObjectModel& object_;
+  const model::HandModel& hand_;
+  const geometry::SignedDistanceField& sdf_;
+};
+
+/// The estimator's SDF of an object (2.5 mm), from the on-disk cache when it is there.
+geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
+                                            bool* loaded_from_cache = nullptr);
+
+/// The episode JSON of DESIGN.md: object, strategy, depth, seed, target_success, true_pose,
+/// prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}; timings
+/// only in the steps' *_ms fields and wall_ms.
+nlohmann::json ToJson(const EpisodeResult& result);
+
+/// A 64-bit seed derived from a seed and a stream tag (SplitMix64), so one episode seed
+/// gives independent generators for the true pose and the sensor noise.
+uint64_t DeriveSeed(uint64_t seed, uint64_t stream);
+
+}  // namespace tactex::experiment

@@ -1,0 +1,184 @@
+#include "tactex/estimation/filter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "tactex/common/error.h"
+
+namespace tactex::estimation {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// The largest residual of the kept factors at each cell.
+std::vector<double> WorstResiduals(const ObservationLikelihood& likelihood,
+                                   const std::vector<bool>& keep) {
+  std::vector<double> worst(likelihood.num_poses, 0.0);
+  for (size_t t = 0; t < likelihood.terms.size(); ++t) {
+    if (!keep[t]) continue;
+    const std::vector<double>& z = likelihood.terms[t].residual_sigmas;
+    for (int n = 0; n < likelihood.num_poses; ++n) worst[n] = std::max(worst[n], z[n]);
+  }
+  return worst;
+}
+
+std::string Describe(const DroppedTerm& term, const model::HandModel& hand) {
+  std::ostringstream out;
+  out << MotionName(term.motion);
+  if (term.kind == TermKind::kSweptPath) {
+    out << " swept path";
+  } else {
+    out << " contact " << term.contact << " (" << hand.sensors()[term.sensor].name << ")";
+  }
+  out << " at " << term.min_residual_sigmas << " sigma";
+  return out.str();
+}
+
+}  // namespace
+
+std::string_view RecoveryName(Recovery recovery) {
+  switch (recovery) {
+    case Recovery::kNone:
+      return "none";
+    case Recovery::kDroppedTerms:
+      return "dropped_terms";
+    case Recovery::kTempered:
+      return "tempered";
+  }
+  return "unknown";
+}
+
+Filter::Filter(const model::HandModel& hand, const model::ObjectModel& object,
+               const geometry::SignedDistanceField& sdf, FilterConfig config)
+    : config_(config),
+      observation_model_(hand, object, sdf, config.observation),
+      transition_model_(object, config.transition) {
+  if (!(config.explain_sigmas > 0.0) || !std::isfinite(config.explain_sigmas)) {
+    TACTEX_THROW("FilterConfig: explain_sigmas must be finite and > 0, got "
+                 << config.explain_sigmas);
+  }
+  if (!(config.support_threshold >= 0.0) || !std::isfinite(config.support_threshold)) {
+    TACTEX_THROW("FilterConfig: support_threshold must be finite and >= 0, got "
+                 << config.support_threshold);
+  }
+}
+
+belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& observation,
+                               UpdateResult* result) const {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<int> support = prior.Support(config_.support_threshold);
+  const ObservationLikelihood likelihood =
+      observation_model_.Evaluate(prior.grid(), support, observation);
+  result->num_cells_evaluated = static_cast<int>(support.size());
+  result->num_terms = static_cast<int>(likelihood.terms.size());
+  if (likelihood.terms.empty()) {
+    result->observation_ms = MillisecondsSince(start);
+    return prior;
+  }
+
+  const double k = config_.explain_sigmas;
+  std::vector<bool> keep(likelihood.terms.size(), true);
+  std::vector<double> worst = WorstResiduals(likelihood, keep);
+  result->best_residual_sigmas = *std::min_element(worst.begin(), worst.end());
+  result->explained = result->best_residual_sigmas <= k;
+  double temper = 1.0;
+  if (!result->explained) {
+    // Factors that no cell explains on their own are dropped.
+    for (size_t t = 0; t < likelihood.terms.size(); ++t) {
+      const TermValues& term = likelihood.terms[t];
+      const double best = term.min_residual_sigmas();
+      if (best <= k) continue;
+      keep[t] = false;
+      result->dropped_terms.push_back({term.kind, term.motion, term.contact, term.sensor, best});
+    }
+    worst = WorstResiduals(likelihood, keep);
+    const double best_after = *std::min_element(worst.begin(), worst.end());
+    std::ostringstream message;
+    message << "no cell explains the observation (best cell " << result->best_residual_sigmas
+            << " sigma > " << k << ")";
+    if (!result->dropped_terms.empty()) {
+      message << "; dropped";
+      for (size_t d = 0; d < result->dropped_terms.size(); ++d) {
+        message << (d ? ", " : " ") << Describe(result->dropped_terms[d], observation_model_.hand());
+      }
+    }
+    if (best_after <= k) {
+      result->recovery = Recovery::kDroppedTerms;
+    } else {
+      // Each factor is explainable but no cell explains them together: temper the rest so the
+      // best cell's misfit is that of one k-σ residual.
+      double best_misfit = std::numeric_limits<double>::infinity();
+      for (int n = 0; n < likelihood.num_poses; ++n) {
+        double misfit = 0.0;
+        for (size_t t = 0; t < likelihood.terms.size(); ++t) {
+          if (!keep[t]) continue;
+          const double z = likelihood.terms[t].residual_sigmas[n];
+          misfit += 0.5 * z * z;
+        }
+        best_misfit = std::min(best_misfit, misfit);
+      }
+      temper = std::min(1.0, 0.5 * k * k / best_misfit);
+      result->recovery = Recovery::kTempered;
+      message << "; the rest still unexplained (" << best_after << " sigma), tempered by "
+              << temper;
+    }
+    result->message = message.str();
+  }
+  result->temper = temper;
+
+  // log b̄(s') + β log Pr(o | s'), normalized with the largest term factored out.
+  const std::vector<double> log_likelihood = likelihood.Total(keep);
+  std::vector<double> log_posterior(support.size());
+  double max_log = -std::numeric_limits<double>::infinity();
+  for (size_t n = 0; n < support.size(); ++n) {
+    TACTEX_CHECK(std::isfinite(log_likelihood[n]));
+    log_posterior[n] = std::log(prior.probability(support[n])) + temper * log_likelihood[n];
+    max_log = std::max(max_log, log_posterior[n]);
+  }
+  std::vector<double> weights(prior.num_cells(), 0.0);
+  double sum = 0.0;
+  for (size_t n = 0; n < support.size(); ++n) {
+    const double w = std::exp(log_posterior[n] - max_log);
+    weights[support[n]] = w;
+    sum += w;
+  }
+  result->log_evidence = max_log + std::log(sum);
+  result->observation_ms = MillisecondsSince(start);
+  return belief::Belief(prior.grid(), std::move(weights));
+}
+
+UpdateResult Filter::Update(const belief::Belief& belief, const model::Wrt& wrt,
+                            const geometry::TablePose& at,
+                            const Observation& observation) const {
+  UpdateResult result{.belief = belief};
+  if (!observation.feasible) {
+    result.applied = false;
+    return result;
+  }
+  if (wrt.kind == model::WrtKind::kReorient) {
+    const belief::Belief observed = Observe(belief, observation, &result);
+    const auto start = std::chrono::steady_clock::now();
+    TransitionResult transition = transition_model_.Apply(observed, wrt, at, observation);
+    result.transition_ms = MillisecondsSince(start);
+    result.belief = std::move(transition.belief);
+    result.transition_dropped_mass = transition.dropped_mass;
+    result.grid_changed = transition.grid_changed;
+    return result;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  TransitionResult transition = transition_model_.Apply(belief, wrt, at, observation);
+  result.transition_ms = MillisecondsSince(start);
+  result.transition_dropped_mass = transition.dropped_mass;
+  result.grid_changed = transition.grid_changed;
+  result.belief = Observe(transition.belief, observation, &result);
+  return result;
+}
+
+}  // namespace tactex::estimation

@@ -1,0 +1,335 @@
+#include "tactex/estimation/transition_model.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <vector>
+
+#include "tactex/common/error.h"
+
+namespace tactex::estimation {
+namespace {
+
+using belief::Axis;
+using belief::Belief;
+using belief::kNumAxes;
+using belief::PoseGrid;
+using geometry::kPi;
+using geometry::TablePose;
+
+// P(a < Z < b), Z standard normal.
+double NormalMass(double a, double b) {
+  constexpr double kInvSqrt2 = 0.70710678118654752440;
+  if (a >= 0.0) return 0.5 * (std::erfc(a * kInvSqrt2) - std::erfc(b * kInvSqrt2));
+  if (b <= 0.0) return 0.5 * (std::erfc(-b * kInvSqrt2) - std::erfc(-a * kInvSqrt2));
+  return 0.5 * (std::erf(b * kInvSqrt2) - std::erf(a * kInvSqrt2));
+}
+
+// Weights for cell offsets −K..K of a Gaussian of `sigma` on cells of `cell_size`: the mass
+// of each offset's cell, cut where a cell starts beyond `truncate` σ, normalized.
+std::vector<double> Kernel(double sigma, double cell_size, double truncate) {
+  if (sigma <= 0.0) return {1.0};
+  const int reach = static_cast<int>(std::floor(truncate * sigma / cell_size + 0.5));
+  std::vector<double> weights(2 * reach + 1);
+  for (int o = -reach; o <= reach; ++o) {
+    weights[o + reach] = NormalMass((o - 0.5) * cell_size / sigma, (o + 0.5) * cell_size / sigma);
+  }
+  const double sum = std::accumulate(weights.begin(), weights.end(), 0.0);
+  for (double& w : weights) w /= sum;
+  return weights;
+}
+
+// Convolves a dense distribution over `grid` with a separable kernel, one axis at a time;
+// mass pushed past a non-wrapping border is dropped.
+std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, double sigma_m,
+                             const TransitionModelConfig& config) {
+  const std::array<int, kNumAxes> counts = grid.counts();
+  const std::array<int, kNumAxes> strides = {1, counts[0], counts[0] * counts[1]};
+  std::vector<double> out(values.size());
+  for (int a = 0; a < kNumAxes; ++a) {
+    const Axis axis = static_cast<Axis>(a);
+    const double sigma = axis == Axis::kTheta ? sigma_m / config.metres_per_radian : sigma_m;
+    const std::vector<double> kernel = Kernel(sigma, grid.cell_size(axis), config.truncate_sigmas);
+    if (kernel.size() == 1) continue;
+    const int reach = static_cast<int>(kernel.size() / 2);
+    const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
+    const int n = counts[a];
+    std::fill(out.begin(), out.end(), 0.0);
+    for (int s = 0; s < static_cast<int>(values.size()); ++s) {
+      const double v = values[s];
+      if (v == 0.0) continue;
+      const int c = (s / strides[a]) % n;
+      const int line = s - c * strides[a];
+      for (int o = -reach; o <= reach; ++o) {
+        int d = c + o;
+        if (wraps) {
+          d = ((d % n) + n) % n;
+        } else if (d < 0 || d >= n) {
+          continue;
+        }
+        out[line + d * strides[a]] += v * kernel[o + reach];
+      }
+    }
+    std::swap(values, out);
+  }
+  return values;
+}
+
+// Moves each cell's mass to map(canonical pose), shared trilinearly between the cells around
+// it; a target outside the grid drops its mass.
+std::vector<double> Splat(const Belief& belief, const PoseGrid& grid,
+                          const std::function<TablePose(const TablePose&)>& map) {
+  std::vector<double> out(grid.num_cells(), 0.0);
+  for (int s = 0; s < belief.num_cells(); ++s) {
+    const double p = belief.probability(s);
+    if (p <= 0.0) continue;
+    const TablePose target = map(belief.grid().CanonicalPose(s));
+    const double values[kNumAxes] = {target.x_m, target.y_m, target.theta_rad};
+    std::array<std::array<int, 2>, kNumAxes> corner{};
+    std::array<std::array<double, 2>, kNumAxes> weight{};
+    bool inside = true;
+    for (int a = 0; a < kNumAxes && inside; ++a) {
+      const Axis axis = static_cast<Axis>(a);
+      const int n = grid.count(axis);
+      double u = grid.Coordinate(axis, values[a]);
+      const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
+      if (!wraps) {
+        if (!(u >= -0.5 && u <= n - 0.5)) {
+          inside = false;
+          break;
+        }
+        u = std::clamp(u, 0.0, static_cast<double>(n - 1));
+      }
+      const double floor_u = std::floor(u);
+      const double f = u - floor_u;
+      int low = static_cast<int>(floor_u);
+      int high = low + 1;
+      if (wraps) {
+        low = ((low % n) + n) % n;
+        high = ((high % n) + n) % n;
+      } else {
+        high = std::min(high, n - 1);
+      }
+      corner[a] = {low, high};
+      weight[a] = {1.0 - f, f};
+    }
+    if (!inside) continue;
+    for (int ck = 0; ck < 2; ++ck) {
+      for (int cj = 0; cj < 2; ++cj) {
+        for (int ci = 0; ci < 2; ++ci) {
+          const double w = weight[0][ci] * weight[1][cj] * weight[2][ck];
+          if (w == 0.0) continue;
+          out[grid.Index({corner[0][ci], corner[1][cj], corner[2][ck]})] += p * w;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// A grid with the same counts covering `grid` and every target of the re-orientation modes
+// (plus 3σ of each mode's spread).
+PoseGrid CoveringGrid(const Belief& belief, const std::vector<std::function<TablePose(const TablePose&)>>& maps,
+                      const std::vector<double>& sigmas_m, const TransitionModelConfig& config) {
+  const PoseGrid& grid = belief.grid();
+  const TablePose centre = grid.centre();
+  std::array<double, kNumAxes> low = {-grid.half_span(Axis::kX), -grid.half_span(Axis::kY),
+                                      -grid.half_span(Axis::kTheta)};
+  std::array<double, kNumAxes> high = {grid.half_span(Axis::kX), grid.half_span(Axis::kY),
+                                       grid.half_span(Axis::kTheta)};
+  const std::vector<int> support = belief.Support(0.0);
+  for (size_t m = 0; m < maps.size(); ++m) {
+    const double margin[kNumAxes] = {config.truncate_sigmas * sigmas_m[m],
+                                     config.truncate_sigmas * sigmas_m[m],
+                                     config.truncate_sigmas * sigmas_m[m] / config.metres_per_radian};
+    for (int s : support) {
+      const TablePose source = grid.CanonicalPose(s);
+      const TablePose target = maps[m](source);
+      // θ unwrapped about the grid's centre: the source's offset plus the turn.
+      const double offsets[kNumAxes] = {
+          target.x_m - centre.x_m, target.y_m - centre.y_m,
+          geometry::WrapAngle(source.theta_rad - centre.theta_rad) +
+              geometry::WrapAngle(target.theta_rad - source.theta_rad)};
+      for (int a = 0; a < kNumAxes; ++a) {
+        low[a] = std::min(low[a], offsets[a] - margin[a]);
+        high[a] = std::max(high[a], offsets[a] + margin[a]);
+      }
+    }
+  }
+  TablePose new_centre{centre.x_m + 0.5 * (low[0] + high[0]),
+                       centre.y_m + 0.5 * (low[1] + high[1]),
+                       centre.theta_rad + 0.5 * (low[2] + high[2])};
+  std::array<double, kNumAxes> half = {0.5 * (high[0] - low[0]), 0.5 * (high[1] - low[1]),
+                                       0.5 * (high[2] - low[2])};
+  if (grid.theta_wraps() || half[2] >= kPi) {
+    new_centre.theta_rad = centre.theta_rad;
+    half[2] = kPi;
+  }
+  return PoseGrid(new_centre, grid.counts(), half);
+}
+
+}  // namespace
+
+TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionModelConfig config)
+    : center_of_mass_(object.center_of_mass), config_(config) {
+  const auto probability = [](double value, const char* name) {
+    if (!(value >= 0.0 && value <= 1.0)) {
+      TACTEX_THROW("TransitionModelConfig: " << name << " must be in [0, 1], got " << value);
+    }
+  };
+  const auto non_negative = [](double value, const char* name) {
+    if (!std::isfinite(value) || value < 0.0) {
+      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite and >= 0, got "
+                                             << value);
+    }
+  };
+  const auto finite = [](double value, const char* name) {
+    if (!std::isfinite(value)) {
+      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite, got " << value);
+    }
+  };
+  probability(config.p_bump, "p_bump");
+  non_negative(config.sigma_stay_m, "sigma_stay_m");
+  non_negative(config.sigma_bump_m, "sigma_bump_m");
+  finite(config.bump_m_per_unit_force, "bump_m_per_unit_force");
+  finite(config.bump_rad_per_unit_torque, "bump_rad_per_unit_torque");
+  probability(config.reorient_failed_weight, "reorient_failed_weight");
+  probability(config.reorient_exact_weight, "reorient_exact_weight");
+  probability(config.reorient_partial_weight, "reorient_partial_weight");
+  finite(config.reorient_partial_fraction, "reorient_partial_fraction");
+  non_negative(config.sigma_reorient_failed_m, "sigma_reorient_failed_m");
+  non_negative(config.sigma_reorient_exact_m, "sigma_reorient_exact_m");
+  non_negative(config.sigma_reorient_partial_m, "sigma_reorient_partial_m");
+  if (!(config.metres_per_radian > 0.0) || !std::isfinite(config.metres_per_radian)) {
+    TACTEX_THROW("TransitionModelConfig: metres_per_radian must be finite and > 0, got "
+                 << config.metres_per_radian);
+  }
+  if (!(config.truncate_sigmas > 0.0) || !std::isfinite(config.truncate_sigmas)) {
+    TACTEX_THROW("TransitionModelConfig: truncate_sigmas must be finite and > 0, got "
+                 << config.truncate_sigmas);
+  }
+  if (config.reorient_failed_weight + config.reorient_exact_weight +
+          config.reorient_partial_weight <= 0.0) {
+    TACTEX_THROW("TransitionModelConfig: the re-orientation weights must not all be zero");
+  }
+  if (!center_of_mass_.allFinite()) {
+    TACTEX_THROW("TransitionModel: object '" << object.name << "' has a non-finite centre of mass");
+  }
+}
+
+TablePose TransitionModel::Bump(const TablePose& pose, const Observation& observation) const {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double torque_z = 0.0;
+  const Eigen::Vector3d com_world = pose.ToIsometry() * center_of_mass_;
+  int contacts = 0;
+  for (const MotionObservation& motion : observation.motions) {
+    for (const ContactReading& reading : motion.contacts) {
+      const double norm = reading.normal_world.norm();
+      if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+      const Eigen::Vector3d push = -reading.normal_world / norm;
+      force += push;
+      torque_z += (reading.location_world - com_world).cross(push).z();
+      ++contacts;
+    }
+  }
+  if (contacts == 0) return pose;
+  const double turn = config_.bump_rad_per_unit_torque * torque_z;
+  const double c = std::cos(turn);
+  const double s = std::sin(turn);
+  // Turn about the centre of mass's vertical, then translate along the horizontal force.
+  const double rx = pose.x_m - com_world.x();
+  const double ry = pose.y_m - com_world.y();
+  return {com_world.x() + c * rx - s * ry + config_.bump_m_per_unit_force * force.x(),
+          com_world.y() + s * rx + c * ry + config_.bump_m_per_unit_force * force.y(),
+          geometry::WrapAngle(pose.theta_rad + turn)};
+}
+
+TablePose TransitionModel::Reorient(const TablePose& pose, const model::Wrt& wrt,
+                                    const TablePose& at, double fraction) const {
+  const TablePose& pivot_pose =
+      config_.reorient_pivot == ReorientPivot::kParameterization ? at : pose;
+  const Eigen::Vector3d pivot = pivot_pose.ToIsometry() * center_of_mass_;
+  const double turn = fraction * wrt.reorient_rad;
+  const double c = std::cos(turn);
+  const double s = std::sin(turn);
+  const double rx = pose.x_m - pivot.x();
+  const double ry = pose.y_m - pivot.y();
+  return {pivot.x() + c * rx - s * ry, pivot.y() + s * rx + c * ry,
+          geometry::WrapAngle(pose.theta_rad + turn)};
+}
+
+TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& wrt,
+                                        const TablePose& at,
+                                        const Observation& observation) const {
+  if (!observation.feasible || observation.num_contacts() == 0) {
+    return {belief, false, false, 0.0};
+  }
+  struct Component {
+    double weight;
+    double sigma_m;
+    std::function<TablePose(const TablePose&)> map;  // empty: the identity
+  };
+  std::vector<Component> components;
+  if (wrt.kind == model::WrtKind::kReorient) {
+    const auto turn = [this, &wrt, &at](double fraction) {
+      return [this, &wrt, &at, fraction](const TablePose& pose) {
+        return Reorient(pose, wrt, at, fraction);
+      };
+    };
+    components.push_back({config_.reorient_failed_weight, config_.sigma_reorient_failed_m, {}});
+    components.push_back({config_.reorient_exact_weight, config_.sigma_reorient_exact_m, turn(1.0)});
+    components.push_back({config_.reorient_partial_weight, config_.sigma_reorient_partial_m,
+                          turn(config_.reorient_partial_fraction)});
+  } else {
+    components.push_back({1.0 - config_.p_bump, config_.sigma_stay_m, {}});
+    components.push_back({config_.p_bump, config_.sigma_bump_m,
+                          [this, &observation](const TablePose& pose) {
+                            return Bump(pose, observation);
+                          }});
+  }
+  std::erase_if(components, [](const Component& c) { return c.weight <= 0.0; });
+
+  Belief source = belief;
+  bool grid_changed = false;
+  if (wrt.kind == model::WrtKind::kReorient && config_.reorient_widens_grid) {
+    std::vector<std::function<TablePose(const TablePose&)>> maps;
+    std::vector<double> sigmas;
+    for (const Component& component : components) {
+      if (!component.map) continue;
+      maps.push_back(component.map);
+      sigmas.push_back(component.sigma_m);
+    }
+    const PoseGrid covering = CoveringGrid(belief, maps, sigmas, config_);
+    if (!(covering == belief.grid())) {
+      source = belief.Resample(covering);
+      grid_changed = true;
+    }
+  }
+
+  const PoseGrid& grid = source.grid();
+  std::vector<double> total(grid.num_cells(), 0.0);
+  double weight_sum = 0.0;
+  for (const Component& component : components) weight_sum += component.weight;
+  for (const Component& component : components) {
+    std::vector<double> moved =
+        component.map ? Splat(source, grid, component.map)
+                      : std::vector<double>(source.probabilities().begin(),
+                                            source.probabilities().end());
+    moved = Convolve(std::move(moved), grid, component.sigma_m, config_);
+    const double w = component.weight / weight_sum;
+    for (size_t s = 0; s < total.size(); ++s) total[s] += w * moved[s];
+  }
+  const double kept = std::accumulate(total.begin(), total.end(), 0.0);
+  TACTEX_CHECK(std::isfinite(kept));
+  // Only possible when no component keeps the object in place and the grid was not widened.
+  if (!(kept > 0.0)) {
+    TACTEX_THROW("TransitionModel: WRT '" << wrt.name << "' moves all of the belief's mass off "
+                                          << grid.ToString()
+                                          << "; set reorient_widens_grid or a failed weight > 0");
+  }
+  return {Belief(grid, std::move(total)), true, grid_changed, std::max(0.0, 1.0 - kept)};
+}
+
+}  // namespace tactex::estimation

@@ -1,0 +1,207 @@
+#include "tactex/experiment/episode.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <random>
+
+#include "tactex/belief/belief.h"
+#include "tactex/common/error.h"
+#include "tactex/io/json.h"
+#include "tactex/planning/risk.h"
+
+namespace tactex::experiment {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
+                                             const model::ObjectModel& object) {
+  const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions};
+  switch (config.strategy) {
+    case planning::Strategy::kOpenLoop:
+      return std::make_unique<planning::OpenLoopPolicy>(object);
+    case planning::Strategy::kRrgGoal:
+      return std::make_unique<planning::RrgGoalPolicy>(object, rule);
+    default:
+      TACTEX_THROW("strategy '" << planning::StrategyName(config.strategy)
+                                << "' is not available yet; use open-loop or rrg-goal");
+  }
+}
+
+bool SamePose(const geometry::TablePose& a, const geometry::TablePose& b) {
+  return a.x_m == b.x_m && a.y_m == b.y_m && a.theta_rad == b.theta_rad;
+}
+
+}  // namespace
+
+Uncertainty Uncertainty::Low() { return {0.01, 0.01, geometry::DegToRad(3.0)}; }
+Uncertainty Uncertainty::High() { return {0.05, 0.05, geometry::DegToRad(30.0)}; }
+
+Uncertainty Uncertainty::Parse(std::string_view text) {
+  if (text == "low") return Low();
+  if (text == "high") return High();
+  // "SX_CM,SY_CM,STHETA_DEG" has the shape of a pose; reuse its strict parser.
+  geometry::TablePose sigmas;
+  try {
+    sigmas = geometry::ParseTablePose(text, "--uncertainty");
+  } catch (const Error&) {
+    TACTEX_THROW("--uncertainty: expected low, high or SX_CM,SY_CM,STHETA_DEG, got '" << text
+                                                                                     << "'");
+  }
+  if (!(sigmas.x_m > 0 && sigmas.y_m > 0 && sigmas.theta_rad > 0)) {
+    TACTEX_THROW("--uncertainty: standard deviations must be > 0, got '" << text << "'");
+  }
+  return {sigmas.x_m / 100.0, sigmas.y_m / 100.0, sigmas.theta_rad};
+}
+
+uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+EpisodeRunner::EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
+                             const geometry::SignedDistanceField& sdf)
+    : object_(object), hand_(hand), sdf_(sdf) {}
+
+EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
+  const auto episode_start = Clock::now();
+  if (!(config.target_success > 0.0 && config.target_success < 1.0)) {
+    TACTEX_THROW("target success must be in (0, 1), got " << config.target_success);
+  }
+  if (config.depth < 1) TACTEX_THROW("depth must be >= 1, got " << config.depth);
+  if (!config.prior_mean.IsFinite()) TACTEX_THROW("prior mean must be finite");
+
+  EpisodeResult result;
+  result.object = object_.name;
+  result.config = config;
+  const Uncertainty& u = config.uncertainty;
+  const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
+      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
+  belief::Belief belief = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
+                                                       u.sigma_y_m, u.sigma_theta_rad, grid);
+  std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
+  result.true_pose = belief.Sample(pose_rng);
+
+  const estimation::Filter filter(hand_, object_, sdf_, config.filter);
+  const std::unique_ptr<planning::Policy> policy = MakePolicy(config, object_);
+  world::MujocoWorld world(object_, hand_, result.true_pose, DeriveSeed(config.seed, 2),
+                           config.world);
+
+  std::optional<planning::Decision> last;
+  while (true) {
+    EpisodeStep step;
+    auto start = Clock::now();
+    const planning::Decision decision =
+        policy->Decide(belief, result.actions, last ? &*last : nullptr);
+    step.select_ms = MillisecondsSince(start);
+    step.wrt = decision.wrt->name;
+    step.at = decision.at;
+    step.reason = decision.reason;
+    step.final_grasp = decision.final_grasp;
+
+    start = Clock::now();
+    estimation::Observation observation;
+    world::GraspOutcome grasp;
+    if (decision.final_grasp) {
+      grasp = world.GraspAndLift(*decision.wrt, decision.at);
+      observation = grasp.observation;
+    } else {
+      observation = world.Execute(*decision.wrt, decision.at);
+    }
+    step.simulate_ms = MillisecondsSince(start);
+    step.feasible = observation.feasible;
+    step.num_contacts = observation.num_contacts();
+    for (const auto& motion : observation.motions) {
+      for (const auto& reading : motion.contacts) {
+        step.contact_sensors.push_back(hand_.sensors().at(reading.sensor).name);
+      }
+    }
+
+    if (decision.final_grasp) {
+      // The final grasp repeats the last goal WRT when the MAP did not move: not a new action.
+      const bool repeat = last && last->wrt == decision.wrt && SamePose(last->at, decision.at);
+      if (!repeat) ++result.actions;
+      step.map = belief.Map();
+      step.risk = planning::Risk(belief, object_);
+      step.entropy = belief.Entropy();
+      result.steps.push_back(step);
+      result.in_goal = grasp.in_goal.value_or(false);
+      result.lifted = grasp.lifted;
+      result.success = result.in_goal;
+      break;
+    }
+
+    ++result.actions;
+    start = Clock::now();
+    estimation::UpdateResult update = filter.Update(belief, *decision.wrt, decision.at, observation);
+    step.update_ms = MillisecondsSince(start);
+    belief = std::move(update.belief);
+    step.explained = update.explained;
+    step.recovery = std::string(estimation::RecoveryName(update.recovery));
+    step.map = belief.Map();
+    step.risk = planning::Risk(belief, object_);
+    step.entropy = belief.Entropy();
+    result.steps.push_back(step);
+    last = decision;
+  }
+  result.wall_ms = MillisecondsSince(episode_start);
+  return result;
+}
+
+geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
+                                            bool* loaded_from_cache) {
+  return geometry::SignedDistanceField::LoadOrBuild(object.mesh, geometry::SdfOptions{},
+                                                    geometry::DefaultCacheDir(),
+                                                    loaded_from_cache);
+}
+
+nlohmann::json ToJson(const EpisodeResult& result) {
+  const EpisodeConfig& config = result.config;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const EpisodeStep& step : result.steps) {
+    steps.push_back({{"wrt", step.wrt},
+                     {"at", io::ToJson(step.at)},
+                     {"final_grasp", step.final_grasp},
+                     {"feasible", step.feasible},
+                     {"num_contacts", step.num_contacts},
+                     {"contact_sensors", step.contact_sensors},
+                     {"map", io::ToJson(step.map)},
+                     {"risk", step.risk},
+                     {"entropy", step.entropy},
+                     {"explained", step.explained},
+                     {"recovery", step.recovery},
+                     {"reason", step.reason},
+                     {"select_ms", step.select_ms},
+                     {"update_ms", step.update_ms},
+                     {"simulate_ms", step.simulate_ms}});
+  }
+  const Uncertainty& u = config.uncertainty;
+  return {{"object", result.object},
+          {"strategy", std::string(planning::StrategyName(config.strategy))},
+          {"depth", config.depth},
+          {"seed", config.seed},
+          {"target_success", config.target_success},
+          {"true_pose", io::ToJson(result.true_pose)},
+          {"prior",
+           {{"mean", io::ToJson(config.prior_mean)},
+            {"sigma",
+             {{"x", u.sigma_x_m}, {"y", u.sigma_y_m},
+              {"theta_deg", geometry::RadToDeg(u.sigma_theta_rad)}}}}},
+          {"steps", steps},
+          {"outcome",
+           {{"in_goal", result.in_goal},
+            {"lifted", result.lifted},
+            {"success", result.success},
+            {"actions", result.actions}}},
+          {"wall_ms", result.wall_ms}};
+}
+
+}  // namespace tactex::experiment

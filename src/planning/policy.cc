@@ -1,0 +1,66 @@
+#include "tactex/planning/policy.h"
+
+#include <cstdio>
+
+#include "tactex/common/error.h"
+#include "tactex/planning/risk.h"
+
+namespace tactex::planning {
+namespace {
+
+constexpr std::string_view kStrategyNames[] = {"open-loop", "rrg-goal", "rrg-info",
+                                               "rrg-info-entropy"};
+
+std::string RiskReason(double risk, double threshold) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk, risk < threshold ? "<" : ">=",
+                threshold);
+  return buffer;
+}
+
+}  // namespace
+
+std::string_view StrategyName(Strategy strategy) {
+  return kStrategyNames[static_cast<int>(strategy)];
+}
+
+Strategy ParseStrategy(std::string_view name) {
+  for (int i = 0; i < 4; ++i) {
+    if (kStrategyNames[i] == name) return static_cast<Strategy>(i);
+  }
+  TACTEX_THROW("unknown strategy '" << name
+                                    << "'; valid: open-loop, rrg-goal, rrg-info, rrg-info-entropy");
+}
+
+OpenLoopPolicy::OpenLoopPolicy(const model::ObjectModel& object) : object_(object) {}
+
+Decision OpenLoopPolicy::Decide(const belief::Belief& belief, int /*actions_taken*/,
+                                const Decision* /*last*/) const {
+  return {&object_.goal(), belief.Map(), /*final_grasp=*/true, "open loop"};
+}
+
+RrgGoalPolicy::RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule)
+    : object_(object), rule_(rule) {
+  if (!(rule.risk_threshold > 0.0 && rule.risk_threshold < 1.0)) {
+    TACTEX_THROW("risk threshold must be in (0, 1), got " << rule.risk_threshold);
+  }
+  if (rule.max_actions < 1) TACTEX_THROW("max actions must be >= 1, got " << rule.max_actions);
+}
+
+Decision RrgGoalPolicy::Decide(const belief::Belief& belief, int actions_taken,
+                               const Decision* last) const {
+  const model::Wrt& goal = object_.goal();
+  const geometry::TablePose map = belief.Map();
+  if (actions_taken >= rule_.max_actions - 1) {
+    return {&goal, map, /*final_grasp=*/true, "action limit"};
+  }
+  // Terminate only after a goal WRT has been executed (the paper, step 4).
+  if (last != nullptr && last->wrt == &goal) {
+    const double risk = RiskAt(belief, object_.goal_region, object_.symmetric, map);
+    if (risk < rule_.risk_threshold) return {&goal, map, /*final_grasp=*/true, RiskReason(risk, rule_.risk_threshold)};
+    return {&goal, map, false, RiskReason(risk, rule_.risk_threshold)};
+  }
+  return {&goal, map, false, "first touch"};
+}
+
+}  // namespace tactex::planning

@@ -1,0 +1,142 @@
+#pragma once
+
+// Objects, hands and observations built in code for the belief, estimation and planning
+// tests: a box resting on the table, the shipped Barrett hand, and readings placed by hand.
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tactex/estimation/observation.h"
+#include "tactex/geometry/mesh.h"
+#include "tactex/geometry/signed_distance_field.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
+
+namespace tactex::testing {
+
+/// A box of size sx × sy × sz (metres) centred on the object frame's z axis, resting on
+/// z = 0, triangles counter-clockwise seen from outside.
+inline geometry::TriangleMesh BoxMesh(double sx, double sy, double sz) {
+  geometry::TriangleMesh mesh;
+  for (int corner = 0; corner < 8; ++corner) {
+    mesh.vertices.emplace_back((corner & 1 ? 0.5 : -0.5) * sx, (corner & 2 ? 0.5 : -0.5) * sy,
+                               corner & 4 ? sz : 0.0);
+  }
+  // Two triangles per face, each listed counter-clockwise from outside.
+  const int faces[6][4] = {
+      {0, 2, 3, 1},  // bottom, −z
+      {4, 5, 7, 6},  // top, +z
+      {0, 1, 5, 4},  // −y
+      {2, 6, 7, 3},  // +y
+      {0, 4, 6, 2},  // −x
+      {1, 3, 7, 5},  // +x
+  };
+  for (const auto& f : faces) {
+    mesh.triangles.emplace_back(f[0], f[1], f[2]);
+    mesh.triangles.emplace_back(f[0], f[2], f[3]);
+  }
+  return mesh;
+}
+
+/// An object model of a box (centre of mass at its centre), goal region and symmetry as given.
+inline model::ObjectModel BoxObject(double sx, double sy, double sz,
+                                    const std::string& name = "test_box") {
+  model::ObjectModel object;
+  object.name = name;
+  object.mesh = BoxMesh(sx, sy, sz);
+  object.mass_kg = 0.5;
+  object.center_of_mass = Eigen::Vector3d(0.0, 0.0, 0.5 * sz);
+  return object;
+}
+
+/// The shipped hand, loaded once per test binary.
+inline const model::HandModel& Hand() {
+  static const model::HandModel* hand = new model::HandModel(model::HandModel::LoadDefault());
+  return *hand;
+}
+
+/// A hand configuration with the palm's centre at `palm_world`, approaching along
+/// `approach` with finger 3 toward `finger3` (both world directions; finger3 is made
+/// orthogonal to approach).
+inline model::HandConfiguration HandAt(const Eigen::Vector3d& palm_world,
+                                       const Eigen::Vector3d& approach,
+                                       const Eigen::Vector3d& finger3, double spread_rad = 0.0,
+                                       double flex_rad = 0.0) {
+  const Eigen::Vector3d z = approach.normalized();
+  const Eigen::Vector3d y = (finger3 - finger3.dot(z) * z).normalized();
+  model::HandConfiguration config;
+  config.hand_in_world.linear().col(0) = y.cross(z);
+  config.hand_in_world.linear().col(1) = y;
+  config.hand_in_world.linear().col(2) = z;
+  config.hand_in_world.translation() = palm_world;
+  config.spread_rad = spread_rad;
+  config.flex_rad = {flex_rad, flex_rad, flex_rad};
+  return config;
+}
+
+/// A straight swept path from `from` to `to` (the same orientation and joints), sampled
+/// every `spacing_m`, as proprioception reports it.
+inline std::vector<model::HandConfiguration> StraightPath(const model::HandConfiguration& from,
+                                                          const Eigen::Vector3d& to_palm_world,
+                                                          double spacing_m = 0.005) {
+  std::vector<model::HandConfiguration> path;
+  const Eigen::Vector3d start = from.hand_in_world.translation();
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil((to_palm_world - start).norm() / spacing_m)));
+  for (int i = 0; i <= steps; ++i) {
+    model::HandConfiguration config = from;
+    config.hand_in_world.translation() =
+        start + (to_palm_world - start) * (static_cast<double>(i) / steps);
+    path.push_back(config);
+  }
+  return path;
+}
+
+/// A fingertip reading of `finger`'s tip sensor: location and outward surface normal.
+inline estimation::ContactReading TipReading(model::Finger finger,
+                                             const Eigen::Vector3d& location_world,
+                                             const Eigen::Vector3d& normal_world) {
+  const int f = static_cast<int>(finger) + 1;
+  estimation::ContactReading reading;
+  reading.sensor = Hand().SensorIndex("f" + std::to_string(f) + "_tip_site");
+  reading.kind = model::SensorKind::kFingertip;
+  reading.location_world = location_world;
+  reading.normal_world = normal_world.normalized();
+  reading.normal_measured = true;
+  return reading;
+}
+
+/// An observation with its four motions labelled and nothing else in them.
+inline estimation::Observation EmptyObservation() {
+  estimation::Observation observation;
+  for (int m = 0; m < estimation::kNumMotions; ++m) {
+    observation.motions[m].motion = static_cast<estimation::Motion>(m);
+  }
+  return observation;
+}
+
+/// An observation whose arm motion is `arm_path` (stopping at its end) with `contacts`.
+inline estimation::Observation ArmObservation(
+    const std::vector<model::HandConfiguration>& arm_path,
+    const std::vector<estimation::ContactReading>& contacts = {}) {
+  estimation::Observation observation = EmptyObservation();
+  estimation::MotionObservation& arm = observation.motions[0];
+  arm.swept_path = arm_path;
+  if (!arm_path.empty()) arm.stop = arm_path.back();
+  arm.contacts = contacts;
+  return observation;
+}
+
+/// A signed distance field of a mesh at `resolution_m`, 3 cm padding.
+inline geometry::SignedDistanceField Sdf(const geometry::TriangleMesh& mesh,
+                                         double resolution_m = 0.0025) {
+  geometry::SdfOptions options;
+  options.resolution_m = resolution_m;
+  return geometry::SignedDistanceField::Build(mesh, options);
+}
+
+}  // namespace tactex::testing

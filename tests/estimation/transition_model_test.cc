@@ -1,0 +1,199 @@
+#include "tactex/estimation/transition_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "estimation/test_scenes.h"
+#include "tactex/common/error.h"
+
+namespace tactex::estimation {
+namespace {
+
+using belief::Axis;
+using belief::Belief;
+using belief::PoseGrid;
+using geometry::DegToRad;
+using geometry::kPi;
+using geometry::TablePose;
+using testing::TipReading;
+
+const model::ObjectModel& Box() {
+  static const model::ObjectModel* box = new model::ObjectModel(testing::BoxObject(0.12, 0.08, 0.10));
+  return *box;
+}
+
+model::Wrt InfoWrt() {
+  model::Wrt wrt;
+  wrt.name = "poke";
+  wrt.kind = model::WrtKind::kInfo;
+  return wrt;
+}
+
+model::Wrt ReorientWrt(double turn_rad) {
+  model::Wrt wrt;
+  wrt.name = "turn";
+  wrt.kind = model::WrtKind::kReorient;
+  wrt.reorient_rad = turn_rad;
+  return wrt;
+}
+
+// A belief with all its mass in the grid's middle cell.
+Belief PointMass(const PoseGrid& grid) {
+  std::vector<double> weights(grid.num_cells(), 0.0);
+  weights[grid.Index({grid.count(Axis::kX) / 2, grid.count(Axis::kY) / 2,
+                      grid.count(Axis::kTheta) / 2})] = 1.0;
+  return Belief(grid, weights);
+}
+
+// A push on the box's +x face (normal +x) at height 5 cm and lateral offset y.
+Observation PushOnPlusXFace(double y = 0.0) {
+  return testing::ArmObservation(
+      {}, {TipReading(model::Finger::kFinger1, {0.06, y, 0.05}, Eigen::Vector3d::UnitX())});
+}
+
+double Sum(std::span<const double> values) {
+  return std::accumulate(values.begin(), values.end(), 0.0);
+}
+
+TEST(TransitionModelTest, WithoutContactTheTransitionIsTheIdentity) {
+  const TransitionModel model(Box());
+  const Belief prior = Belief::FromGaussian({0.01, 0, 0.1}, 0.02, 0.02, 0.2,
+                                            PoseGrid::ForPrior({0, 0, 0}, 0.02, 0.02, 0.2));
+  const TransitionResult result =
+      model.Apply(prior, InfoWrt(), prior.Map(), testing::EmptyObservation());
+  EXPECT_FALSE(result.moved);
+  EXPECT_EQ(result.dropped_mass, 0.0);
+  ASSERT_TRUE(result.belief.grid() == prior.grid());
+  EXPECT_TRUE(std::equal(prior.probabilities().begin(), prior.probabilities().end(),
+                         result.belief.probabilities().begin()));
+  // A re-orientation that grasped nothing moved nothing either.
+  const TransitionResult missed =
+      model.Apply(prior, ReorientWrt(kPi / 2), prior.Map(), testing::EmptyObservation());
+  EXPECT_FALSE(missed.moved);
+}
+
+TEST(TransitionModelTest, BumpMovesAlongTheNetForceAndTurnsWithTheTorque) {
+  const TransitionModel model(Box());
+  // The push along −x through the centre of mass: translation only, by 1 cm per unit force.
+  const TablePose straight = model.Bump({0, 0, 0}, PushOnPlusXFace(0.0));
+  EXPECT_NEAR(straight.x_m, -0.01, 1e-12);
+  EXPECT_NEAR(straight.y_m, 0.0, 1e-12);
+  EXPECT_NEAR(straight.theta_rad, 0.0, 1e-12);
+  // Off-centre at y = +3 cm: torque z = (r × F)_z = −0.03 · (−1) = +0.03, turning by 0.03 rad
+  // about the centre of mass (which is over the origin, so the origin does not move with it).
+  const TablePose offset = model.Bump({0, 0, 0}, PushOnPlusXFace(0.03));
+  EXPECT_NEAR(offset.theta_rad, 0.03, 1e-12);
+  EXPECT_NEAR(offset.x_m, -0.01, 1e-12);
+  // Opposed pushes cancel.
+  Observation squeeze = PushOnPlusXFace();
+  squeeze.motions[1].contacts.push_back(
+      TipReading(model::Finger::kFinger2, {-0.06, 0.0, 0.05}, -Eigen::Vector3d::UnitX()));
+  const TablePose squeezed = model.Bump({0.02, 0.01, 0.4}, squeeze);
+  EXPECT_NEAR(squeezed.x_m, 0.02, 1e-12);
+  EXPECT_NEAR(squeezed.y_m, 0.01, 1e-12);
+  EXPECT_NEAR(squeezed.theta_rad, 0.4, 1e-12);
+}
+
+TEST(TransitionModelTest, BumpComponentMovesMassInTheDirectionOfTheNetForce) {
+  TransitionModelConfig config;
+  config.p_bump = 1.0;
+  const TransitionModel model(Box(), config);
+  const PoseGrid grid({0, 0, 0}, {31, 31, 25}, {0.03, 0.03, 0.3});  // 2 mm cells
+  const Belief before = PointMass(grid);
+  const TransitionResult result = model.Apply(before, InfoWrt(), before.Map(), PushOnPlusXFace());
+  EXPECT_TRUE(result.moved);
+  const TablePose mean = result.belief.Mean();
+  EXPECT_NEAR(mean.x_m, -0.01, 1e-3);
+  EXPECT_NEAR(mean.y_m, 0.0, 1e-9);
+  EXPECT_NEAR(mean.theta_rad, 0.0, 1e-9);
+  // σb = 1 cm spreads it along every axis (1 cm ~ 0.1 rad).
+  const std::array<double, 3> variance = result.belief.Variance();
+  EXPECT_NEAR(std::sqrt(variance[1]), 0.01, 0.0015);
+  EXPECT_NEAR(std::sqrt(variance[2]), 0.1, 0.015);
+}
+
+TEST(TransitionModelTest, MixtureKeepsOneMinusPbNearTheOldPose) {
+  TransitionModelConfig config;
+  config.p_bump = 0.3;
+  config.sigma_stay_m = 0.0;  // The stayed component is exactly the old cell.
+  const TransitionModel model(Box(), config);
+  const PoseGrid grid({0, 0, 0}, {31, 31, 25}, {0.05, 0.05, 0.5});
+  const Belief before = PointMass(grid);
+  const Belief after = model.Apply(before, InfoWrt(), before.Map(), PushOnPlusXFace()).belief;
+  const int old_cell = before.MapIndex();
+  // The bumped component adds a little of its 1 cm-wide Gaussian, 1 cm away, to the old cell.
+  EXPECT_GT(after.probability(old_cell), 0.7);
+  EXPECT_LT(after.probability(old_cell), 0.72);
+  EXPECT_NEAR(after.Mean().x_m, -0.3 * 0.01, 5e-4);
+}
+
+TEST(TransitionModelTest, MassPushedOffTheGridIsDroppedAndTheRestRenormalized) {
+  TransitionModelConfig config;
+  config.p_bump = 1.0;
+  const TransitionModel model(Box(), config);
+  const PoseGrid grid({0, 0, 0}, {11, 11, 11}, {0.011, 0.011, 0.11});  // 2 mm cells
+  const Belief before = PointMass(grid);
+  const TransitionResult result = model.Apply(before, InfoWrt(), before.Map(), PushOnPlusXFace());
+  EXPECT_GT(result.dropped_mass, 0.3);
+  EXPECT_NEAR(Sum(result.belief.probabilities()), 1.0, 1e-12);
+  for (double p : result.belief.probabilities()) EXPECT_TRUE(std::isfinite(p));
+}
+
+TEST(TransitionModelTest, ReorientationSendsMostMassToTheTurnedPose) {
+  TransitionModelConfig config;
+  config.reorient_pivot = ReorientPivot::kCellCenterOfMass;
+  const TransitionModel model(Box(), config);
+  const double sigma = DegToRad(5);
+  const PoseGrid grid = PoseGrid::ForPrior({0, 0, 0}, 0.01, 0.01, sigma);
+  const Belief before = Belief::FromGaussian({0, 0, 0}, 0.01, 0.01, sigma, grid);
+  const TransitionResult result =
+      model.Apply(before, ReorientWrt(kPi / 2), before.Map(), PushOnPlusXFace());
+  // ±15° cannot hold a 90° turn: the grid widened to cover both ends.
+  ASSERT_TRUE(result.grid_changed);
+  const PoseGrid& wide = result.belief.grid();
+  EXPECT_GE(wide.half_span(Axis::kTheta), DegToRad(45 + 15));
+  const std::vector<double> theta = result.belief.Marginal(Axis::kTheta);
+  double near_turned = 0.0, near_start = 0.0;
+  for (int k = 0; k < wide.count(Axis::kTheta); ++k) {
+    const double value = wide.AxisValue(Axis::kTheta, k);
+    if (std::abs(value - kPi / 2) < DegToRad(20)) near_turned += theta[k];
+    if (std::abs(value) < DegToRad(12)) near_start += theta[k];
+  }
+  EXPECT_GT(near_turned, 0.4);  // The exact mode, 0.5, spread by 2 cm ~ 11°.
+  EXPECT_GT(near_start, 0.15);  // The failed mode, 0.2.
+  EXPECT_LT(near_start, 0.3);
+  EXPECT_NEAR(Sum(result.belief.probabilities()), 1.0, 1e-12);
+}
+
+TEST(TransitionModelTest, ReorientationTurnsAboutTheCentreOfMassAtTheParameterization) {
+  const TransitionModel model(Box());
+  const model::Wrt turn = ReorientWrt(kPi / 2);
+  // The box's centre of mass is over its origin, so at ŵ = (0.1, 0, 0) the pivot is there.
+  const TablePose moved = model.Reorient({0.12, 0, 0}, turn, {0.1, 0, 0}, 1.0);
+  EXPECT_NEAR(moved.x_m, 0.1, 1e-12);
+  EXPECT_NEAR(moved.y_m, 0.02, 1e-12);
+  EXPECT_NEAR(moved.theta_rad, kPi / 2, 1e-12);
+  TransitionModelConfig config;
+  config.reorient_pivot = ReorientPivot::kCellCenterOfMass;
+  const TablePose in_place = TransitionModel(Box(), config).Reorient({0.12, 0, 0}, turn, {0.1, 0, 0}, 0.5);
+  EXPECT_NEAR(in_place.x_m, 0.12, 1e-12);
+  EXPECT_NEAR(in_place.theta_rad, kPi / 4, 1e-12);
+}
+
+TEST(TransitionModelTest, RejectsParametersOutOfRange) {
+  TransitionModelConfig config;
+  config.p_bump = 1.5;
+  EXPECT_THROW(TransitionModel(Box(), config), Error);
+  config = {};
+  config.sigma_bump_m = -0.01;
+  EXPECT_THROW(TransitionModel(Box(), config), Error);
+  config = {};
+  config.reorient_failed_weight = config.reorient_exact_weight = config.reorient_partial_weight = 0;
+  EXPECT_THROW(TransitionModel(Box(), config), Error);
+}
+
+}  // namespace
+}  // namespace tactex::estimation
