@@ -25,7 +25,7 @@ test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 demo: build
-	@$(TACTEX) simulate --object power_drill --wrt grasp --true-pose 0.02,0.01,10 --at 0,0,0
+	@$(TACTEX) episode --object can --strategy rrg-goal --uncertainty high --seed 1
 
 bench: build
 	@$(BUILD_DIR)/benchmarks/tactex_benchmarks

@@ -34,6 +34,10 @@ tactex_add_test_binary(tactex_estimation_tests
 )
 tactex_add_test_binary(tactex_planning_tests
   planning/risk_test.cc
+  planning/policy_test.cc
+)
+tactex_add_test_binary(tactex_experiment_tests
+  experiment/episode_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc

@@ -57,6 +57,13 @@ else
   fail "simulate --lift: $(cat "$work/err")"
 fi
 
+if "$TACTEX" episode --object can --strategy rrg-goal --uncertainty high --seed 3 --json - >"$work/ep.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert set(d) >= {"object","strategy","depth","seed","target_success","true_pose","prior","steps","outcome"}; assert set(d["outcome"]) >= {"in_goal","lifted","success","actions"}; s=d["steps"][0]; assert set(s) >= {"wrt","at","num_contacts","map","risk","entropy","select_ms","update_ms"}; assert d["seed"] == 3' "$work/ep.json"; then
+  pass
+else
+  fail "episode --json: $(cat "$work/err")"
+fi
+
 # --- bad input ---
 expect_error "unknown object" "valid: box, can" -- simulate --object teapot --wrt grasp --true-pose 0,0,0
 expect_error "unknown WRT" "valid:" -- simulate --object can --wrt wiggle --true-pose 0,0,0
@@ -64,7 +71,11 @@ expect_error "NaN pose" "--true-pose" -- simulate --object can --wrt grasp --tru
 expect_error "infinite pose" "--at" -- simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,inf,0
 expect_error "two numbers" "--true-pose" -- simulate --object can --wrt grasp --true-pose 0,0
 expect_error "missing option" "--object" -- simulate --wrt grasp --true-pose 0,0,0
-expect_error "unknown verb" "frobnicate" -- frobnicate
+expect_error "unknown verb" "subcommand" -- frobnicate
+expect_error "unknown strategy" "valid: open-loop" -- episode --object can --strategy greedy
+expect_error "bad uncertainty" "--uncertainty" -- episode --object can --uncertainty medium
+expect_error "target success out of range" "target success" -- episode --object can --target-success 1.5
+expect_error "unknown episode object" "valid:" -- episode --object teapot
 
 make_object "$work/tab"
 printf 'mass_kg: 0.3\n\tbroken: [\n' >>"$work/tab/mycan/object.yaml"

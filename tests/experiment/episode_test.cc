@@ -1,0 +1,116 @@
+#include "tactex/experiment/episode.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "tactex/common/error.h"
+
+namespace tactex::experiment {
+namespace {
+
+struct Models {
+  model::ObjectModel object;
+  model::HandModel hand;
+  geometry::SignedDistanceField sdf;
+};
+
+const Models& Can() {
+  static const Models* models = [] {
+    model::ObjectModel object =
+        model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "can");
+    model::HandModel hand = model::HandModel::LoadDefault();
+    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
+    return new Models{std::move(object), std::move(hand), std::move(sdf)};
+  }();
+  return *models;
+}
+
+EpisodeConfig HighUncertainty(planning::Strategy strategy, uint64_t seed) {
+  EpisodeConfig config;
+  config.strategy = strategy;
+  config.uncertainty = Uncertainty::High();
+  config.seed = seed;
+  return config;
+}
+
+TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  constexpr int kEpisodes = 20;
+  int rrg_successes = 0;
+  int open_loop_successes = 0;
+  for (uint64_t seed = 1; seed <= kEpisodes; ++seed) {
+    const EpisodeResult rrg = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, seed));
+    ASSERT_FALSE(rrg.steps.empty());
+    EXPECT_LE(rrg.actions, 10);
+    // It grasped because the risk fell below δ, not because it ran out of actions.
+    if (rrg.success && rrg.steps.size() >= 2) {
+      EXPECT_LT(rrg.steps[rrg.steps.size() - 2].risk, 0.1) << "seed " << seed;
+    }
+    rrg_successes += rrg.success;
+    const EpisodeResult open = runner.Run(HighUncertainty(planning::Strategy::kOpenLoop, seed));
+    EXPECT_EQ(open.actions, 1);
+    EXPECT_EQ(open.true_pose.x_m, rrg.true_pose.x_m) << "the same seed draws the same pose";
+    open_loop_successes += open.success;
+  }
+  std::printf("RRG-Goal %d/%d, open-loop %d/%d successes\n", rrg_successes, kEpisodes,
+              open_loop_successes, kEpisodes);
+  EXPECT_GE(rrg_successes, 18);
+  EXPECT_LE(open_loop_successes, rrg_successes - 8);
+}
+
+TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeResult a = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 5));
+  const EpisodeResult b = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 5));
+  nlohmann::json ja = ToJson(a);
+  nlohmann::json jb = ToJson(b);
+  // Timings aside, byte for byte.
+  for (nlohmann::json* j : {&ja, &jb}) {
+    j->erase("wall_ms");
+    for (auto& step : j->at("steps")) {
+      for (const char* key : {"select_ms", "update_ms", "simulate_ms"}) step.erase(key);
+    }
+  }
+  EXPECT_EQ(ja.dump(), jb.dump());
+}
+
+TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const nlohmann::json json = ToJson(runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 2)));
+  for (const char* key : {"object", "strategy", "depth", "seed", "target_success", "true_pose",
+                          "prior", "steps", "outcome"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
+  }
+  for (const char* key : {"in_goal", "lifted", "success", "actions"}) {
+    EXPECT_TRUE(json["outcome"].contains(key)) << key;
+  }
+  ASSERT_FALSE(json["steps"].empty());
+  for (const char* key : {"wrt", "at", "num_contacts", "map", "risk", "entropy", "select_ms",
+                          "update_ms"}) {
+    EXPECT_TRUE(json["steps"][0].contains(key)) << key;
+  }
+  EXPECT_TRUE(json["prior"].contains("mean"));
+  EXPECT_TRUE(json["prior"].contains("sigma"));
+}
+
+TEST(EpisodeTest, BadConfigurationIsRejected) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgGoal, 1);
+  config.target_success = 1.0;
+  EXPECT_THROW(runner.Run(config), Error);
+  EXPECT_THROW(Uncertainty::Parse("medium"), Error);
+  EXPECT_THROW(Uncertainty::Parse("1,nan,3"), Error);
+  EXPECT_THROW(Uncertainty::Parse("0,1,3"), Error);
+  const Uncertainty custom = Uncertainty::Parse("2,3,10");
+  EXPECT_DOUBLE_EQ(custom.sigma_x_m, 0.02);
+  EXPECT_DOUBLE_EQ(custom.sigma_y_m, 0.03);
+  EXPECT_THROW(planning::ParseStrategy("greedy"), Error);
+}
+
+}  // namespace
+}  // namespace tactex::experiment
