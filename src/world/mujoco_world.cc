@@ -84,7 +84,7 @@ class MujocoWorld::Impl {
     data_.reset(mj_makeData(model_.get()));
     FindElements();
     ResetHandToStart();
-    Settle(kSettleSeconds);
+    HoldArm(kSettleSeconds);
   }
 
   TablePose ObjectPose() const {
@@ -147,14 +147,12 @@ class MujocoWorld::Impl {
  private:
   void FindElements() {
     const mjModel* m = model_.get();
-    hand_joint_ = RequireId(m, mjOBJ_JOINT, kHandJoint);
-    hand_qpos_ = m->jnt_qposadr[hand_joint_];
-    hand_dof_ = m->jnt_dofadr[hand_joint_];
-    hand_body_ = m->jnt_bodyid[hand_joint_];
+    const int hand_joint = RequireId(m, mjOBJ_JOINT, kHandJoint);
+    hand_qpos_ = m->jnt_qposadr[hand_joint];
+    hand_dof_ = m->jnt_dofadr[hand_joint];
+    hand_body_ = m->jnt_bodyid[hand_joint];
     palm_body_ = RequireId(m, mjOBJ_BODY, "palm");
-    const int object_joint = RequireId(m, mjOBJ_JOINT, kObjectJoint);
-    object_qpos_ = m->jnt_qposadr[object_joint];
-    object_dof_ = m->jnt_dofadr[object_joint];
+    RequireId(m, mjOBJ_JOINT, kObjectJoint);
     object_body_ = RequireId(m, mjOBJ_BODY, kObjectBody);
     spread_act_ = RequireId(m, mjOBJ_ACTUATOR, "spread_act");
     for (int f = 0; f < model::kNumFingers; ++f) {
@@ -303,11 +301,6 @@ class MujocoWorld::Impl {
   void HoldArm(double seconds) {
     arm_target_.linear_velocity.setZero();
     arm_target_.angular_velocity.setZero();
-    const int steps = static_cast<int>(std::ceil(seconds / options_.timestep_s));
-    for (int i = 0; i < steps; ++i) Step();
-  }
-
-  void Settle(double seconds) {
     const int steps = static_cast<int>(std::ceil(seconds / options_.timestep_s));
     for (int i = 0; i < steps; ++i) Step();
   }
@@ -530,10 +523,6 @@ class MujocoWorld::Impl {
   void CarryAndTurn(const model::Wrt& wrt, const TablePose& at) {
     Lift(wrt.reorient_lift_m);
     const Eigen::Vector3d com = at.ToIsometry() * object_.center_of_mass;
-    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
-    turn.translation() = Eigen::Vector3d(com.x(), com.y(), 0.0);
-    turn.rotate(Eigen::AngleAxisd(wrt.reorient_rad, Eigen::Vector3d::UnitZ()));
-    turn.translate(-Eigen::Vector3d(com.x(), com.y(), 0.0));
     // Turn in small steps so the palm sweeps the arc rather than its chord.
     const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(wrt.reorient_rad) / 0.1)));
     const Eigen::Isometry3d held = arm_target_.pose;
@@ -560,7 +549,7 @@ class MujocoWorld::Impl {
     up.translation().z() = std::max(up.translation().z(), options_.transit_height_m);
     MoveArmTo(up, 0.3);
     ResetHandToStart();
-    Settle(kSettleSeconds);
+    HoldArm(kSettleSeconds);
   }
 
   struct SimSensor {
@@ -575,8 +564,8 @@ class MujocoWorld::Impl {
   std::mt19937_64 rng_;
   MjModelPtr model_;
   MjDataPtr data_;
-  int hand_joint_ = -1, hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
-  int object_qpos_ = -1, object_dof_ = -1, object_body_ = -1;
+  int hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
+  int object_body_ = -1;
   int spread_act_ = -1, spread_qpos_ = -1;
   std::array<int, model::kNumFingers> flex_act_{}, flex_qpos_{}, distal_qpos_{};
   std::vector<SimSensor> sensors_;
