@@ -13,6 +13,12 @@ int main(int argc, char** argv) {
       "and grasps it once the risk of a failed grasp is low enough.\n"
       "Poses are X,Y,THETA_DEG in metres and degrees, in the table's frame."};
   app.require_subcommand(1);
+  app.footer(
+      "\nExamples:\n"
+      "  tactex objects\n"
+      "  tactex simulate --object can --wrt grasp --true-pose 0.02,0,15 --at 0,0,0 --lift\n"
+      "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
+      "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
   CLI::App* objects_cmd = app.add_subcommand("objects", "List the objects, their WRTs and goal tolerances");
