@@ -81,6 +81,9 @@ class MujocoWorld::Impl {
     const std::string xml = BuildSceneXml(ReadFile(hand.mjcf_path()), object, pose);
     model_ = CompileXml(xml, "scene for object '" + object.name + "'");
     model_->opt.timestep = options.timestep_s;
+    // Elliptic friction cones: with the default pyramid, a fingertip pinch on a flat face
+    // (one contact point that jumps between pad corners) slips under loads it should hold.
+    model_->opt.cone = mjCONE_ELLIPTIC;
     data_.reset(mj_makeData(model_.get()));
     FindElements();
     ResetHandToStart();
