@@ -41,9 +41,11 @@ struct DrillScene {
 
 const DrillScene& Scene() {
   static const DrillScene* scene = [] {
-    auto* s = new DrillScene{model::HandModel::LoadDefault(),
-                             model::LoadObject(fs::path(TACTEX_DATA_DIR) / "objects" / "power_drill"),
-                             {}, nullptr};
+    auto* s =
+        new DrillScene{model::HandModel::LoadDefault(),
+                       model::LoadObject(fs::path(TACTEX_DATA_DIR) / "objects" / "power_drill"),
+                       {},
+                       nullptr};
     s->sdf = geometry::SignedDistanceField::LoadOrBuild(s->drill.mesh, geometry::SdfOptions{},
                                                         geometry::DefaultCacheDir());
     s->filter = std::make_unique<Filter>(s->hand, s->drill, s->sdf);
@@ -111,7 +113,8 @@ Observation Descend(const model::HandModel& hand, double x, double y, double low
 
 Observation ContactObservation(const model::HandModel& hand) {
   Observation probe = Descend(hand, 0.04, 0.0, 0.25, {}, {});
-  const Eigen::Vector3d tip = hand.FingertipPosition(probe.motions[0].stop, model::Finger::kFinger3);
+  const Eigen::Vector3d tip =
+      hand.FingertipPosition(probe.motions[0].stop, model::Finger::kFinger3);
   ContactReading reading;
   reading.sensor = hand.SensorIndex("f3_tip_site");
   reading.kind = model::SensorKind::kFingertip;
@@ -152,6 +155,12 @@ void RunUpdate(benchmark::State& state, const Observation& observation) {
   state.counters["terms"] = last.num_terms;
   state.counters["explained"] = last.explained;
   state.counters["belief_bytes"] = static_cast<double>(prior.memory_bytes());
+  const std::vector<int> cells = prior.Support();
+  const ObservationLikelihood likelihood =
+      scene.filter->observation_model().Evaluate(prior.grid(), cells, observation);
+  state.counters["path_queries"] = static_cast<double>(likelihood.path_queries);
+  state.counters["node_queries"] = static_cast<double>(likelihood.node_queries);
+  state.counters["sample_queries"] = static_cast<double>(likelihood.sample_queries);
   state.counters["posterior_entropy"] = last.belief.Entropy();
 }
 
@@ -172,7 +181,8 @@ void BM_TransitionDrillContact(benchmark::State& state) {
   const Observation observation = ContactObservation(scene.hand);
   const model::Wrt& wrt = scene.drill.FindWrt("sweep");
   for (auto _ : state) {
-    TransitionResult result = scene.filter->transition_model().Apply(prior, wrt, prior.Map(), observation);
+    TransitionResult result =
+        scene.filter->transition_model().Apply(prior, wrt, prior.Map(), observation);
     benchmark::DoNotOptimize(result);
   }
 }

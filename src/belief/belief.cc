@@ -43,8 +43,7 @@ Belief::Belief(PoseGrid grid, std::vector<double> weights)
   }
   for (size_t s = 0; s < probabilities_.size(); ++s) {
     if (!std::isfinite(probabilities_[s]) || probabilities_[s] < 0.0) {
-      TACTEX_THROW("Belief: weight " << s << " must be finite and >= 0, got "
-                                     << probabilities_[s]);
+      TACTEX_THROW("Belief: weight " << s << " must be finite and >= 0, got " << probabilities_[s]);
     }
   }
   if (!Normalize(&probabilities_)) TACTEX_THROW("Belief: all weights are zero");
@@ -72,8 +71,8 @@ Belief Belief::FromGaussian(const geometry::TablePose& mean, double sigma_x_m, d
     for (int c = 0; c < grid.count(axis); ++c) {
       double offset = grid.AxisValue(axis, c) - means[a];
       if (axis != Axis::kTheta) {
-        axis_mass[a][c] = NormalMass((offset - half_width) / sigmas[a],
-                                     (offset + half_width) / sigmas[a]);
+        axis_mass[a][c] =
+            NormalMass((offset - half_width) / sigmas[a], (offset + half_width) / sigmas[a]);
         continue;
       }
       // A wrapped normal: the nearest images carry all the mass that a double can hold
@@ -96,9 +95,8 @@ Belief Belief::FromGaussian(const geometry::TablePose& mean, double sigma_x_m, d
     }
   }
   if (!Normalize(&weights)) {
-    TACTEX_THROW("Belief::FromGaussian: the Gaussian at " << mean.ToString()
-                                                          << " puts no mass on the grid "
-                                                          << grid.ToString());
+    TACTEX_THROW("Belief::FromGaussian: the Gaussian at "
+                 << mean.ToString() << " puts no mass on the grid " << grid.ToString());
   }
   Belief belief(grid);
   belief.probabilities_ = std::move(weights);
@@ -183,8 +181,8 @@ geometry::TablePose Belief::Sample(std::mt19937_64& rng) const {
   geometry::TablePose pose = grid_.CanonicalPose(chosen);
   pose.x_m += (unit(rng) - 0.5) * grid_.cell_size(Axis::kX);
   pose.y_m += (unit(rng) - 0.5) * grid_.cell_size(Axis::kY);
-  pose.theta_rad = geometry::WrapAngle(pose.theta_rad +
-                                       (unit(rng) - 0.5) * grid_.cell_size(Axis::kTheta));
+  pose.theta_rad =
+      geometry::WrapAngle(pose.theta_rad + (unit(rng) - 0.5) * grid_.cell_size(Axis::kTheta));
   return pose;
 }
 
@@ -212,13 +210,12 @@ Belief Belief::Resample(const PoseGrid& new_grid) const {
     if (p <= 0.0) continue;
     const geometry::TablePose centre = grid_.CanonicalPose(s);
     for (int pk = 0; pk < parts[2]; ++pk) {
-      const double theta = centre.theta_rad +
-                           ((pk + 0.5) / parts[2] - 0.5) * grid_.cell_size(Axis::kTheta);
+      const double theta =
+          centre.theta_rad + ((pk + 0.5) / parts[2] - 0.5) * grid_.cell_size(Axis::kTheta);
       for (int pj = 0; pj < parts[1]; ++pj) {
         const double y = centre.y_m + ((pj + 0.5) / parts[1] - 0.5) * grid_.cell_size(Axis::kY);
         for (int pi = 0; pi < parts[0]; ++pi) {
-          const double x =
-              centre.x_m + ((pi + 0.5) / parts[0] - 0.5) * grid_.cell_size(Axis::kX);
+          const double x = centre.x_m + ((pi + 0.5) / parts[0] - 0.5) * grid_.cell_size(Axis::kX);
           if (const std::optional<int> cell = new_grid.CellOf({x, y, theta})) {
             weights[*cell] += p * part_mass;
           }

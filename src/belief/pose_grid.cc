@@ -31,8 +31,7 @@ PoseGrid::PoseGrid(const geometry::TablePose& centre, const std::array<int, kNum
                                                      << counts[a]);
     }
     if (!std::isfinite(half_spans[a]) || half_spans[a] <= 0.0) {
-      TACTEX_THROW("PoseGrid: the half-span along " << kNames[a]
-                                                    << " must be finite and > 0, got "
+      TACTEX_THROW("PoseGrid: the half-span along " << kNames[a] << " must be finite and > 0, got "
                                                     << half_spans[a]);
     }
     cells *= counts[a];
@@ -146,9 +145,8 @@ std::string PoseGrid::ToString() const {
   char buffer[192];
   std::snprintf(buffer, sizeof(buffer),
                 "%d x %d x %d cells around %s, half-spans %.4f m, %.4f m, %.1f deg%s", counts_[0],
-                counts_[1], counts_[2], centre_.ToString().c_str(), half_spans_[0],
-                half_spans_[1], geometry::RadToDeg(half_spans_[2]),
-                theta_wraps_ ? " (theta wraps)" : "");
+                counts_[1], counts_[2], centre_.ToString().c_str(), half_spans_[0], half_spans_[1],
+                geometry::RadToDeg(half_spans_[2]), theta_wraps_ ? " (theta wraps)" : "");
   return buffer;
 }
 

@@ -106,7 +106,8 @@ belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& o
     if (!result->dropped_terms.empty()) {
       message << "; dropped";
       for (size_t d = 0; d < result->dropped_terms.size(); ++d) {
-        message << (d ? ", " : " ") << Describe(result->dropped_terms[d], observation_model_.hand());
+        message << (d ? ", " : " ")
+                << Describe(result->dropped_terms[d], observation_model_.hand());
       }
     }
     if (best_after <= k) {
@@ -155,8 +156,7 @@ belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& o
 }
 
 UpdateResult Filter::Update(const belief::Belief& belief, const model::Wrt& wrt,
-                            const geometry::TablePose& at,
-                            const Observation& observation) const {
+                            const geometry::TablePose& at, const Observation& observation) const {
   UpdateResult result{.belief = belief};
   if (!observation.feasible) {
     result.applied = false;

@@ -1,5 +1,6 @@
 #include "tactex/estimation/observation_model.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,8 @@ using model::HandConfiguration;
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2π) / 2
 constexpr int kCellsPerChunk = 16;
+// A leaf of a path tree bounds this many consecutive instances of a link one by one.
+constexpr int kInstancesPerPathLeaf = 4;
 // A link pose that changes by less than this (metres or radians) along a finger motion is
 // static: it does not belong to the motion's moving part.
 constexpr double kStaticLinkTolerance = 1e-7;
@@ -82,26 +85,30 @@ struct PoseFrame {
 
 }  // namespace
 
-// One checked configuration of a moving link, in the world.
-struct PreparedLink {
+// One moving link at one checked configuration, in the world.
+struct PreparedInstance {
   int link = 0;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // link_in_world
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // of the link's bounding sphere
+  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // of the link's root sphere
 };
 
-// One checked configuration of a motion's moving part: its bounding sphere and its links.
-struct PreparedConfig {
+// A sphere bounding the root spheres of instances [begin, end) of one link, consecutive along
+// the path; an inner node has two children (first_child, first_child + 1), a leaf one
+// instance (begin).
+struct PathNode {
   Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
   double radius_m = 0.0;
-  int begin = 0;  // into PreparedPath::links
+  int first_child = -1;
+  int begin = 0;
   int end = 0;
 };
 
 struct PreparedPath {
   int term = 0;
-  std::vector<PreparedConfig> configs;
-  std::vector<PreparedLink> links;
+  std::vector<PreparedInstance> instances;
+  std::vector<PathNode> nodes;
+  std::vector<int> roots;  // one per moving link
 };
 
 struct PreparedContact {
@@ -169,7 +176,8 @@ std::vector<HandConfiguration> TrimPath(const std::vector<HandConfiguration>& pa
       trimmed.push_back(Interpolate(path[seg - 1], path[seg], (from - travel) / length));
     }
     if (to >= travel && to < next && length > 0.0) {
-      if (to > from) trimmed.push_back(Interpolate(path[seg - 1], path[seg], (to - travel) / length));
+      if (to > from)
+        trimmed.push_back(Interpolate(path[seg - 1], path[seg], (to - travel) / length));
       return trimmed;
     }
     if (next > from && next <= to) trimmed.push_back(path[seg]);
@@ -210,14 +218,12 @@ std::vector<PathPoint> ResamplePath(const std::vector<HandConfiguration>& path, 
 void ValidateConfig(const ObservationModelConfig& c) {
   const auto positive = [](double value, const char* name) {
     if (!std::isfinite(value) || value <= 0.0) {
-      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and > 0, got "
-                                              << value);
+      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and > 0, got " << value);
     }
   };
   const auto non_negative = [](double value, const char* name) {
     if (!std::isfinite(value) || value < 0.0) {
-      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and >= 0, got "
-                                              << value);
+      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and >= 0, got " << value);
     }
   };
   positive(c.sigma_penetration_m, "sigma_penetration_m");
@@ -228,7 +234,10 @@ void ValidateConfig(const ObservationModelConfig& c) {
   positive(c.path_spacing_m, "path_spacing_m");
   positive(c.path_spacing_rad, "path_spacing_rad");
   non_negative(c.penetration_sample_spacing_m, "penetration_sample_spacing_m");
-  positive(c.cluster_radius_m, "cluster_radius_m");
+  positive(c.leaf_radius_m, "leaf_radius_m");
+  non_negative(c.penetration_tolerance_m, "penetration_tolerance_m");
+  non_negative(c.penetration_tolerance_fraction, "penetration_tolerance_fraction");
+  non_negative(c.bound_slack_voxels, "bound_slack_voxels");
   positive(c.max_penetration_sigmas, "max_penetration_sigmas");
   if (c.num_threads < 1) {
     TACTEX_THROW("ObservationModelConfig: num_threads must be >= 1, got " << c.num_threads);
@@ -267,44 +276,62 @@ ObservationModel::ObservationModel(const model::HandModel& hand, const model::Ob
     links_[sample.link].points_in_link.push_back(sample.point_in_link);
   }
 
-  // Clusters by recursive median splits along the longest side until small enough.
+  // A tree of bounding spheres per link, by median splits along the longest side.
+  constexpr int kLeafSamples = 8;
   for (LinkGeometry& link : links_) {
     std::vector<Eigen::Vector3d>& points = link.points_in_link;
     if (points.empty()) continue;
-    const auto sphere = [&points](int begin, int end) {
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (int p = begin; p < end; ++p) centre += points[p];
-      centre /= (end - begin);
-      double radius = 0.0;
-      for (int p = begin; p < end; ++p) radius = std::max(radius, (points[p] - centre).norm());
-      return std::make_pair(centre, radius);
-    };
-    std::vector<std::pair<int, int>> pending = {{0, static_cast<int>(points.size())}};
+    link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, 0, static_cast<int>(points.size())});
+    std::vector<int> pending = {0};
     while (!pending.empty()) {
-      const auto [begin, end] = pending.back();
+      const int index = pending.back();
       pending.pop_back();
-      const auto [centre, radius] = sphere(begin, end);
-      if (radius <= config_.cluster_radius_m || end - begin <= 4) {
-        link.clusters.push_back({centre, radius, begin, end});
-        continue;
-      }
+      const int begin = link.nodes[index].begin;
+      const int end = link.nodes[index].end;
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       Eigen::Vector3d low = points[begin];
       Eigen::Vector3d high = points[begin];
       for (int p = begin; p < end; ++p) {
+        centre += points[p];
         low = low.cwiseMin(points[p]);
         high = high.cwiseMax(points[p]);
       }
+      centre /= (end - begin);
+      double radius = 0.0;
+      for (int p = begin; p < end; ++p) radius = std::max(radius, (points[p] - centre).norm());
+      link.nodes[index].centre_in_link = centre;
+      link.nodes[index].radius_m = radius;
+      // The samples' box along their principal axes, for the tangent-plane bound.
+      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+      for (int p = begin; p < end; ++p) {
+        covariance += (points[p] - centre) * (points[p] - centre).transpose();
+      }
+      const Eigen::Matrix3d axes =
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvectors();
+      Eigen::Vector3d box_low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+      Eigen::Vector3d box_high = -box_low;
+      for (int p = begin; p < end; ++p) {
+        const Eigen::Vector3d local = axes.transpose() * (points[p] - centre);
+        box_low = box_low.cwiseMin(local);
+        box_high = box_high.cwiseMax(local);
+      }
+      link.nodes[index].box_axes_in_link = axes;
+      link.nodes[index].box_centre_in_link = centre + axes * (0.5 * (box_low + box_high));
+      link.nodes[index].box_half_extents_m = 0.5 * (box_high - box_low);
+      if (end - begin <= kLeafSamples || radius <= config_.leaf_radius_m) continue;
       int axis = 0;
       (high - low).maxCoeff(&axis);
       const int middle = begin + (end - begin) / 2;
-      std::nth_element(points.begin() + begin, points.begin() + middle, points.begin() + end,
-                       [axis](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-                         return a[axis] < b[axis];
-                       });
-      pending.push_back({middle, end});
-      pending.push_back({begin, middle});
+      std::nth_element(
+          points.begin() + begin, points.begin() + middle, points.begin() + end,
+          [axis](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a[axis] < b[axis]; });
+      const int first_child = static_cast<int>(link.nodes.size());
+      link.nodes[index].first_child = first_child;
+      link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, begin, middle});
+      link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, middle, end});
+      pending.push_back(first_child + 1);
+      pending.push_back(first_child);
     }
-    std::tie(link.centre_in_link, link.radius_m) = sphere(0, static_cast<int>(points.size()));
   }
 }
 
@@ -338,9 +365,8 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
     const MotionObservation& motion = observation.motions[m];
     const Motion kind = static_cast<Motion>(m);
     if (motion.motion != kind) {
-      TACTEX_THROW("Observation: motions[" << m << "] is labelled "
-                                           << MotionName(motion.motion) << ", expected "
-                                           << MotionName(kind));
+      TACTEX_THROW("Observation: motions[" << m << "] is labelled " << MotionName(motion.motion)
+                                           << ", expected " << MotionName(kind));
     }
     for (const HandConfiguration& config : motion.swept_path) {
       if (!IsFinite(config)) {
@@ -387,32 +413,52 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
         if (moves[l]) moving.push_back(static_cast<int>(l));
       }
     }
-    std::erase_if(moving, [&](int l) { return links_[l].points_in_link.empty(); });
+    std::erase_if(moving, [&](int l) { return links_[l].nodes.empty(); });
     if (!points.empty() && !moving.empty()) {
+      std::vector<std::vector<Eigen::Isometry3d>> poses;
+      poses.reserve(points.size());
+      for (const PathPoint& point : points) poses.push_back(hand_.LinkPoses(point.config));
       PreparedPath path;
       path.term = static_cast<int>(prepared.terms.size());
-      for (const PathPoint& point : points) {
-        const std::vector<Eigen::Isometry3d> poses = hand_.LinkPoses(point.config);
-        PreparedConfig config;
-        config.begin = static_cast<int>(path.links.size());
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int l : moving) {
-          PreparedLink link;
-          link.link = l;
-          link.rotation = poses[l].linear();
-          link.translation = poses[l].translation();
-          link.centre_world = poses[l] * links_[l].centre_in_link;
-          sum += link.centre_world;
-          path.links.push_back(link);
+      for (int l : moving) {
+        const SphereNode& root = links_[l].nodes.front();
+        const int begin = static_cast<int>(path.instances.size());
+        for (size_t k = 0; k < points.size(); ++k) {
+          PreparedInstance instance;
+          instance.link = l;
+          instance.rotation = poses[k][l].linear();
+          instance.translation = poses[k][l].translation();
+          instance.centre_world = poses[k][l] * root.centre_in_link;
+          path.instances.push_back(instance);
         }
-        config.end = static_cast<int>(path.links.size());
-        config.centre_world = sum / static_cast<double>(moving.size());
-        for (int i = config.begin; i < config.end; ++i) {
-          config.radius_m =
-              std::max(config.radius_m, (path.links[i].centre_world - config.centre_world).norm() +
-                                            links_[path.links[i].link].radius_m);
+        // A binary tree over the link's instances in path order.
+        path.roots.push_back(static_cast<int>(path.nodes.size()));
+        path.nodes.push_back(
+            {Eigen::Vector3d::Zero(), 0.0, -1, begin, static_cast<int>(path.instances.size())});
+        std::vector<int> pending = {path.roots.back()};
+        while (!pending.empty()) {
+          const int index = pending.back();
+          pending.pop_back();
+          const int first = path.nodes[index].begin;
+          const int last = path.nodes[index].end;
+          Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+          for (int i = first; i < last; ++i) centre += path.instances[i].centre_world;
+          centre /= (last - first);
+          double radius = 0.0;
+          for (int i = first; i < last; ++i) {
+            radius = std::max(radius, (path.instances[i].centre_world - centre).norm());
+          }
+          path.nodes[index].centre_world = centre;
+          path.nodes[index].radius_m = radius + root.radius_m;
+          if (last - first <= kInstancesPerPathLeaf) continue;
+          const int middle = first + (last - first) / 2;
+          const int first_child = static_cast<int>(path.nodes.size());
+          path.nodes[index].first_child = first_child;
+          path.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, first, middle});
+          path.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, middle, last});
+          pending.push_back(first_child + 1);
+          pending.push_back(first_child);
         }
-        path.configs.push_back(config);
       }
       TermValues term;
       term.kind = TermKind::kSweptPath;
@@ -458,23 +504,31 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
 
 namespace {
 
-// A cluster whose samples might penetrate more than the best found so far.
-struct Candidate {
+// A sphere on the branch-and-bound queue: a node of a path tree (node < 0, `index` the path
+// node) or a node of one instance's sphere tree (`index` the instance).
+struct QueueEntry {
   double upper_bound = 0.0;
-  int transform = 0;  // into Scratch::transforms
-  int cluster = 0;
+  int index = 0;
+  int node = -1;
 };
 
-// p_obj = rotation · p_link + translation for one link at one configuration and pose.
+bool operator<(const QueueEntry& a, const QueueEntry& b) { return a.upper_bound < b.upper_bound; }
+
+// p_obj = rotation · p_link + translation for one link instance at one pose.
 struct LinkTransform {
   Eigen::Matrix3d rotation;
   Eigen::Vector3d translation;
-  int link = 0;
 };
 
+// Per-thread work space; `stamp` marks the transforms computed for the current evaluation.
 struct Scratch {
-  std::vector<Candidate> candidates;
+  std::vector<QueueEntry> queue;
   std::vector<LinkTransform> transforms;
+  std::vector<unsigned> stamp;
+  unsigned generation = 0;
+  long path_queries = 0;  // SDF queries, for ObservationLikelihood's diagnostics
+  long node_queries = 0;
+  long sample_queries = 0;
 };
 
 }  // namespace
@@ -494,93 +548,161 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
     term.residual_sigmas.assign(poses.size(), 0.0);
   }
 
-  const double slack = sdf_.resolution_m();
-  // Configurations that no pose's object can reach are dropped once, here.
+  const double slack = config_.bound_slack_voxels * sdf_.resolution_m();
+  // Links whose whole path no pose's object can reach are dropped once, here.
   const double object_offset = std::hypot(object_centre_.x(), object_centre_.y());
   std::vector<std::vector<int>> relevant(prepared.paths.size());
+  size_t max_instances = 0;
   for (size_t p = 0; p < prepared.paths.size(); ++p) {
-    for (size_t k = 0; k < prepared.paths[p].configs.size(); ++k) {
-      const PreparedConfig& config = prepared.paths[p].configs[k];
-      const double reach = config.radius_m + object_radius_m_ + slack;
-      const double horizontal = (config.centre_world.head<2>() - reach_centre).norm();
+    max_instances = std::max(max_instances, prepared.paths[p].instances.size());
+    for (int root : prepared.paths[p].roots) {
+      const PathNode& node = prepared.paths[p].nodes[root];
+      const double reach = node.radius_m + object_radius_m_ + slack;
+      const double horizontal = (node.centre_world.head<2>() - reach_centre).norm();
       if (horizontal > reach_radius_m + object_offset + reach) continue;
-      if (std::abs(config.centre_world.z() - object_centre_.z()) > reach) continue;
-      relevant[p].push_back(static_cast<int>(k));
+      if (std::abs(node.centre_world.z() - object_centre_.z()) > reach) continue;
+      relevant[p].push_back(root);
     }
   }
 
-  const double penetration_variance = config_.sigma_penetration_m * config_.sigma_penetration_m +
-                                      spread.position_variance_m2 +
-                                      object_horizontal_radius_m_ * object_horizontal_radius_m_ *
-                                          spread.rotation_variance_rad2;
+  const double penetration_variance =
+      config_.sigma_penetration_m * config_.sigma_penetration_m + spread.position_variance_m2 +
+      object_horizontal_radius_m_ * object_horizontal_radius_m_ * spread.rotation_variance_rad2;
   const double penetration_sigma = std::sqrt(penetration_variance);
+  const double log_normalizer = LogGaussian(0.0, penetration_variance);
   const double cap = config_.max_penetration_sigmas * penetration_sigma;
+  const double tolerance = config_.penetration_tolerance_m;
+  const double tolerance_fraction = config_.penetration_tolerance_fraction;
+  // The tangent-plane bound's allowance for curved level sets: r² / (2 R), R = 2 cm.
+  constexpr double kInverseTwiceCurvatureRadius = 1.0 / (2.0 * 0.02);
 
-  // The deepest penetration of one path at one pose, by branch and bound.
-  const auto penetration = [&](const PreparedPath& path, const std::vector<int>& configs,
+  // The deepest penetration of one path at one pose: best-first branch and bound. A sphere
+  // of radius r whose centre is at signed distance d holds no point deeper than −d + r
+  // (+ slack), and some sample at least −d − r deep.
+  const auto penetration = [&](const PreparedPath& path, const std::vector<int>& roots,
                                const PoseFrame& frame, Scratch& scratch) -> double {
-    scratch.candidates.clear();
-    scratch.transforms.clear();
+    if (++scratch.generation == 0) {
+      std::fill(scratch.stamp.begin(), scratch.stamp.end(), 0u);
+      scratch.generation = 1;
+    }
+    std::vector<QueueEntry>& queue = scratch.queue;
+    queue.clear();
     const Eigen::Matrix3d to_object = frame.Rotation();
-    for (int k : configs) {
-      const PreparedConfig& config = path.configs[k];
-      if ((frame.Point(config.centre_world) - object_centre_).norm() >
-          config.radius_m + object_radius_m_ + slack) {
+    double best = 0.0;
+    const auto worth = [&](double upper) {
+      return upper > best + tolerance + tolerance_fraction * best;
+    };
+    const auto push = [&](double upper, int index, int node) {
+      if (!worth(upper)) return;
+      queue.push_back({upper, index, node});
+      std::push_heap(queue.begin(), queue.end());
+    };
+    const auto near_object = [&](const Eigen::Vector3d& centre_object, double radius) {
+      return (centre_object - object_centre_).norm() <= radius + object_radius_m_ + slack;
+    };
+    // Bounds a path node's sphere; false when it certainly holds a sample `cap` deep.
+    const auto bound_path_node = [&](int index) {
+      const PathNode& node = path.nodes[index];
+      const Eigen::Vector3d centre = frame.Point(node.centre_world);
+      if (!near_object(centre, node.radius_m)) return true;
+      const double d = sdf_.Distance(centre);
+      ++scratch.path_queries;
+      if (-d - node.radius_m - slack >= cap) return false;
+      push(-d + node.radius_m + slack, index, -1);
+      return true;
+    };
+    // The children of node `n` of instance `i`'s sample tree, or its samples for a leaf;
+    // false when the cap is reached.
+    const auto expand_link_node = [&](int i, int n) {
+      const PreparedInstance& instance = path.instances[i];
+      LinkTransform& transform = scratch.transforms[i];
+      if (scratch.stamp[i] != scratch.generation) {
+        transform.rotation = to_object * instance.rotation;
+        transform.translation = frame.Point(instance.translation);
+        scratch.stamp[i] = scratch.generation;
+      }
+      const LinkGeometry& geometry = links_[instance.link];
+      const SphereNode& node = geometry.nodes[n];
+      if (node.first_child < 0) {
+        scratch.sample_queries += node.end - node.begin;
+        for (int p = node.begin; p < node.end; ++p) {
+          const double depth = -sdf_.Distance(transform.rotation * geometry.points_in_link[p] +
+                                              transform.translation);
+          if (depth > best) {
+            best = depth;
+            if (best >= cap) return false;
+          }
+        }
+        return true;
+      }
+      for (int child = node.first_child; child < node.first_child + 2; ++child) {
+        const SphereNode& sphere = geometry.nodes[child];
+        const Eigen::Vector3d centre =
+            transform.rotation * sphere.centre_in_link + transform.translation;
+        Eigen::Vector3d gradient;
+        const double d = config_.oriented_bounds ? sdf_.DistanceAndGradient(centre, &gradient)
+                                                 : sdf_.Distance(centre);
+        ++scratch.node_queries;
+        if (-d - sphere.radius_m - slack >= cap) return false;
+        double upper = -d + sphere.radius_m + slack;
+        if (config_.oriented_bounds && gradient.allFinite()) {
+          // Depth rises along −∇SDF; the samples' box reaches this far along it.
+          const Eigen::Vector3d rise = -(transform.rotation.transpose() * gradient);
+          const double reach = rise.dot(sphere.box_centre_in_link - sphere.centre_in_link) +
+                               (sphere.box_axes_in_link.transpose() * rise)
+                                   .cwiseAbs()
+                                   .dot(sphere.box_half_extents_m);
+          upper =
+              std::min(upper, -d + reach + slack +
+                                  sphere.radius_m * sphere.radius_m * kInverseTwiceCurvatureRadius);
+        }
+        push(upper, i, child);
+      }
+      return true;
+    };
+    for (int root : roots) {
+      if (!bound_path_node(root)) return cap;
+    }
+    while (!queue.empty()) {
+      std::pop_heap(queue.begin(), queue.end());
+      const QueueEntry entry = queue.back();
+      queue.pop_back();
+      if (!worth(entry.upper_bound)) break;
+      if (entry.node >= 0) {
+        if (!expand_link_node(entry.index, entry.node)) return cap;
         continue;
       }
-      for (int l = config.begin; l < config.end; ++l) {
-        const PreparedLink& link = path.links[l];
-        const LinkGeometry& geometry = links_[link.link];
-        const Eigen::Vector3d centre = frame.Point(link.centre_world);
-        if ((centre - object_centre_).norm() > geometry.radius_m + object_radius_m_ + slack) {
+      const PathNode& node = path.nodes[entry.index];
+      if (node.first_child < 0) {
+        if (node.end - node.begin == 1) {
+          // One instance: its sphere is its sample tree's root.
+          if (!expand_link_node(node.begin, 0)) return cap;
           continue;
         }
-        const double distance = sdf_.Distance(centre);
-        if (distance >= geometry.radius_m + slack) continue;
-        if (-distance - geometry.radius_m - slack >= cap) return cap;
-        LinkTransform transform;
-        transform.rotation = to_object * link.rotation;
-        transform.translation = frame.Point(link.translation);
-        transform.link = link.link;
-        const int t = static_cast<int>(scratch.transforms.size());
-        scratch.transforms.push_back(transform);
-        for (int c = 0; c < static_cast<int>(geometry.clusters.size()); ++c) {
-          const Cluster& cluster = geometry.clusters[c];
-          const double d =
-              sdf_.Distance(transform.rotation * cluster.centre_in_link + transform.translation);
-          const double upper = -d + cluster.radius_m + slack;
-          if (upper <= 0.0) continue;
-          if (-d - cluster.radius_m - slack >= cap) return cap;
-          scratch.candidates.push_back({upper, t, c});
+        for (int i = node.begin; i < node.end; ++i) {
+          const PreparedInstance& instance = path.instances[i];
+          const double radius = links_[instance.link].nodes.front().radius_m;
+          const Eigen::Vector3d centre = frame.Point(instance.centre_world);
+          if (!near_object(centre, radius)) continue;
+          const double d = sdf_.Distance(centre);
+          ++scratch.path_queries;
+          if (-d - radius - slack >= cap) return cap;
+          push(-d + radius + slack, i, 0);
         }
+        continue;
       }
-    }
-    // Deepest-looking clusters first; stop when no remaining one can beat the best.
-    std::sort(scratch.candidates.begin(), scratch.candidates.end(),
-              [](const Candidate& a, const Candidate& b) {
-                return a.upper_bound > b.upper_bound ||
-                       (a.upper_bound == b.upper_bound &&
-                        std::tie(a.transform, a.cluster) < std::tie(b.transform, b.cluster));
-              });
-    double best = 0.0;
-    for (const Candidate& candidate : scratch.candidates) {
-      if (candidate.upper_bound <= best) break;
-      const LinkTransform& transform = scratch.transforms[candidate.transform];
-      const LinkGeometry& geometry = links_[transform.link];
-      const Cluster& cluster = geometry.clusters[candidate.cluster];
-      for (int p = cluster.begin; p < cluster.end; ++p) {
-        const double depth = -sdf_.Distance(transform.rotation * geometry.points_in_link[p] +
-                                            transform.translation);
-        if (depth > best) {
-          best = depth;
-          if (best >= cap) return cap;
-        }
+      for (int child = node.first_child; child < node.first_child + 2; ++child) {
+        if (!bound_path_node(child)) return cap;
       }
     }
     return best;
   };
 
   std::vector<Scratch> scratch(config_.num_threads);
+  for (Scratch& space : scratch) {
+    space.transforms.resize(max_instances);
+    space.stamp.assign(max_instances, 0u);
+  }
   internal::ParallelFor(
       static_cast<int>(poses.size()), config_.num_threads, kCellsPerChunk,
       [&](int begin, int end, int worker) {
@@ -590,7 +712,7 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
             const double depth =
                 penetration(prepared.paths[p], relevant[p], frame, scratch[worker]);
             TermValues& term = result.terms[prepared.paths[p].term];
-            term.log_likelihood[n] = LogGaussian(depth, penetration_variance);
+            term.log_likelihood[n] = -0.5 * depth * depth / penetration_variance + log_normalizer;
             term.residual_sigmas[n] = depth / penetration_sigma;
           }
           for (const PreparedContact& contact : prepared.contacts) {
@@ -604,18 +726,23 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
                     ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
                     : 0.5 * kPi;
             const double radius2 = location.x() * location.x() + location.y() * location.y();
-            const double location_variance =
-                contact.sigma_location_m * contact.sigma_location_m +
-                spread.position_variance_m2 + radius2 * spread.rotation_variance_rad2;
+            const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
+                                             spread.position_variance_m2 +
+                                             radius2 * spread.rotation_variance_rad2;
             const double normal_variance = contact.sigma_normal_rad * contact.sigma_normal_rad;
             TermValues& term = result.terms[contact.term];
             term.log_likelihood[n] =
                 LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance);
-            term.residual_sigmas[n] = std::max(distance / std::sqrt(location_variance),
-                                               angle / contact.sigma_normal_rad);
+            term.residual_sigmas[n] =
+                std::max(distance / std::sqrt(location_variance), angle / contact.sigma_normal_rad);
           }
         }
       });
+  for (const Scratch& space : scratch) {
+    result.path_queries += space.path_queries;
+    result.node_queries += space.node_queries;
+    result.sample_queries += space.sample_queries;
+  }
   result.evaluate_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
@@ -636,7 +763,8 @@ ObservationLikelihood ObservationModel::Evaluate(const belief::PoseGrid& grid,
     spread.rotation_variance_rad2 = dt * dt / 24.0;
   }
   const Eigen::Vector2d centre(grid.centre().x_m, grid.centre().y_m);
-  const double reach = std::hypot(grid.half_span(belief::Axis::kX), grid.half_span(belief::Axis::kY));
+  const double reach =
+      std::hypot(grid.half_span(belief::Axis::kX), grid.half_span(belief::Axis::kY));
   ObservationLikelihood result = EvaluateImpl(poses, spread, centre, reach, observation);
   result.cells.assign(cells.begin(), cells.end());
   return result;
@@ -652,7 +780,8 @@ ObservationLikelihood ObservationModel::EvaluatePoses(std::span<const geometry::
     low = low.cwiseMin(Eigen::Vector2d(pose.x_m, pose.y_m));
     high = high.cwiseMax(Eigen::Vector2d(pose.x_m, pose.y_m));
   }
-  const Eigen::Vector2d centre = poses.empty() ? Eigen::Vector2d::Zero() : Eigen::Vector2d(0.5 * (low + high));
+  const Eigen::Vector2d centre =
+      poses.empty() ? Eigen::Vector2d::Zero() : Eigen::Vector2d(0.5 * (low + high));
   const double reach = poses.empty() ? 0.0 : 0.5 * (high - low).norm();
   return EvaluateImpl(poses, CellSpread{}, centre, reach, observation);
 }

@@ -56,20 +56,26 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
     const int reach = static_cast<int>(kernel.size() / 2);
     const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
     const int n = counts[a];
+    const int stride = strides[a];
     std::fill(out.begin(), out.end(), 0.0);
-    for (int s = 0; s < static_cast<int>(values.size()); ++s) {
-      const double v = values[s];
-      if (v == 0.0) continue;
-      const int c = (s / strides[a]) % n;
-      const int line = s - c * strides[a];
-      for (int o = -reach; o <= reach; ++o) {
-        int d = c + o;
-        if (wraps) {
-          d = ((d % n) + n) % n;
-        } else if (d < 0 || d >= n) {
-          continue;
+    // The lines along the axis start at low + high · stride · n, low < stride.
+    const int num_high = static_cast<int>(values.size()) / (stride * n);
+    for (int high = 0; high < num_high; ++high) {
+      for (int low = 0; low < stride; ++low) {
+        const int line = high * stride * n + low;
+        for (int c = 0; c < n; ++c) {
+          const double v = values[line + c * stride];
+          if (v == 0.0) continue;
+          for (int o = -reach; o <= reach; ++o) {
+            int d = c + o;
+            if (wraps) {
+              d = ((d % n) + n) % n;
+            } else if (d < 0 || d >= n) {
+              continue;
+            }
+            out[line + d * stride] += v * kernel[o + reach];
+          }
         }
-        out[line + d * strides[a]] += v * kernel[o + reach];
       }
     }
     std::swap(values, out);
@@ -79,49 +85,58 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
 
 // Moves each cell's mass to map(canonical pose), shared trilinearly between the cells around
 // it; a target outside the grid drops its mass.
-std::vector<double> Splat(const Belief& belief, const PoseGrid& grid,
-                          const std::function<TablePose(const TablePose&)>& map) {
+template <typename Map>
+std::vector<double> Splat(const Belief& belief, const PoseGrid& grid, const Map& map) {
   std::vector<double> out(grid.num_cells(), 0.0);
-  for (int s = 0; s < belief.num_cells(); ++s) {
-    const double p = belief.probability(s);
-    if (p <= 0.0) continue;
-    const TablePose target = map(belief.grid().CanonicalPose(s));
-    const double values[kNumAxes] = {target.x_m, target.y_m, target.theta_rad};
-    std::array<std::array<int, 2>, kNumAxes> corner{};
-    std::array<std::array<double, 2>, kNumAxes> weight{};
-    bool inside = true;
-    for (int a = 0; a < kNumAxes && inside; ++a) {
-      const Axis axis = static_cast<Axis>(a);
-      const int n = grid.count(axis);
-      double u = grid.Coordinate(axis, values[a]);
-      const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
-      if (!wraps) {
-        if (!(u >= -0.5 && u <= n - 0.5)) {
-          inside = false;
-          break;
+  const PoseGrid& from = belief.grid();
+  int s = -1;  // Index order: x fastest, then y, then θ.
+  for (int sk = 0; sk < from.count(Axis::kTheta); ++sk) {
+    const double theta = from.AxisValue(Axis::kTheta, sk);
+    for (int sj = 0; sj < from.count(Axis::kY); ++sj) {
+      const double y = from.AxisValue(Axis::kY, sj);
+      for (int si = 0; si < from.count(Axis::kX); ++si) {
+        ++s;
+        const double p = belief.probability(s);
+        if (p <= 0.0) continue;
+        const TablePose target = map(TablePose{from.AxisValue(Axis::kX, si), y, theta});
+        const double values[kNumAxes] = {target.x_m, target.y_m, target.theta_rad};
+        std::array<std::array<int, 2>, kNumAxes> corner{};
+        std::array<std::array<double, 2>, kNumAxes> weight{};
+        bool inside = true;
+        for (int a = 0; a < kNumAxes && inside; ++a) {
+          const Axis axis = static_cast<Axis>(a);
+          const int n = grid.count(axis);
+          double u = grid.Coordinate(axis, values[a]);
+          const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
+          if (!wraps) {
+            if (!(u >= -0.5 && u <= n - 0.5)) {
+              inside = false;
+              break;
+            }
+            u = std::clamp(u, 0.0, static_cast<double>(n - 1));
+          }
+          const double floor_u = std::floor(u);
+          const double f = u - floor_u;
+          int low = static_cast<int>(floor_u);
+          int high = low + 1;
+          if (wraps) {
+            low = ((low % n) + n) % n;
+            high = ((high % n) + n) % n;
+          } else {
+            high = std::min(high, n - 1);
+          }
+          corner[a] = {low, high};
+          weight[a] = {1.0 - f, f};
         }
-        u = std::clamp(u, 0.0, static_cast<double>(n - 1));
-      }
-      const double floor_u = std::floor(u);
-      const double f = u - floor_u;
-      int low = static_cast<int>(floor_u);
-      int high = low + 1;
-      if (wraps) {
-        low = ((low % n) + n) % n;
-        high = ((high % n) + n) % n;
-      } else {
-        high = std::min(high, n - 1);
-      }
-      corner[a] = {low, high};
-      weight[a] = {1.0 - f, f};
-    }
-    if (!inside) continue;
-    for (int ck = 0; ck < 2; ++ck) {
-      for (int cj = 0; cj < 2; ++cj) {
-        for (int ci = 0; ci < 2; ++ci) {
-          const double w = weight[0][ci] * weight[1][cj] * weight[2][ck];
-          if (w == 0.0) continue;
-          out[grid.Index({corner[0][ci], corner[1][cj], corner[2][ck]})] += p * w;
+        if (!inside) continue;
+        for (int ck = 0; ck < 2; ++ck) {
+          for (int cj = 0; cj < 2; ++cj) {
+            for (int ci = 0; ci < 2; ++ci) {
+              const double w = weight[0][ci] * weight[1][cj] * weight[2][ck];
+              if (w == 0.0) continue;
+              out[grid.Index({corner[0][ci], corner[1][cj], corner[2][ck]})] += p * w;
+            }
+          }
         }
       }
     }
@@ -131,7 +146,8 @@ std::vector<double> Splat(const Belief& belief, const PoseGrid& grid,
 
 // A grid with the same counts covering `grid` and every target of the re-orientation modes
 // (plus 3σ of each mode's spread).
-PoseGrid CoveringGrid(const Belief& belief, const std::vector<std::function<TablePose(const TablePose&)>>& maps,
+PoseGrid CoveringGrid(const Belief& belief,
+                      const std::vector<std::function<TablePose(const TablePose&)>>& maps,
                       const std::vector<double>& sigmas_m, const TransitionModelConfig& config) {
   const PoseGrid& grid = belief.grid();
   const TablePose centre = grid.centre();
@@ -141,9 +157,9 @@ PoseGrid CoveringGrid(const Belief& belief, const std::vector<std::function<Tabl
                                        grid.half_span(Axis::kTheta)};
   const std::vector<int> support = belief.Support(0.0);
   for (size_t m = 0; m < maps.size(); ++m) {
-    const double margin[kNumAxes] = {config.truncate_sigmas * sigmas_m[m],
-                                     config.truncate_sigmas * sigmas_m[m],
-                                     config.truncate_sigmas * sigmas_m[m] / config.metres_per_radian};
+    const double margin[kNumAxes] = {
+        config.truncate_sigmas * sigmas_m[m], config.truncate_sigmas * sigmas_m[m],
+        config.truncate_sigmas * sigmas_m[m] / config.metres_per_radian};
     for (int s : support) {
       const TablePose source = grid.CanonicalPose(s);
       const TablePose target = maps[m](source);
@@ -158,8 +174,7 @@ PoseGrid CoveringGrid(const Belief& belief, const std::vector<std::function<Tabl
       }
     }
   }
-  TablePose new_centre{centre.x_m + 0.5 * (low[0] + high[0]),
-                       centre.y_m + 0.5 * (low[1] + high[1]),
+  TablePose new_centre{centre.x_m + 0.5 * (low[0] + high[0]), centre.y_m + 0.5 * (low[1] + high[1]),
                        centre.theta_rad + 0.5 * (low[2] + high[2])};
   std::array<double, kNumAxes> half = {0.5 * (high[0] - low[0]), 0.5 * (high[1] - low[1]),
                                        0.5 * (high[2] - low[2])};
@@ -168,6 +183,49 @@ PoseGrid CoveringGrid(const Belief& belief, const std::vector<std::function<Tabl
     half[2] = kPi;
   }
   return PoseGrid(new_centre, grid.counts(), half);
+}
+
+// The contacts' unit pushes −n_i at l_i: their sum and their moment about the world's
+// vertical axis through the origin, Σ (l_i × f_i)_z, from which the torque about any point c
+// is Σ ((l_i − c) × f_i)_z = moment − (c × F)_z.
+struct NetPush {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double moment_z = 0.0;
+  int contacts = 0;
+};
+
+NetPush SumPushes(const Observation& observation) {
+  NetPush push;
+  for (const MotionObservation& motion : observation.motions) {
+    for (const ContactReading& reading : motion.contacts) {
+      const double norm = reading.normal_world.norm();
+      if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+      const Eigen::Vector3d f = -reading.normal_world / norm;
+      push.force += f;
+      push.moment_z += reading.location_world.cross(f).z();
+      ++push.contacts;
+    }
+  }
+  return push;
+}
+
+TablePose ApplyBump(const TablePose& pose, const NetPush& push,
+                    const Eigen::Vector3d& com_in_object, const TransitionModelConfig& config) {
+  if (push.contacts == 0) return pose;
+  const double c = std::cos(pose.theta_rad);
+  const double s = std::sin(pose.theta_rad);
+  const double com_x = pose.x_m + c * com_in_object.x() - s * com_in_object.y();
+  const double com_y = pose.y_m + s * com_in_object.x() + c * com_in_object.y();
+  const double torque_z = push.moment_z - (com_x * push.force.y() - com_y * push.force.x());
+  const double turn = config.bump_rad_per_unit_torque * torque_z;
+  const double ct = std::cos(turn);
+  const double st = std::sin(turn);
+  // Turn about the centre of mass's vertical, then translate along the horizontal force.
+  const double rx = pose.x_m - com_x;
+  const double ry = pose.y_m - com_y;
+  return {com_x + ct * rx - st * ry + config.bump_m_per_unit_force * push.force.x(),
+          com_y + st * rx + ct * ry + config.bump_m_per_unit_force * push.force.y(),
+          geometry::WrapAngle(pose.theta_rad + turn)};
 }
 
 }  // namespace
@@ -181,8 +239,7 @@ TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionMod
   };
   const auto non_negative = [](double value, const char* name) {
     if (!std::isfinite(value) || value < 0.0) {
-      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite and >= 0, got "
-                                             << value);
+      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite and >= 0, got " << value);
     }
   };
   const auto finite = [](double value, const char* name) {
@@ -210,8 +267,9 @@ TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionMod
     TACTEX_THROW("TransitionModelConfig: truncate_sigmas must be finite and > 0, got "
                  << config.truncate_sigmas);
   }
-  if (config.reorient_failed_weight + config.reorient_exact_weight +
-          config.reorient_partial_weight <= 0.0) {
+  const double reorient_weights =
+      config.reorient_failed_weight + config.reorient_exact_weight + config.reorient_partial_weight;
+  if (reorient_weights <= 0.0) {
     TACTEX_THROW("TransitionModelConfig: the re-orientation weights must not all be zero");
   }
   if (!center_of_mass_.allFinite()) {
@@ -220,30 +278,7 @@ TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionMod
 }
 
 TablePose TransitionModel::Bump(const TablePose& pose, const Observation& observation) const {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  double torque_z = 0.0;
-  const Eigen::Vector3d com_world = pose.ToIsometry() * center_of_mass_;
-  int contacts = 0;
-  for (const MotionObservation& motion : observation.motions) {
-    for (const ContactReading& reading : motion.contacts) {
-      const double norm = reading.normal_world.norm();
-      if (!(norm > 0.0) || !std::isfinite(norm)) continue;
-      const Eigen::Vector3d push = -reading.normal_world / norm;
-      force += push;
-      torque_z += (reading.location_world - com_world).cross(push).z();
-      ++contacts;
-    }
-  }
-  if (contacts == 0) return pose;
-  const double turn = config_.bump_rad_per_unit_torque * torque_z;
-  const double c = std::cos(turn);
-  const double s = std::sin(turn);
-  // Turn about the centre of mass's vertical, then translate along the horizontal force.
-  const double rx = pose.x_m - com_world.x();
-  const double ry = pose.y_m - com_world.y();
-  return {com_world.x() + c * rx - s * ry + config_.bump_m_per_unit_force * force.x(),
-          com_world.y() + s * rx + c * ry + config_.bump_m_per_unit_force * force.y(),
-          geometry::WrapAngle(pose.theta_rad + turn)};
+  return ApplyBump(pose, SumPushes(observation), center_of_mass_, config_);
 }
 
 TablePose TransitionModel::Reorient(const TablePose& pose, const model::Wrt& wrt,
@@ -261,44 +296,41 @@ TablePose TransitionModel::Reorient(const TablePose& pose, const model::Wrt& wrt
 }
 
 TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& wrt,
-                                        const TablePose& at,
-                                        const Observation& observation) const {
+                                        const TablePose& at, const Observation& observation) const {
   if (!observation.feasible || observation.num_contacts() == 0) {
     return {belief, false, false, 0.0};
   }
+  // The mixture's components: weight, spread, and the fraction of the re-orientation turn
+  // (or, for goal and information WRTs, whether it is the bumped one).
   struct Component {
     double weight;
     double sigma_m;
-    std::function<TablePose(const TablePose&)> map;  // empty: the identity
+    double turn_fraction;  // re-orientation: 0 for "failed"
+    bool bumped;           // goal and information WRTs
   };
+  const bool reorient = wrt.kind == model::WrtKind::kReorient;
   std::vector<Component> components;
-  if (wrt.kind == model::WrtKind::kReorient) {
-    const auto turn = [this, &wrt, &at](double fraction) {
-      return [this, &wrt, &at, fraction](const TablePose& pose) {
-        return Reorient(pose, wrt, at, fraction);
-      };
-    };
-    components.push_back({config_.reorient_failed_weight, config_.sigma_reorient_failed_m, {}});
-    components.push_back({config_.reorient_exact_weight, config_.sigma_reorient_exact_m, turn(1.0)});
-    components.push_back({config_.reorient_partial_weight, config_.sigma_reorient_partial_m,
-                          turn(config_.reorient_partial_fraction)});
+  if (reorient) {
+    components = {{config_.reorient_failed_weight, config_.sigma_reorient_failed_m, 0.0, false},
+                  {config_.reorient_exact_weight, config_.sigma_reorient_exact_m, 1.0, false},
+                  {config_.reorient_partial_weight, config_.sigma_reorient_partial_m,
+                   config_.reorient_partial_fraction, false}};
   } else {
-    components.push_back({1.0 - config_.p_bump, config_.sigma_stay_m, {}});
-    components.push_back({config_.p_bump, config_.sigma_bump_m,
-                          [this, &observation](const TablePose& pose) {
-                            return Bump(pose, observation);
-                          }});
+    components = {{1.0 - config_.p_bump, config_.sigma_stay_m, 0.0, false},
+                  {config_.p_bump, config_.sigma_bump_m, 0.0, true}};
   }
   std::erase_if(components, [](const Component& c) { return c.weight <= 0.0; });
 
   Belief source = belief;
   bool grid_changed = false;
-  if (wrt.kind == model::WrtKind::kReorient && config_.reorient_widens_grid) {
+  if (reorient && config_.reorient_widens_grid) {
     std::vector<std::function<TablePose(const TablePose&)>> maps;
     std::vector<double> sigmas;
     for (const Component& component : components) {
-      if (!component.map) continue;
-      maps.push_back(component.map);
+      if (component.turn_fraction == 0.0) continue;
+      maps.push_back([this, &wrt, &at, fraction = component.turn_fraction](const TablePose& pose) {
+        return Reorient(pose, wrt, at, fraction);
+      });
       sigmas.push_back(component.sigma_m);
     }
     const PoseGrid covering = CoveringGrid(belief, maps, sigmas, config_);
@@ -309,21 +341,30 @@ TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& 
   }
 
   const PoseGrid& grid = source.grid();
+  const NetPush push = SumPushes(observation);
   std::vector<double> total(grid.num_cells(), 0.0);
   double weight_sum = 0.0;
   for (const Component& component : components) weight_sum += component.weight;
   for (const Component& component : components) {
-    std::vector<double> moved =
-        component.map ? Splat(source, grid, component.map)
-                      : std::vector<double>(source.probabilities().begin(),
-                                            source.probabilities().end());
+    std::vector<double> moved;
+    if (component.bumped) {
+      moved = Splat(source, grid, [&](const TablePose& pose) {
+        return ApplyBump(pose, push, center_of_mass_, config_);
+      });
+    } else if (component.turn_fraction != 0.0) {
+      moved = Splat(source, grid, [&](const TablePose& pose) {
+        return Reorient(pose, wrt, at, component.turn_fraction);
+      });
+    } else {
+      moved.assign(source.probabilities().begin(), source.probabilities().end());
+    }
     moved = Convolve(std::move(moved), grid, component.sigma_m, config_);
     const double w = component.weight / weight_sum;
     for (size_t s = 0; s < total.size(); ++s) total[s] += w * moved[s];
   }
   const double kept = std::accumulate(total.begin(), total.end(), 0.0);
   TACTEX_CHECK(std::isfinite(kept));
-  // Only possible when no component keeps the object in place and the grid was not widened.
+  // Only when every component pushes all the mass off the grid (the grid was not widened).
   if (!(kept > 0.0)) {
     TACTEX_THROW("TransitionModel: WRT '" << wrt.name << "' moves all of the belief's mass off "
                                           << grid.ToString()

@@ -97,8 +97,9 @@ double Clearance(const std::vector<HandConfiguration>& path, const TablePose& po
   for (const HandConfiguration& config : path) {
     const std::vector<Eigen::Isometry3d> links = Hand().LinkPoses(config);
     for (const model::SurfaceSample& sample : Hand().surface_samples()) {
-      clearance = std::min(clearance, ExactBoxDistance(world_to_object * (links[sample.link] *
-                                                                          sample.point_in_link)));
+      clearance =
+          std::min(clearance,
+                   ExactBoxDistance(world_to_object * (links[sample.link] * sample.point_in_link)));
     }
   }
   return clearance;
@@ -183,10 +184,12 @@ TEST(FilterTest, SweepThatTouchesNoCellLeavesTheBeliefAsItWas) {
   const Filter filter(Hand(), scene.object, scene.sdf);
   const Belief prior = Prior(0.02, DegToRad(10));
   const std::vector<HandConfiguration> far_away = PokeAlongX(-0.3, 0.4);
-  const UpdateResult result = filter.Update(prior, InfoWrt(), prior.Map(), ArmObservation(far_away));
+  const UpdateResult result =
+      filter.Update(prior, InfoWrt(), prior.Map(), ArmObservation(far_away));
   EXPECT_TRUE(result.explained);
   for (int s = 0; s < prior.num_cells(); ++s) {
-    ASSERT_NEAR(result.belief.probability(s), prior.probability(s), 1e-15 + 1e-12 * prior.probability(s));
+    ASSERT_NEAR(result.belief.probability(s), prior.probability(s),
+                1e-15 + 1e-12 * prior.probability(s));
   }
 }
 
@@ -195,7 +198,8 @@ TEST(FilterTest, InfeasibleObservationLeavesTheBeliefUnchanged) {
   const Filter filter(Hand(), scene.object, scene.sdf);
   const Belief prior = Prior(0.02, DegToRad(10));
   Observation infeasible = ArmObservation(
-      PokeAlongX(0.0), {TipReading(model::Finger::kFinger1, {-0.06, 0, 0.05}, -Eigen::Vector3d::UnitX())});
+      PokeAlongX(0.0),
+      {TipReading(model::Finger::kFinger1, {-0.06, 0, 0.05}, -Eigen::Vector3d::UnitX())});
   infeasible.feasible = false;
   infeasible.infeasible_reason = "out of reach";
   const UpdateResult result = filter.Update(prior, InfoWrt(), prior.Map(), infeasible);
@@ -311,8 +315,9 @@ TEST(FilterTest, ReorientationWeighsTheGraspContactsBeforeTheTurn) {
   for (size_t n = 0; n < cells.size(); ++n) {
     weights[cells[n]] = prior.probability(cells[n]) * std::exp(log_likelihood[n] - best);
   }
-  const Belief expected =
-      filter.transition_model().Apply(Belief(prior.grid(), weights), turn, prior.Map(), grasp).belief;
+  const Belief expected = filter.transition_model()
+                              .Apply(Belief(prior.grid(), weights), turn, prior.Map(), grasp)
+                              .belief;
   ASSERT_TRUE(expected.grid() == result.belief.grid());
   for (int s = 0; s < expected.num_cells(); ++s) {
     ASSERT_NEAR(result.belief.probability(s), expected.probability(s), 1e-12);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "estimation/test_scenes.h"
@@ -90,7 +91,8 @@ ObservationModel Model(ObservationModelConfig config = {}) {
 TEST(ObservationModelTest, ContactOnAFaceIsMostLikelyWhereTheFaceIs) {
   const ObservationModel model = Model();
   const Observation o = ArmObservation(
-      {}, {TipReading(model::Finger::kFinger3, {0.5 * kSx, 0.0, kPalmZ}, Eigen::Vector3d::UnitX())});
+      {},
+      {TipReading(model::Finger::kFinger3, {0.5 * kSx, 0.0, kPalmZ}, Eigen::Vector3d::UnitX())});
   const double at_truth = model.LogLikelihood({0, 0, 0}, o);
   // Moving the box along the face's normal moves the face away from the reading...
   EXPECT_GT(at_truth, model.LogLikelihood({0.005, 0, 0}, o) + 0.4);
@@ -145,6 +147,30 @@ TEST(ObservationModelTest, NoContactPenetrationMatchesABruteForceOracle) {
   EXPECT_EQ(model.Penetration({0.1, 0, 0}, o, Motion::kArm), 0.0);
 }
 
+TEST(ObservationModelTest, PrunedSearchFindsTheDeepestSampleWithinItsTolerance) {
+  // The search without the tangent-plane bound or the tolerance: sphere bounds only.
+  ObservationModelConfig exhaustive;
+  exhaustive.oriented_bounds = false;
+  exhaustive.penetration_tolerance_m = 0.0;
+  exhaustive.penetration_tolerance_fraction = 0.0;
+  const ObservationModel exact = Model(exhaustive);
+  const ObservationModel pruned = Model();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> offset(-0.04, 0.04);
+  std::uniform_real_distribution<double> turn(-0.6, 0.6);
+  int penetrating = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Observation o = ArmObservation(PokeAlongX(0.02, offset(rng), kPalmZ + offset(rng)));
+    const TablePose pose{offset(rng), offset(rng), turn(rng)};
+    const double deepest = exact.Penetration(pose, o, Motion::kArm);
+    const double found = pruned.Penetration(pose, o, Motion::kArm);
+    EXPECT_LE(found, deepest + 1e-12);
+    EXPECT_GE(found, deepest - (0.001 + 0.05 * deepest) - 1e-12) << pose.ToString();
+    if (deepest > 0.0) ++penetrating;
+  }
+  EXPECT_GT(penetrating, 20);
+}
+
 TEST(ObservationModelTest, NoContactLikelihoodFallsWithTheSquareOfTheDepth) {
   ObservationModelConfig config;
   config.max_penetration_sigmas = 100.0;
@@ -179,7 +205,8 @@ TEST(ObservationModelTest, TheLastStretchOfAContactMotionIsNotChecked) {
   const std::vector<HandConfiguration> path = PokeAlongX(0.01);
   const Observation without_contact = ArmObservation(path);
   const Observation with_contact = ArmObservation(
-      path, {TipReading(model::Finger::kFinger1, {-0.5 * kSx, 0.0, kPalmZ}, -Eigen::Vector3d::UnitX())});
+      path,
+      {TipReading(model::Finger::kFinger1, {-0.5 * kSx, 0.0, kPalmZ}, -Eigen::Vector3d::UnitX())});
   EXPECT_NEAR(model.Penetration({0, 0, 0}, without_contact, Motion::kArm), 0.01, 0.003);
   EXPECT_EQ(model.Penetration({0, 0, 0}, with_contact, Motion::kArm), 0.0);
   // A box 2 cm nearer the hand is penetrated 3 − 1.5 cm deep by the checked part, [ψ].
@@ -216,8 +243,8 @@ TEST(ObservationModelTest, EachCellsValueIsTheSameForAnyThreadCount) {
   std::vector<int> cells(grid.num_cells());
   for (int s = 0; s < grid.num_cells(); ++s) cells[s] = s;
   const Observation o = ArmObservation(
-      PokeAlongX(0.0), {TipReading(model::Finger::kFinger2, {-0.5 * kSx, 0.0, kPalmZ},
-                                   -Eigen::Vector3d::UnitX())});
+      PokeAlongX(0.0),
+      {TipReading(model::Finger::kFinger2, {-0.5 * kSx, 0.0, kPalmZ}, -Eigen::Vector3d::UnitX())});
   ObservationModelConfig one_thread;
   one_thread.num_threads = 1;
   ObservationModelConfig three_threads;
@@ -237,8 +264,8 @@ TEST(ObservationModelTest, GridEvaluationWithoutInflationEqualsExactPoses) {
   std::vector<TablePose> poses;
   for (int cell : cells) poses.push_back(grid.CanonicalPose(cell));
   const Observation o = ArmObservation(
-      PokeAlongX(0.005), {TipReading(model::Finger::kFinger1, {-0.5 * kSx, 0.01, kPalmZ},
-                                     -Eigen::Vector3d::UnitX())});
+      PokeAlongX(0.005),
+      {TipReading(model::Finger::kFinger1, {-0.5 * kSx, 0.01, kPalmZ}, -Eigen::Vector3d::UnitX())});
   ObservationModelConfig exact;
   exact.inflate_for_cell_size = false;
   const ObservationModel model = Model(exact);

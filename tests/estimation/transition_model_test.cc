@@ -21,7 +21,8 @@ using geometry::TablePose;
 using testing::TipReading;
 
 const model::ObjectModel& Box() {
-  static const model::ObjectModel* box = new model::ObjectModel(testing::BoxObject(0.12, 0.08, 0.10));
+  static const model::ObjectModel* box =
+      new model::ObjectModel(testing::BoxObject(0.12, 0.08, 0.10));
   return *box;
 }
 
@@ -43,8 +44,8 @@ model::Wrt ReorientWrt(double turn_rad) {
 // A belief with all its mass in the grid's middle cell.
 Belief PointMass(const PoseGrid& grid) {
   std::vector<double> weights(grid.num_cells(), 0.0);
-  weights[grid.Index({grid.count(Axis::kX) / 2, grid.count(Axis::kY) / 2,
-                      grid.count(Axis::kTheta) / 2})] = 1.0;
+  weights[grid.Index(
+      {grid.count(Axis::kX) / 2, grid.count(Axis::kY) / 2, grid.count(Axis::kTheta) / 2})] = 1.0;
   return Belief(grid, weights);
 }
 
@@ -178,7 +179,8 @@ TEST(TransitionModelTest, ReorientationTurnsAboutTheCentreOfMassAtTheParameteriz
   EXPECT_NEAR(moved.theta_rad, kPi / 2, 1e-12);
   TransitionModelConfig config;
   config.reorient_pivot = ReorientPivot::kCellCenterOfMass;
-  const TablePose in_place = TransitionModel(Box(), config).Reorient({0.12, 0, 0}, turn, {0.1, 0, 0}, 0.5);
+  const TablePose in_place =
+      TransitionModel(Box(), config).Reorient({0.12, 0, 0}, turn, {0.1, 0, 0}, 0.5);
   EXPECT_NEAR(in_place.x_m, 0.12, 1e-12);
   EXPECT_NEAR(in_place.theta_rad, kPi / 4, 1e-12);
 }

@@ -1,1 +1,88 @@
-// Placeholder; filled in shortly.
+#include "tactex/planning/risk.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "estimation/test_scenes.h"
+
+namespace tactex::planning {
+namespace {
+
+using belief::Axis;
+using belief::Belief;
+using belief::PoseGrid;
+using geometry::DegToRad;
+using geometry::TablePose;
+
+model::ObjectModel Object(bool symmetric) {
+  model::ObjectModel object = testing::BoxObject(0.06, 0.06, 0.12);
+  object.symmetric = symmetric;
+  object.goal_region = {0.01, 0.01, DegToRad(8)};
+  return object;
+}
+
+// 2 mm × 2 mm × 1° cells around the origin.
+PoseGrid Grid() { return PoseGrid({0, 0, 0}, {21, 21, 21}, {0.021, 0.021, DegToRad(10.5)}); }
+
+Belief Mass(const PoseGrid& grid, const std::vector<std::pair<int, double>>& cells) {
+  std::vector<double> weights(grid.num_cells(), 0.0);
+  for (const auto& [cell, weight] : cells) weights[cell] = weight;
+  return Belief(grid, weights);
+}
+
+TEST(RiskTest, AllMassAtTheMapHasNoRisk) {
+  const PoseGrid grid = Grid();
+  const Belief point = Mass(grid, {{grid.Index({3, 17, 5}), 1.0}});
+  EXPECT_EQ(Risk(point, Object(false)), 0.0);
+}
+
+TEST(RiskTest, RiskIsTheMassOutsideTheGoalSetAroundTheMap) {
+  const PoseGrid grid = Grid();
+  const int map = grid.Index({10, 10, 10});            // (0, 0, 0)
+  const int inside = grid.Index({14, 10, 10});         // 8 mm along x: inside the 1 cm tolerance
+  const int outside_x = grid.Index({16, 10, 10});      // 12 mm: outside
+  const int outside_theta = grid.Index({10, 10, 19});  // 9°: outside the 8°
+  const Belief belief =
+      Mass(grid, {{map, 0.4}, {inside, 0.3}, {outside_x, 0.2}, {outside_theta, 0.1}});
+  ASSERT_EQ(belief.MapIndex(), map);
+  EXPECT_NEAR(Risk(belief, Object(false)), 0.3, 1e-12);
+}
+
+TEST(RiskTest, SymmetricObjectIgnoresTheta) {
+  const PoseGrid grid = Grid();
+  std::vector<std::pair<int, double>> cells;
+  // Every orientation at the same position, the MAP at θ = 0.
+  for (int k = 0; k < grid.count(Axis::kTheta); ++k) {
+    cells.push_back({grid.Index({10, 10, k}), k == 10 ? 2.0 : 1.0});
+  }
+  const Belief spread_in_theta = Mass(grid, cells);
+  EXPECT_EQ(Risk(spread_in_theta, Object(true)), 0.0);
+  // Not symmetric: the four cells beyond ±8° (of weight 1 each, 22 in all) are outside.
+  EXPECT_NEAR(Risk(spread_in_theta, Object(false)), 4.0 / 22.0, 1e-12);
+  // Position still counts for a symmetric object.
+  const Belief off = Mass(grid, {{grid.Index({10, 10, 10}), 0.6}, {grid.Index({10, 17, 3}), 0.4}});
+  EXPECT_NEAR(Risk(off, Object(true)), 0.4, 1e-12);
+}
+
+TEST(RiskTest, RiskAtMeasuresFromTheGivenParameterization) {
+  const PoseGrid grid = Grid();
+  const Belief point = Mass(grid, {{grid.Index({10, 10, 10}), 1.0}});
+  const model::ObjectModel object = Object(false);
+  EXPECT_EQ(RiskAt(point, object.goal_region, false, {0.005, 0, 0}), 0.0);
+  EXPECT_EQ(RiskAt(point, object.goal_region, false, {0.015, 0, 0}), 1.0);
+  // The error is taken in the true pose's frame: a turn moves the grasp's offset with it.
+  EXPECT_EQ(RiskAt(point, object.goal_region, false, {0, 0, DegToRad(9)}), 1.0);
+}
+
+TEST(RiskTest, PriorAtHighUncertaintyIsRisky) {
+  const TablePose mean{0, 0, 0};
+  const Belief prior = Belief::FromGaussian(mean, 0.05, 0.05, DegToRad(30),
+                                            PoseGrid::ForPrior(mean, 0.05, 0.05, DegToRad(30)));
+  const double risk = Risk(prior, Object(false));
+  EXPECT_GT(risk, 0.95);
+  EXPECT_LT(risk, 1.0);
+}
+
+}  // namespace
+}  // namespace tactex::planning

@@ -47,8 +47,23 @@ struct ObservationModelConfig {
   /// Hand surface samples used for penetration are thinned to one per cube of this edge (in
   /// each link's frame); 0 uses every sample of model::HandModel::surface_samples().
   double penetration_sample_spacing_m = 0.0;
-  /// Samples are grouped into clusters of at most this radius for pruning.
-  double cluster_radius_m = 0.015;
+  /// Each link's samples form a binary tree of bounding spheres; a leaf holds at most 8
+  /// samples or has at most this radius.
+  double leaf_radius_m = 0.005;
+  /// d* is found to within penetration_tolerance_m + penetration_tolerance_fraction · d*:
+  /// the search stops when no unexplored sphere can beat the deepest sample found by more.
+  /// Many samples tie near the deepest (a finger sliding through an object is as deep at
+  /// every height); the tolerance spares checking every one of them.
+  double penetration_tolerance_m = 0.001;
+  double penetration_tolerance_fraction = 0.05;
+  /// Also bound a sphere of samples by the SDF's tangent plane at its centre, over the
+  /// samples' principal-axis box (plus a curvature allowance for 2 cm radii). Exact for a
+  /// convex object, whose depth −SDF is concave; approximate near concave features, where
+  /// it may miss a deeper sample by up to the sphere's radius.
+  bool oriented_bounds = true;
+  /// Slack added to every bound for the interpolated SDF's departures from 1-Lipschitz,
+  /// in voxels of the SDF.
+  double bound_slack_voxels = 0.25;
   /// Penetration deeper than this many σp counts as exactly this deep: the cell is ruled
   /// out either way (log-likelihood −k²/2 = −18 for 6), and the search stops early.
   double max_penetration_sigmas = 6.0;
@@ -87,6 +102,11 @@ struct ObservationLikelihood {
   int num_poses = 0;
   std::vector<TermValues> terms;
   double evaluate_ms = 0.0;  ///< Wall time of the evaluation.
+  /// SDF queries the penetration search made: at spheres over configurations, at spheres
+  /// over samples, and at samples (diagnostics for tuning).
+  long path_queries = 0;
+  long node_queries = 0;
+  long sample_queries = 0;
 
   /// Σ of the log-likelihoods of the terms with keep[t] (every term when `keep` is empty).
   std::vector<double> Total(const std::vector<bool>& keep = {}) const;
@@ -104,9 +124,12 @@ struct ObservationLikelihood {
 ///   distance to the nearest surface f* and d_n the angle between the reading's normal and
 ///   the SDF's gradient at l (π/2 where the gradient vanishes), σl, σn from the sensor
 ///   (model::SensorInfo).
-/// Points are taken into each pose's object frame, p_obj = w⁻¹ p. Penetration is found by
-/// branch and bound over bounding spheres (configuration, link, cluster of samples) with
-/// the SDF's value at each sphere's centre, assuming the SDF is 1-Lipschitz up to one voxel.
+/// Points are taken into each pose's object frame, p_obj = w⁻¹ p. Penetration is found by a
+/// best-first branch and bound over bounding spheres: per moving link, a tree over its
+/// checked configurations along the path, then at one configuration a tree over its samples.
+/// A sphere's deepest point is bounded by the SDF at its centre plus its radius (assuming the
+/// interpolated SDF 1-Lipschitz, up to a slack) and, optionally, by the tangent-plane bound
+/// (ObservationModelConfig::oriented_bounds); the search stops within a tolerance of d*.
 ///
 /// Holds references: the hand, object and SDF must outlive the model. Immutable; Evaluate
 /// may be called from several threads.
@@ -146,30 +169,34 @@ class ObservationModel {
   int num_penetration_samples() const;
 
  private:
-  // Samples of one link within a bounding sphere, contiguous in LinkGeometry::points_in_link.
-  struct Cluster {
+  // A bounding sphere of the samples [begin, end) of LinkGeometry::points_in_link; an inner
+  // node has two children (first_child, first_child + 1), a leaf none (first_child < 0).
+  struct SphereNode {
     Eigen::Vector3d centre_in_link = Eigen::Vector3d::Zero();
     double radius_m = 0.0;
+    int first_child = -1;
     int begin = 0;
     int end = 0;
+    // A box around the same samples along their principal axes (columns), for the
+    // node's extent along a direction.
+    Eigen::Vector3d box_centre_in_link = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d box_axes_in_link = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d box_half_extents_m = Eigen::Vector3d::Zero();
   };
-  // One hand link's penetration samples, grouped into clusters, and its bounding sphere.
+  // One hand link's penetration samples under a tree of spheres (node 0 the root).
   struct LinkGeometry {
     std::vector<Eigen::Vector3d> points_in_link;
-    std::vector<Cluster> clusters;
-    Eigen::Vector3d centre_in_link = Eigen::Vector3d::Zero();
-    double radius_m = 0.0;
+    std::vector<SphereNode> nodes;
   };
   struct Prepared;
   struct CellSpread {
-    double position_variance_m2 = 0.0;  ///< (Δx² + Δy²) / 24.
+    double position_variance_m2 = 0.0;    ///< (Δx² + Δy²) / 24.
     double rotation_variance_rad2 = 0.0;  ///< Δθ² / 24.
   };
   Prepared Prepare(const Observation& observation) const;
   ObservationLikelihood EvaluateImpl(std::span<const geometry::TablePose> poses,
-                                     const CellSpread& spread,
-                                     const Eigen::Vector2d& reach_centre, double reach_radius_m,
-                                     const Observation& observation) const;
+                                     const CellSpread& spread, const Eigen::Vector2d& reach_centre,
+                                     double reach_radius_m, const Observation& observation) const;
 
   const model::HandModel& hand_;
   const model::ObjectModel& object_;

@@ -26,7 +26,7 @@ struct TransitionModelConfig {
   /// p_b: probability that a contact bumped the object.
   double p_bump = 0.2;
   /// σs of the "stayed" component.
-  double sigma_stay_m = 0.005;
+  double sigma_stay_m = 0.002;
   /// σb of the "bumped" component.
   double sigma_bump_m = 0.01;
   /// d_p's weighting: this many metres count as one radian.
