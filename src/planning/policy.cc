@@ -18,6 +18,14 @@ std::string RiskReason(double risk, double threshold) {
   return buffer;
 }
 
+// Where to aim the goal WRT: the MAP pose, except that a rotationally symmetric object's
+// θ means nothing, so the WRT is aimed at its designed orientation (θ = 0).
+geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief) {
+  geometry::TablePose at = belief.Map();
+  if (object.symmetric) at.theta_rad = 0.0;
+  return at;
+}
+
 }  // namespace
 
 std::string_view StrategyName(Strategy strategy) {
@@ -36,7 +44,7 @@ OpenLoopPolicy::OpenLoopPolicy(const model::ObjectModel& object) : object_(objec
 
 Decision OpenLoopPolicy::Decide(const belief::Belief& belief, int /*actions_taken*/,
                                 const Decision* /*last*/) const {
-  return {&object_.goal(), belief.Map(), /*final_grasp=*/true, "open loop"};
+  return {&object_.goal(), Aim(object_, belief), /*final_grasp=*/true, "open loop"};
 }
 
 RrgGoalPolicy::RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule)
@@ -50,7 +58,7 @@ RrgGoalPolicy::RrgGoalPolicy(const model::ObjectModel& object, TerminationRule r
 Decision RrgGoalPolicy::Decide(const belief::Belief& belief, int actions_taken,
                                const Decision* last) const {
   const model::Wrt& goal = object_.goal();
-  const geometry::TablePose map = belief.Map();
+  const geometry::TablePose map = Aim(object_, belief);
   if (actions_taken >= rule_.max_actions - 1) {
     return {&goal, map, /*final_grasp=*/true, "action limit"};
   }

@@ -545,8 +545,10 @@ class MujocoWorld::Impl {
   void OpenAndRetract() {
     flex_target_.fill(0.0);
     HoldArm(0.6);
+    // Back out along the approach by more than a finger's length (16 cm), so a finger under
+    // an overhang does not lift the object on the way up.
     Eigen::Isometry3d back = arm_target_.pose;
-    back.translation() -= 0.08 * back.linear().col(2);
+    back.translation() -= 0.18 * back.linear().col(2);
     MoveArmTo(back, 0.2);
     Eigen::Isometry3d up = arm_target_.pose;
     up.translation().z() = std::max(up.translation().z(), options_.transit_height_m);

@@ -61,7 +61,9 @@ class OpenLoopPolicy final : public Policy {
 /// and repeat until ρ0(b) < δ; then make the final grasp at the MAP. When the MAP has not
 /// moved since the last goal WRT, the final grasp is that same motion again (the paper does
 /// not re-execute it; the simulator, which let go, must) and is not counted as a new action.
-/// After max_actions − 1 actions the final grasp is made whatever the risk.
+/// After max_actions − 1 actions the final grasp is made whatever the risk. A rotationally
+/// symmetric object is aimed at θ = 0, its designed orientation, since the MAP's θ is
+/// arbitrary there (and could turn the WRT out of the arm's reach).
 class RrgGoalPolicy final : public Policy {
  public:
   RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule);
