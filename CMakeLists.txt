@@ -49,10 +49,17 @@ set(TACTEX_SOURCES
   # planning
   src/planning/risk.cc
   src/planning/policy.cc
+  src/planning/nominal_observations.cc
+  src/planning/observation_clusters.cc
+  src/planning/compiled_model.cc
+  src/planning/lookahead.cc
+  src/planning/info_policy.cc
+  src/planning/diagnostics.cc
   # world
   src/world/scene.cc
   src/world/workspace.cc
   src/world/mujoco_world.cc
+  src/world/geometric_world.cc
   # io
   src/io/json.cc
   # experiment

@@ -35,6 +35,12 @@ tactex_add_test_binary(tactex_estimation_tests
 tactex_add_test_binary(tactex_planning_tests
   planning/risk_test.cc
   planning/policy_test.cc
+  planning/nominal_observations_test.cc
+  planning/observation_clusters_test.cc
+  planning/lookahead_test.cc
+  planning/info_policy_test.cc
+  planning/compiled_model_test.cc
+  planning/diagnostics_test.cc
 )
 tactex_add_test_binary(tactex_experiment_tests
   experiment/episode_test.cc
@@ -43,6 +49,7 @@ tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
   world/workspace_test.cc
   world/mujoco_world_test.cc
+  world/geometric_world_test.cc
   io/json_test.cc
 )
 

@@ -1,0 +1,79 @@
+#pragma once
+
+#include <array>
+
+#include "tactex/belief/belief.h"
+#include "tactex/belief/pose_grid.h"
+#include "tactex/estimation/filter.h"
+#include "tactex/model/object_model.h"
+#include "tactex/planning/compiled_model.h"
+#include "tactex/planning/lookahead.h"
+#include "tactex/planning/policy.h"
+
+namespace tactex::planning {
+
+/// The compiled-model config for an episode: its prior's σ (x, y metres; θ radians), its
+/// belief grid and its filter's observation model.
+CompiledModelConfig CompiledModelConfigFor(const std::array<double, 3>& prior_sigma,
+                                           const belief::BeliefConfig& belief,
+                                           const estimation::FilterConfig& filter);
+
+/// RRG-Info (the paper, III-C.2 and V-A): chooses among the goal, information and
+/// re-orientation WRTs by depth-D lookahead search on the risk ρ0 (LookaheadSearch), and
+/// terminates as RrgGoalPolicy does: the final grasp is made when ρ0(b) < δ right after a
+/// goal WRT, or after max_actions − 1 actions whatever the risk.
+///
+/// Holds references to the object, filter and compiled model, which must outlive it.
+class RrgInfoPolicy final : public Policy {
+ public:
+  /// The search uses `config` with its depth set to `depth`, its leaves to risk and its
+  /// threshold to rule.risk_threshold.
+  /// @throws tactex::Error for a bad rule, depth < 1, or as LookaheadSearch.
+  RrgInfoPolicy(const model::ObjectModel& object, const estimation::Filter& filter,
+                const CompiledModel& compiled, TerminationRule rule, int depth,
+                LookaheadConfig config = {});
+
+  Decision Decide(const belief::Belief& belief, int actions_taken,
+                  const Decision* last) const override;
+  /// Decide, also returning the search's values and cost in `report` (left default when
+  /// the decision needed no search: a termination).
+  Decision Decide(const belief::Belief& belief, int actions_taken, const Decision* last,
+                  SearchResult* report) const;
+  Strategy strategy() const override { return Strategy::kRrgInfo; }
+  int depth() const { return search_.config().depth; }
+  const LookaheadSearch& search() const { return search_; }
+
+ private:
+  const model::ObjectModel& object_;
+  TerminationRule rule_;
+  LookaheadSearch search_;
+};
+
+/// RRG-Info-Entropy (the paper, V-A): RRG-Info with depth-1 lookahead whose leaves are
+/// worth the belief's entropy H(b) (nats) instead of its risk, as in the paper's [11]; the
+/// goal WRT's termination branch (U = ρ0 when ρ0 < δ) and the termination are RRG-Info's.
+class RrgInfoEntropyPolicy final : public Policy {
+ public:
+  /// @throws tactex::Error for a bad rule, or as LookaheadSearch.
+  RrgInfoEntropyPolicy(const model::ObjectModel& object, const estimation::Filter& filter,
+                       const CompiledModel& compiled, TerminationRule rule,
+                       LookaheadConfig config = {});
+
+  Decision Decide(const belief::Belief& belief, int actions_taken,
+                  const Decision* last) const override;
+  Decision Decide(const belief::Belief& belief, int actions_taken, const Decision* last,
+                  SearchResult* report) const;
+  Strategy strategy() const override { return Strategy::kRrgInfoEntropy; }
+  const LookaheadSearch& search() const { return search_; }
+
+ private:
+  const model::ObjectModel& object_;
+  TerminationRule rule_;
+  LookaheadSearch search_;
+};
+
+/// "lookahead d=2: end_touch 1.412 (grasp 1.601, sweep 1.800; reorient infeasible),
+/// 57 nodes, 12 ms": a search's verdict in one line.
+std::string DescribeSearch(const SearchResult& result, int depth);
+
+}  // namespace tactex::planning

@@ -1,0 +1,154 @@
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tactex/belief/belief.h"
+#include "tactex/estimation/filter.h"
+#include "tactex/model/object_model.h"
+#include "tactex/model/wrt.h"
+#include "tactex/planning/compiled_model.h"
+#include "tactex/planning/observation_clusters.h"
+#include "tactex/world/workspace.h"
+
+namespace tactex::planning {
+
+/// What the leaves of the search are worth: V0(b).
+enum class LeafValue {
+  kRisk,     ///< ρ0(b), the paper's RRG-Info.
+  kEntropy,  ///< H(b) in nats, RRG-Info-Entropy (the paper's [11]).
+};
+
+/// How the search computes SE(b, τ_j, o) for a cluster's representative observation o.
+enum class BeliefUpdate {
+  /// The compiled likelihood table of the representative (its contact factors under the
+  /// filter's observation model, tabulated over relative poses at compile time) times b;
+  /// the transition model as LookaheadConfig::transition says. Fast.
+  kCompiled,
+  /// estimation::Filter::Update with the representative placed at ŵ (contacts only, no
+  /// swept paths): the exact estimator, the reference kCompiled is checked against.
+  kFilter,
+};
+
+/// Parameters of the lookahead search (the paper, III-C.2 and IV-A.2).
+struct LookaheadConfig {
+  int depth = 1;  ///< D ≥ 1: the tree has D layers of actions.
+  LeafValue leaf = LeafValue::kRisk;
+  /// δ: U_n(b, τ*) = ρ0(b) when ρ0(b) < δ (the episode may end there).
+  double risk_threshold = 0.1;
+  BeliefUpdate update = BeliefUpdate::kCompiled;
+  /// kCompiled only: whether goal and information WRTs move the belief through the
+  /// transition model (bump mixture) before the likelihood, as the filter does. Off by
+  /// default: it costs ~3 ms per update on a full grid and changes the values little (it
+  /// blurs every contact outcome alike). Re-orientation WRTs always apply theirs.
+  bool transition = false;
+  /// Belief-dependent clustering at the root (IV-A.2), done when depth ≥ this (at depth 1
+  /// it saves nothing: the leaves are the posteriors it would have to compute anyway).
+  bool root_clustering = true;
+  int root_clustering_min_depth = 2;
+  /// An action whose kept clusters carry less than this of b's probability is treated as
+  /// uninformative: its outcome is b itself.
+  double min_kept_mass = 1e-3;
+  /// Cells of a search belief at or below this probability are dropped (set to 0).
+  double support_threshold = 1e-12;
+  /// Threads over the root's branches (each branch's subtree runs on one thread).
+  int num_threads = 2;
+  /// WRTs whose instantiated waypoints leave it are not candidates.
+  world::Workspace workspace;
+  /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
+  /// root clustering's); the rest were applied when compiling.
+  ObservationReductionConfig reduction;
+};
+
+/// @throws tactex::Error naming the field when a parameter is out of range.
+void ValidateLookaheadConfig(const LookaheadConfig& config);
+
+/// The search's verdict on one WRT at the root.
+struct CandidateValue {
+  const model::Wrt* wrt = nullptr;
+  bool feasible = true;
+  std::string infeasible_reason;
+  /// Σ_o Pr(o | b, τ_j(ŵ)) U_D(SE(b, τ_j, o), τ_j) over the branched clusters (their
+  /// probabilities renormalized); +inf when infeasible.
+  double value = std::numeric_limits<double>::infinity();
+  int branches = 0;           ///< Observation branches at the root.
+  double branch_mass = 0.0;   ///< Their probability under b (before renormalizing).
+  double kept_mass = 0.0;     ///< Probability of all kept clusters under b.
+};
+
+/// What a search found, and what it cost.
+struct SearchResult {
+  const model::Wrt* best = nullptr;  ///< Least expected value; nullptr when none is feasible.
+  double best_value = std::numeric_limits<double>::infinity();
+  std::vector<CandidateValue> candidates;  ///< In the object's WRT order.
+  int nodes_expanded = 0;   ///< Belief nodes whose actions were evaluated (the root included).
+  int belief_updates = 0;   ///< SE computations.
+  double elapsed_ms = 0.0;
+};
+
+/// Finite-lookahead search over WRTs and clustered observations (the paper, III-C.2):
+///   V_0(b) = ρ0(b) (or H(b)),
+///   V_n(b) = min_j Σ_o Pr(o | b, τ_j(ŵ(b))) U_n(SE(b, τ_j, o), τ_j),
+///   U_n(b', τ) = ρ0(b') if τ = τ* and ρ0(b') < δ, else V_{n−1}(b') + c_τ,
+/// the actions at b being τ_j(ŵ(b)) for the WRTs feasible at ŵ(b) (Workspace::CheckPath).
+/// Pr(o | b, τ(ŵ)) of a cluster is the belief mass of the cells whose nominal observation
+/// (looked up at their pose relative to ŵ) falls in it; only clusters kept by sub-sampling
+/// are branched on, the most likely of them until their summed probability exceeds
+/// branch_mass (renormalized), after belief-dependent clustering at the root.
+/// Deterministic: the same belief gives the same values for any thread count.
+///
+/// Holds references to the object, filter and compiled model, which must outlive it.
+/// Immutable; Search may be called from several threads.
+class LookaheadSearch {
+ public:
+  /// @throws tactex::Error when the config is invalid or the compiled model lacks one of
+  /// the object's WRTs.
+  LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
+                  const CompiledModel& compiled, LookaheadConfig config = {});
+
+  /// The value of every WRT at `belief` and the best one.
+  SearchResult Search(const belief::Belief& belief) const;
+
+  /// Pr(o_c | b, τ(ŵ(b))) for every cluster c of `wrt` (pruned ones included).
+  std::vector<double> ClusterProbabilities(const belief::Belief& belief,
+                                           const model::Wrt& wrt) const;
+
+  /// SE(b, τ(ŵ(b)), o_c) as the search computes it, for cluster `cluster` of `wrt` (kept or
+  /// not under kFilter; kept only under kCompiled). @throws tactex::Error otherwise.
+  belief::Belief Posterior(const belief::Belief& belief, const model::Wrt& wrt,
+                           int cluster) const;
+
+  /// ρ0 over the search's representation (equal to planning::Risk for the same belief).
+  double Risk(const belief::Belief& belief) const;
+
+  const LookaheadConfig& config() const { return config_; }
+  const CompiledModel& compiled() const { return compiled_; }
+
+ private:
+  struct Node;
+  struct Stats;
+  struct NodeContext;
+  Node MakeNode(const belief::Belief& belief) const;
+  belief::Belief ToBelief(const Node& node) const;
+  NodeContext Context(const Node& node) const;
+  std::vector<double> Probabilities(const Node& node, const NodeContext& context, int wrt) const;
+  Node Update(const Node& node, const NodeContext& context, int wrt, int cluster,
+              Stats* stats) const;
+  double Leaf(const Node& node) const;
+  double NodeRisk(const Node& node) const;
+  double U(const Node& posterior, int wrt, int n, Stats* stats) const;
+  double Value(const Node& node, int n, Stats* stats) const;
+  double ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
+                     Stats* stats) const;
+
+  const model::ObjectModel& object_;
+  const estimation::Filter& filter_;
+  const CompiledModel& compiled_;
+  LookaheadConfig config_;
+  std::vector<const CompiledWrt*> compiled_wrts_;  ///< Parallel to object_.wrts.
+  int goal_ = 0;  ///< Index of the goal WRT in object_.wrts.
+  std::vector<double> step_weight_;  ///< exp(−k · step) for each likelihood step k.
+};
+
+}  // namespace tactex::planning

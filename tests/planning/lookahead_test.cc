@@ -1,0 +1,287 @@
+#include "tactex/planning/lookahead.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "tactex/common/error.h"
+#include "tactex/planning/risk.h"
+
+namespace tactex::planning {
+namespace {
+
+using belief::Belief;
+using belief::PoseGrid;
+using geometry::DegToRad;
+
+// The shipped long box (0.30 m along x) compiled for the high-uncertainty prior on a coarser
+// grid than the default (17 × 17 × 13 cells: 1.8 cm, 1.8 cm, 13.8°), so that the test
+// compiles it in a few seconds.
+struct Box {
+  model::HandModel hand;
+  model::ObjectModel object;
+  geometry::SignedDistanceField sdf;
+  CompiledModel compiled;
+  PoseGrid grid{{0, 0, 0}, {1, 1, 1}, {1, 1, 1}};
+  std::unique_ptr<estimation::Filter> filter;  // refers to the members above
+};
+
+const Box& LongBox() {
+  static const Box* box = [] {
+    auto* made = new Box{model::HandModel::LoadDefault(),
+                         model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box"),
+                         {}, {}, {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}}, nullptr};
+    made->sdf = geometry::SignedDistanceField::Build(made->object.mesh);
+    CompiledModelConfig config;
+    config.belief.counts = {17, 17, 13};
+    made->compiled = CompileModel(made->hand, made->object, made->sdf, config);
+    made->grid = PoseGrid::ForPrior({0, 0, 0}, config.prior_sigma[0], config.prior_sigma[1],
+                                    config.prior_sigma[2], config.belief);
+    made->filter = std::make_unique<estimation::Filter>(made->hand, made->object, made->sdf);
+    return made;
+  }();
+  return *box;
+}
+
+const estimation::Filter& BoxFilter() { return *LongBox().filter; }
+
+Belief BoxBelief(double sigma_x_m, double sigma_y_m = 0.003, double sigma_theta_rad = DegToRad(1)) {
+  return Belief::FromGaussian({0, 0, 0}, sigma_x_m, sigma_y_m, sigma_theta_rad, LongBox().grid);
+}
+
+SearchResult SearchBox(const Belief& belief, LookaheadConfig config = {}) {
+  const LookaheadSearch search(LongBox().object, BoxFilter(), LongBox().compiled, config);
+  return search.Search(belief);
+}
+
+const CandidateValue& Candidate(const SearchResult& result, const std::string& name) {
+  for (const CandidateValue& candidate : result.candidates) {
+    if (candidate.wrt->name == name) return candidate;
+  }
+  throw std::runtime_error("no candidate " + name);
+}
+
+TEST(LookaheadTest, OnTheLongBoxDepthOnePrefersTheEndTouchWhileTheLengthIsUncertain) {
+  const Belief wide = BoxBelief(0.05);
+  ASSERT_GT(Risk(wide, LongBox().object), 0.3) << "x is the risk: 4 cm of tolerance, 5 cm of σ";
+  const SearchResult result = SearchBox(wide);
+  ASSERT_NE(result.best, nullptr);
+  EXPECT_EQ(result.best->name, "end_touch");
+  EXPECT_EQ(result.best->kind, model::WrtKind::kInfo);
+  // The grasp cannot tell where along its length the box is: its outcome keeps the risk.
+  EXPECT_GT(Candidate(result, "grasp").value, Candidate(result, "end_touch").value + 0.1);
+  EXPECT_GT(Candidate(result, "grasp").value, 1.0 + 0.2);
+  EXPECT_EQ(result.candidates.size(), LongBox().object.wrts.size());
+  EXPECT_EQ(result.nodes_expanded, 1);
+  EXPECT_GT(result.belief_updates, 2);
+}
+
+TEST(LookaheadTest, OnTheLongBoxDepthOneChoosesTheGoalGraspOnceTheLengthIsKnown) {
+  const SearchResult result = SearchBox(BoxBelief(0.003));
+  ASSERT_NE(result.best, nullptr);
+  EXPECT_EQ(result.best->name, "grasp");
+  // The grasp is expected to end the episode: U = ρ0 < δ, far below an action's cost.
+  EXPECT_LT(result.best_value, 0.1);
+  EXPECT_GT(Candidate(result, "end_touch").value, 1.0);
+}
+
+TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
+  const Box& box = LongBox();
+  const Belief wide = BoxBelief(0.05);
+  LookaheadConfig compiled_config;
+  compiled_config.transition = true;  // the filter always applies the transition model
+  LookaheadConfig filter_config;
+  filter_config.update = BeliefUpdate::kFilter;
+  const LookaheadSearch compiled(box.object, BoxFilter(), box.compiled, compiled_config);
+  const LookaheadSearch exact(box.object, BoxFilter(), box.compiled, filter_config);
+  int compared = 0;
+  for (const char* name : {"grasp", "end_touch"}) {
+    const model::Wrt& wrt = box.object.FindWrt(name);
+    const std::vector<double> p = compiled.ClusterProbabilities(wide, wrt);
+    const CompiledWrt& table = box.compiled.Find(name);
+    for (int c : SelectMostLikely(p, 0.9, 6)) {
+      if (!table.clusters[c].stats.kept) continue;
+      const Belief a = compiled.Posterior(wide, wrt, c);
+      const Belief b = exact.Posterior(wide, wrt, c);
+      EXPECT_NEAR(Risk(a, box.object), Risk(b, box.object), 0.05) << name << " cluster " << c;
+      const auto va = a.Variance();
+      const auto vb = b.Variance();
+      for (int axis = 0; axis < 3; ++axis) {
+        EXPECT_NEAR(std::sqrt(va[axis]), std::sqrt(vb[axis]),
+                    0.25 * std::sqrt(vb[axis]) + 0.5 * box.grid.cell_size(static_cast<belief::Axis>(axis)))
+            << name << " cluster " << c << " axis " << axis;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 3);
+}
+
+TEST(LookaheadTest, ClusterProbabilitiesAreTheBeliefsMassOverTheNominalObservations) {
+  const Box& box = LongBox();
+  const LookaheadSearch search(box.object, BoxFilter(), box.compiled);
+  const Belief wide = BoxBelief(0.05, 0.05, DegToRad(30));
+  for (const model::Wrt& wrt : box.object.wrts) {
+    const std::vector<double> p = search.ClusterProbabilities(wide, wrt);
+    EXPECT_EQ(p.size(), box.compiled.Find(wrt.name).clusters.size());
+    double sum = 0.0;
+    for (double q : p) sum += q;
+    EXPECT_NEAR(sum, 1.0, 1e-9) << wrt.name;
+  }
+}
+
+TEST(LookaheadTest, SearchIsDeterministicForAnyThreadCount) {
+  const Belief belief = BoxBelief(0.03, 0.01, DegToRad(10));
+  LookaheadConfig one;
+  one.depth = 2;
+  one.num_threads = 1;
+  LookaheadConfig two = one;
+  two.num_threads = 2;
+  const SearchResult a = SearchBox(belief, two);
+  const SearchResult b = SearchBox(belief, two);
+  const SearchResult c = SearchBox(belief, one);
+  for (const SearchResult* other : {&b, &c}) {
+    EXPECT_EQ(a.best, other->best);
+    EXPECT_EQ(a.best_value, other->best_value);
+    EXPECT_EQ(a.nodes_expanded, other->nodes_expanded);
+    EXPECT_EQ(a.belief_updates, other->belief_updates);
+    ASSERT_EQ(a.candidates.size(), other->candidates.size());
+    for (size_t j = 0; j < a.candidates.size(); ++j) {
+      EXPECT_EQ(a.candidates[j].value, other->candidates[j].value);
+      EXPECT_EQ(a.candidates[j].branches, other->candidates[j].branches);
+    }
+  }
+  EXPECT_GT(a.nodes_expanded, 1) << "depth 2 expands the root's children";
+}
+
+TEST(LookaheadTest, DeeperSearchAddsALayerOfActions) {
+  const Belief belief = BoxBelief(0.05);
+  LookaheadConfig config;
+  const SearchResult depth1 = SearchBox(belief, config);
+  config.depth = 2;
+  const SearchResult depth2 = SearchBox(belief, config);
+  EXPECT_GT(depth2.nodes_expanded, depth1.nodes_expanded);
+  EXPECT_GT(depth2.belief_updates, depth1.belief_updates);
+  // After the end touch, the grasp ends the episode: end touch then grasp costs about 1.
+  EXPECT_EQ(depth2.best->name, "end_touch");
+  EXPECT_LT(Candidate(depth2, "end_touch").value, 1.2);
+  // Grasping first is worth at least an action more than grasping second.
+  EXPECT_GT(Candidate(depth2, "grasp").value, Candidate(depth2, "end_touch").value);
+}
+
+TEST(LookaheadTest, WrtsOutsideTheWorkspaceAreNotCandidates) {
+  LookaheadConfig config;
+  config.workspace.reach_radius_m = 0.05;
+  const SearchResult result = SearchBox(BoxBelief(0.05), config);
+  EXPECT_EQ(result.best, nullptr);
+  for (const CandidateValue& candidate : result.candidates) {
+    EXPECT_FALSE(candidate.feasible);
+    EXPECT_NE(candidate.infeasible_reason.find("reach"), std::string::npos);
+    EXPECT_TRUE(std::isinf(candidate.value));
+  }
+  // Only the end touch out of reach: the others are still compared.
+  config.workspace = {};
+  config.workspace.max_approach_angle_rad = DegToRad(170);
+  const SearchResult all = SearchBox(BoxBelief(0.05), config);
+  EXPECT_NE(all.best, nullptr);
+}
+
+TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
+  const Box& box = LongBox();
+  const LookaheadSearch search(box.object, BoxFilter(), box.compiled);
+  for (const Belief& belief :
+       {BoxBelief(0.05), BoxBelief(0.01, 0.02, DegToRad(8)), BoxBelief(0.05, 0.05, DegToRad(30)),
+        Belief::FromGaussian({0.013, -0.021, 0.37}, 0.02, 0.015, 0.1, box.grid)}) {
+    EXPECT_EQ(search.Risk(belief), Risk(belief, box.object));
+  }
+}
+
+TEST(LookaheadTest, BadConfigsAreRejected) {
+  LookaheadConfig config;
+  config.depth = 0;
+  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
+  config = {};
+  config.risk_threshold = 1.0;
+  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
+  config = {};
+  config.num_threads = 0;
+  EXPECT_THROW(SearchBox(BoxBelief(0.05), config), Error);
+}
+
+// A model built to separate the two leaf values: the goal WRT is a perfect sensor of y
+// (which matters: 1.5 cm of tolerance) and the information WRT a perfect sensor of x (which
+// is wider: 2.8 nats of entropy against y's 2.1, but 4 cm of tolerance). Risk leaves choose
+// the goal; entropy leaves the x sensor.
+struct SensorCase {
+  model::ObjectModel object;
+  CompiledModel compiled;
+  PoseGrid grid{{0, 0, 0}, {21, 21, 1}, {0.105, 0.105, 0.05}};
+};
+
+const SensorCase& Sensors() {
+  static const SensorCase* made = [] {
+    auto* c = new SensorCase;
+    c->object = LongBox().object;
+    model::Wrt goal = c->object.goal();
+    goal.name = "y_sensor";
+    model::Wrt info = c->object.FindWrt("end_touch");
+    info.name = "x_sensor";
+    info.cost = 1.0;
+    c->object.wrts = {goal, info};
+    c->object.goal_wrt = "y_sensor";
+    c->object.goal_region = {0.04, 0.015, DegToRad(5)};
+    c->compiled.object = c->object.name;
+    c->compiled.relative_grid = RelativeGridFor(c->grid);
+    const PoseGrid& relative = c->compiled.relative_grid;
+    for (int axis : {1, 0}) {
+      CompiledWrt wrt;
+      wrt.name = axis == 1 ? "y_sensor" : "x_sensor";
+      wrt.kind = axis == 1 ? model::WrtKind::kGoal : model::WrtKind::kInfo;
+      const int n = relative.count(static_cast<belief::Axis>(axis));
+      for (int r = 0; r < relative.num_cells(); ++r) {
+        const belief::CellIndex cell = relative.Cell(r);
+        wrt.assignment.push_back(axis == 1 ? cell.j : cell.i);
+      }
+      for (int k = 0; k < n; ++k) {
+        CompiledCluster cluster;
+        cluster.stats.kept = true;
+        cluster.representative.contacts.push_back({1, 0, {0, 0, 0.05}, {1, 0, 0}, true});
+        for (int r = 0; r < relative.num_cells(); ++r) {
+          cluster.log_likelihood_steps.push_back(wrt.assignment[r] == k ? 0
+                                                                        : CompiledCluster::kRuledOut);
+        }
+        wrt.clusters.push_back(std::move(cluster));
+      }
+      wrt.num_kept = n;
+      c->compiled.wrts.push_back(std::move(wrt));
+    }
+    return c;
+  }();
+  return *made;
+}
+
+TEST(LookaheadTest, EntropyLeavesAndRiskLeavesChooseDifferentlyWhenTheyDisagree) {
+  const SensorCase& c = Sensors();
+  const estimation::Filter filter(LongBox().hand, c.object, LongBox().sdf);
+  const Belief belief = Belief::FromGaussian({0, 0, 0}, 0.04, 0.02, 0.01, c.grid);
+  ASSERT_GT(Risk(belief, c.object), 0.5);
+  LookaheadConfig config;
+  const LookaheadSearch risk_search(c.object, filter, c.compiled, config);
+  config.leaf = LeafValue::kEntropy;
+  const LookaheadSearch entropy_search(c.object, filter, c.compiled, config);
+  const SearchResult by_risk = risk_search.Search(belief);
+  const SearchResult by_entropy = entropy_search.Search(belief);
+  ASSERT_NE(by_risk.best, nullptr);
+  ASSERT_NE(by_entropy.best, nullptr);
+  EXPECT_EQ(by_risk.best->name, "y_sensor");
+  EXPECT_EQ(by_entropy.best->name, "x_sensor");
+  // The values are what the construction says: 1 + the other axis's risk or entropy.
+  EXPECT_NEAR(Candidate(by_risk, "y_sensor").value, 1.0 + 0.26, 0.05);
+  EXPECT_NEAR(Candidate(by_risk, "x_sensor").value, 1.0 + 0.45, 0.06);
+  EXPECT_NEAR(Candidate(by_entropy, "y_sensor").value, 1.0 + 2.80, 0.1);
+  EXPECT_NEAR(Candidate(by_entropy, "x_sensor").value, 1.0 + 2.11, 0.1);
+}
+
+}  // namespace
+}  // namespace tactex::planning
