@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the meshes of tactex's primitive objects (can, box, power_drill).
+"""Writes the meshes of tactex's primitive objects (can, box, power_drill, tea_box, cup,
+giant_teacup, pitcher, cooler, bottle, soap_bottle).
 
 For each object it writes, under data/objects/<name>/:
   mesh.obj          the estimator's mesh: a union of closed, outward-facing primitives
@@ -55,10 +56,10 @@ def box(name, x_range, y_range, z_range):
 
 
 def cylinder(name, axis, center, radius, start, end, sides=CYLINDER_SIDES):
-    """A faceted cylinder along `axis` ('x' or 'z') from `start` to `end` along it.
+    """A faceted cylinder along `axis` ('x', 'y' or 'z') from `start` to `end` along it.
 
     `center` is the axis's position in the other two coordinates: (y, z) for an x axis,
-    (x, y) for a z axis. The caps are fans around a centre vertex.
+    (x, z) for a y axis, (x, y) for a z axis. The caps are fans around a centre vertex.
     """
     if axis == "z":
         def point(along, u, v):
@@ -66,8 +67,12 @@ def cylinder(name, axis, center, radius, start, end, sides=CYLINDER_SIDES):
     elif axis == "x":
         def point(along, u, v):
             return (along, center[0] + u, center[1] + v)
+    elif axis == "y":
+        # (u, v, along) = (z, x, y) keeps the frame right-handed.
+        def point(along, u, v):
+            return (center[0] + v, along, center[1] + u)
     else:
-        raise ValueError("axis must be 'x' or 'z'")
+        raise ValueError("axis must be 'x', 'y' or 'z'")
     ring = [(radius * math.cos(2 * math.pi * k / sides), radius * math.sin(2 * math.pi * k / sides))
             for k in range(sides)]
     vertices = [point(start, u, v) for u, v in ring] + [point(end, u, v) for u, v in ring]
@@ -76,13 +81,69 @@ def cylinder(name, axis, center, radius, start, end, sides=CYLINDER_SIDES):
     triangles = []
     for k in range(sides):
         a, b = k, (k + 1) % sides
-        # (u, v, along) is right-handed for both axes ((y, z, x) and (x, y, z)), so a ring
-        # counter-clockwise in (u, v) faces +along.
+        # (u, v, along) is right-handed for every axis ((y, z, x), (z, x, y), (x, y, z)), so
+        # a ring counter-clockwise in (u, v) faces +along.
         triangles.append((a, b, sides + b))
         triangles.append((a, sides + b, sides + a))
         triangles.append((low_center, b, a))
         triangles.append((high_center, sides + a, sides + b))
     return Shell(name, vertices, triangles)
+
+
+def prism(name, polygon, z0, z1):
+    """A convex polygon [(x, y), ...], counter-clockwise seen from +z, extruded from z0 to z1."""
+    n = len(polygon)
+    vertices = [(x, y, z0) for x, y in polygon] + [(x, y, z1) for x, y in polygon]
+    triangles = []
+    for k in range(n):
+        a, b = k, (k + 1) % n
+        triangles.append((a, b, n + b))
+        triangles.append((a, n + b, n + a))
+    for k in range(1, n - 1):
+        triangles.append((0, k + 1, k))          # bottom, facing -z
+        triangles.append((n, n + k, n + k + 1))  # top, facing +z
+    return Shell(name, vertices, triangles)
+
+
+def ellipse(center, semi_x, semi_y, sides=CYLINDER_SIDES):
+    """A regular polygon inscribed in the ellipse with these semi-axes, counter-clockwise."""
+    return [(center[0] + semi_x * math.cos(2 * math.pi * k / sides),
+             center[1] + semi_y * math.sin(2 * math.pi * k / sides)) for k in range(sides)]
+
+
+def frustum(name, center, r0, r1, z0, z1, sides=CYLINDER_SIDES):
+    """A faceted truncated cone about the vertical through `center` (x, y): radius r0 at z0
+    and r1 at z1. Convex for any two positive radii."""
+    ring = [(math.cos(2 * math.pi * k / sides), math.sin(2 * math.pi * k / sides))
+            for k in range(sides)]
+    vertices = ([(center[0] + r0 * c, center[1] + r0 * s, z0) for c, s in ring] +
+                [(center[0] + r1 * c, center[1] + r1 * s, z1) for c, s in ring])
+    triangles = []
+    for k in range(sides):
+        a, b = k, (k + 1) % sides
+        triangles.append((a, b, sides + b))
+        triangles.append((a, sides + b, sides + a))
+    for k in range(1, sides - 1):
+        triangles.append((0, k + 1, k))
+        triangles.append((sides, sides + k, sides + k + 1))
+    return Shell(name, vertices, triangles)
+
+
+def ring(name, center, r_in, r_out, z0, z1, segments):
+    """A tube wall about the vertical through `center` as `segments` convex prisms, each an
+    annular sector whose arcs are replaced by chords (a concave shape needs one convex part
+    per piece, or MuJoCo's convex hull would fill the inside). The outer chords lie on the
+    nominal circle at their ends; the inner chords are r_in at their ends."""
+    shells = []
+    for k in range(segments):
+        a0 = 2 * math.pi * k / segments
+        a1 = 2 * math.pi * (k + 1) / segments
+        polygon = [(center[0] + r_out * math.cos(a0), center[1] + r_out * math.sin(a0)),
+                   (center[0] + r_out * math.cos(a1), center[1] + r_out * math.sin(a1)),
+                   (center[0] + r_in * math.cos(a1), center[1] + r_in * math.sin(a1)),
+                   (center[0] + r_in * math.cos(a0), center[1] + r_in * math.sin(a0))]
+        shells.append(prism(f"{name}_{k}", polygon, z0, z1))
+    return shells
 
 
 def _sub(a, b):
@@ -178,7 +239,75 @@ def power_drill():
     ]
 
 
-OBJECTS = {"can": can, "box": long_box, "power_drill": power_drill}
+def tea_box():
+    # A box of 25 tea bags lying on a long face: 0.135 m along x, 0.063 m across y, 0.072 m
+    # tall (a Twinings box of 25 is about 13.5 x 6.3 x 7.2 cm).
+    return [box("tea_box", (-0.0675, 0.0675), (-0.0315, 0.0315), (0.0, 0.072))]
+
+
+def cup():
+    # A small porcelain cup with a handle on its +y side: 0.066 m across, 0.10 m tall, walls
+    # 4 mm, bottom 6 mm. The wall is 16 convex sectors so that MuJoCo keeps the inside open;
+    # the handle is a C of three boxes whose arms reach 2 mm into the wall, leaving an
+    # opening 2.2 cm deep and 4.4 cm tall.
+    return ([cylinder("bottom", "z", (0.0, 0.0), 0.033, 0.0, 0.006)] +
+            ring("wall", (0.0, 0.0), 0.029, 0.033, 0.0, 0.10, 16) +
+            [box("handle_top", (-0.006, 0.006), (0.031, 0.063), (0.073, 0.085)),
+             box("handle_bottom", (-0.006, 0.006), (0.031, 0.063), (0.017, 0.029)),
+             box("handle_grip", (-0.006, 0.006), (0.055, 0.063), (0.017, 0.085))])
+
+
+def giant_teacup():
+    # A giant (novelty) teacup: 0.15 m across, 0.09 m tall, walls 5 mm, bottom 8 mm, with a
+    # thin handle on its +x side: a loop of bars 8 mm thick and 15 mm wide whose opening,
+    # 4.5 cm deep and 5 cm tall, takes a finger.
+    return ([cylinder("bottom", "z", (0.0, 0.0), 0.075, 0.0, 0.008)] +
+            ring("wall", (0.0, 0.0), 0.070, 0.075, 0.0, 0.09, 24) +
+            [box("handle_top", (0.072, 0.128), (-0.0075, 0.0075), (0.078, 0.086)),
+             box("handle_bottom", (0.072, 0.128), (-0.0075, 0.0075), (0.020, 0.028)),
+             box("handle_grip", (0.120, 0.128), (-0.0075, 0.0075), (0.020, 0.086))])
+
+
+def pitcher():
+    # A slim fridge-door water pitcher with a lid: the body 0.16 m along x, 0.066 m across y
+    # (narrow enough for the open hand to straddle it from above) and 0.25 m tall, 2.6 l; on
+    # its -x end a handle loop of a 2 x 2.6 cm grip bar and two arms, enclosing an opening
+    # 6 cm deep (x) and 11 cm tall that takes a finger.
+    return [box("body", (-0.08, 0.08), (-0.033, 0.033), (0.0, 0.25)),
+            box("handle_top", (-0.16, -0.075), (-0.013, 0.013), (0.20, 0.22)),
+            box("handle_bottom", (-0.16, -0.075), (-0.013, 0.013), (0.07, 0.09)),
+            box("handle_grip", (-0.16, -0.14), (-0.013, 0.013), (0.07, 0.22))]
+
+
+def cooler():
+    # A small picnic cooler: the body 0.32 m along x, 0.22 m across y, 0.26 m tall, with its
+    # swing handle raised: two posts at x = +/-0.12 and a grip bar 2.2 cm thick along x
+    # 0.13 m above the lid.
+    return [box("body", (-0.16, 0.16), (-0.11, 0.11), (0.0, 0.26)),
+            box("post_minus", (-0.1275, -0.1125), (-0.0125, 0.0125), (0.255, 0.40)),
+            box("post_plus", (0.1125, 0.1275), (-0.0125, 0.0125), (0.255, 0.40)),
+            cylinder("grip", "x", (0.0, 0.39), 0.011, -0.1275, 0.1275)]
+
+
+def bottle():
+    # A 0.75 l glass wine bottle: body 0.074 m across and 0.19 m tall, a conical shoulder to
+    # 0.23 m and a neck 0.03 m across up to 0.32 m.
+    return [cylinder("body", "z", (0.0, 0.0), 0.037, 0.0, 0.19),
+            frustum("shoulder", (0.0, 0.0), 0.037, 0.015, 0.19, 0.23),
+            cylinder("neck", "z", (0.0, 0.0), 0.015, 0.23, 0.32)]
+
+
+def soap_bottle():
+    # A flat liquid-soap bottle: an oval 0.045 m across x (its narrow side) and 0.09 m along
+    # y, 0.19 m tall, with a pump on top whose nozzle points +y.
+    return [prism("body", ellipse((0.0, 0.0), 0.0225, 0.045), 0.0, 0.19),
+            cylinder("pump", "z", (0.0, 0.0), 0.012, 0.185, 0.225),
+            box("nozzle", (-0.005, 0.005), (0.0, 0.035), (0.213, 0.225))]
+
+
+OBJECTS = {"can": can, "box": long_box, "power_drill": power_drill, "tea_box": tea_box,
+           "cup": cup, "giant_teacup": giant_teacup, "pitcher": pitcher, "cooler": cooler,
+           "bottle": bottle, "soap_bottle": soap_bottle}
 
 
 def main():

@@ -25,9 +25,10 @@ using geometry::TablePose;
 
 const fs::path kObjectsDir = fs::path(TACTEX_DATA_DIR) / "objects";
 
-// Nominal reach of the fingertips along the approach at zero flexion (the far side of the
-// fingertip cylinders in data/hands/bh280.xml: 0.003 + 0.03 + 0.07 + 0.045 cos 40° + 0.011).
-constexpr double kFingertipReach_m = 0.1485;
+// Nominal reach of the fingertips along the approach at zero flexion, where the fingers are
+// straight (the far side of the fingertip cylinders in data/hands/bh280.xml:
+// 0.003 + 0.03 + 0.07 + 0.045 + 0.011).
+constexpr double kFingertipReach_m = 0.159;
 
 // ---------------------------------------------------------------------------------------
 // Helpers
