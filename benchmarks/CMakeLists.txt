@@ -3,6 +3,7 @@ add_executable(tactex_benchmarks
   signed_distance_field_benchmark.cc
   simulate_benchmark.cc
   estimation_benchmark.cc
+  planning_benchmark.cc
 )
 target_link_libraries(tactex_benchmarks PRIVATE tactex::tactex tactex_warnings benchmark::benchmark_main)
 target_compile_definitions(tactex_benchmarks PRIVATE

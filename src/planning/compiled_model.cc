@@ -20,7 +20,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Bump when the compile's output or the file layout changes.
-constexpr uint32_t kFormatVersion = 1;
+constexpr uint32_t kFormatVersion = 2;
 constexpr char kMagic[8] = {'T', 'A', 'C', 'T', 'X', 'C', 'M', '1'};
 
 double MillisecondsSince(Clock::time_point start) {
@@ -405,6 +405,22 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
   h.Double(r.intermediate_sigma_fraction);
   h.Double(r.focused_sigma_cells);
   h.Int(config.observation.inflate_for_cell_size);
+  h.Int(config.no_contact_swept_path);
+  if (config.no_contact_swept_path) {
+    const estimation::ObservationModelConfig& o = config.observation;
+    h.Double(o.sigma_penetration_m);
+    h.Double(o.arm_tail_m);
+    h.Double(o.finger_tail_rad);
+    h.Double(o.finger_head_rad);
+    h.Double(o.arm_metres_per_radian);
+    h.Double(o.path_spacing_m);
+    h.Double(o.path_spacing_rad);
+    h.Double(o.penetration_sample_spacing_m);
+    h.Double(o.max_penetration_sigmas);
+    h.Double(w.path_sample_spacing_m);
+    h.Double(w.path_sample_spacing_rad);
+    h.Double(w.finger_sample_spacing_rad);
+  }
   h.Double(config.likelihood_step_nats);
   return h.value();
 }
@@ -418,9 +434,9 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
   model.object = object.name;
   model.config = config;
   model.key = CompiledModelKey(hand, object, sdf, config);
-  const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
-      {0.0, 0.0, 0.0}, config.prior_sigma[0], config.prior_sigma[1], config.prior_sigma[2],
-      config.belief);
+  const belief::PoseGrid grid =
+      belief::PoseGrid::ForPrior({0.0, 0.0, 0.0}, config.prior_sigma[0], config.prior_sigma[1],
+                                 config.prior_sigma[2], config.belief);
   model.relative_grid = RelativeGridFor(grid);
   const belief::PoseGrid& relative = model.relative_grid;
 
@@ -429,6 +445,8 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
   world_options.fingertip_location_noise_m = 0.0;
   world_options.fingertip_normal_noise_rad = 0.0;
   const world::GeometricSimulator simulator(hand, object, sdf, world_options);
+  world_options.record_swept_paths = true;
+  const world::GeometricSimulator path_simulator(hand, object, sdf, world_options);
   const std::array<double, 3> cells = {grid.cell_size(belief::Axis::kX),
                                        grid.cell_size(belief::Axis::kY),
                                        grid.cell_size(belief::Axis::kTheta)};
@@ -464,16 +482,22 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
       cluster.representative_pose = relative.CanonicalPose(stats.representative);
       if (stats.kept) {
         for (int b = 0; b < 3; ++b) compiled.kept_mass[b] += stats.probabilities[b];
-        const estimation::ObservationLikelihood likelihood = observation_model.Evaluate(
-            relative, all_cells, ToObservation(cluster.representative, identity));
+        estimation::Observation observation = ToObservation(cluster.representative, identity);
+        if (config.no_contact_swept_path && cluster.representative.contacts.empty()) {
+          observation = path_simulator.Simulate(path_simulator.Prepare(wrt), identity,
+                                                cluster.representative_pose);
+          TACTEX_CHECK(observation.num_contacts() == 0);
+        }
+        const estimation::ObservationLikelihood likelihood =
+            observation_model.Evaluate(relative, all_cells, observation);
         const std::vector<double> total = likelihood.Total();
         const double best = *std::max_element(total.begin(), total.end());
         cluster.log_likelihood_steps.resize(total.size());
         for (size_t r = 0; r < total.size(); ++r) {
           const double steps = std::round((best - total[r]) / config.likelihood_step_nats);
-          cluster.log_likelihood_steps[r] =
-              steps < CompiledCluster::kRuledOut ? static_cast<uint8_t>(steps)
-                                                 : CompiledCluster::kRuledOut;
+          cluster.log_likelihood_steps[r] = steps < CompiledCluster::kRuledOut
+                                                ? static_cast<uint8_t>(steps)
+                                                : CompiledCluster::kRuledOut;
         }
       }
       compiled.clusters.push_back(std::move(cluster));
@@ -504,7 +528,8 @@ CompiledModel LoadOrCompileModel(const model::HandModel& hand, const model::Obje
   {
     std::ifstream in(path, std::ios::binary);
     if (in) {
-      std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      std::vector<char> data((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
       try {
         CompiledModel model = Deserialize(data, key);
         if (model.object == object.name && model.wrts.size() == object.wrts.size()) {

@@ -37,10 +37,11 @@ AxisVerdict Verdict(int axis, const std::vector<int>& pure, const std::vector<bo
   verdict.axis = axis;
   for (int d : pure) {
     if (!outside[d] || !fails[d]) continue;
-    const double value = std::abs(axis == 0 ? offsets[d].x_m
+    const double value = std::abs(axis == 0   ? offsets[d].x_m
                                   : axis == 1 ? offsets[d].y_m
                                               : offsets[d].theta_rad);
-    if (verdict.failures == 0 || value < verdict.min_failing_offset) verdict.min_failing_offset = value;
+    if (verdict.failures == 0 || value < verdict.min_failing_offset)
+      verdict.min_failing_offset = value;
     verdict.max_failing_offset = std::max(verdict.max_failing_offset, value);
     ++verdict.failures;
   }
@@ -56,8 +57,8 @@ double Informativeness(const NominalObservation& a, const NominalObservation& b,
   double exponent = 0.0;
   for (size_t c = 0; c < a.contacts.size(); ++c) {
     const model::SensorInfo& sensor = hand.sensors().at(a.contacts[c].sensor);
-    const double dl = (a.contacts[c].location - b.contacts[c].location).norm() /
-                      sensor.sigma_location_m;
+    const double dl =
+        (a.contacts[c].location - b.contacts[c].location).norm() / sensor.sigma_location_m;
     const double dn = Angle(a.contacts[c].normal, b.contacts[c].normal) / sensor.sigma_normal_rad;
     exponent += dl * dl + dn * dn;
   }
@@ -195,9 +196,8 @@ InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
       if (!outside[d]) continue;
       entry.failures += !tells(w, d);
       if (w != goal_index && goal_fails[d]) {
-        const bool repaired =
-            (at_true[goal_index][d] <= threshold || at_true[w][d] <= threshold) &&
-            (at_other[goal_index][d] <= threshold || at_other[w][d] <= threshold);
+        const bool repaired = (at_true[goal_index][d] <= threshold || at_true[w][d] <= threshold) &&
+                              (at_other[goal_index][d] <= threshold || at_other[w][d] <= threshold);
         entry.repairs += repaired;
       }
     }
@@ -205,7 +205,9 @@ InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
       AxisProfile& profile = entry.axes[a];
       profile.axis = a;
       for (int d : pure[a]) {
-        profile.offsets.push_back(a == 0 ? offsets[d].x_m : a == 1 ? offsets[d].y_m : offsets[d].theta_rad);
+        profile.offsets.push_back(a == 0   ? offsets[d].x_m
+                                  : a == 1 ? offsets[d].y_m
+                                           : offsets[d].theta_rad);
         profile.outside_goal.push_back(outside[d]);
         profile.at_true.push_back(at_true[w][d]);
         profile.at_other.push_back(at_other[w][d]);
@@ -233,16 +235,15 @@ std::string ToText(const InformativenessReport& report) {
         out << "informative\n";
       } else {
         out << "uninformative for offsets of " << Offset(v.axis, v.min_failing_offset) << " to "
-            << Offset(v.axis, v.max_failing_offset) << " (" << v.failures
-            << " offsets along " << kAxisNames[v.axis] << " alone)\n";
+            << Offset(v.axis, v.max_failing_offset) << " (" << v.failures << " offsets along "
+            << kAxisNames[v.axis] << " alone)\n";
       }
     }
   };
-  const bool no_theta = std::all_of(report.wrts.begin(), report.wrts.end(), [](const auto& w) {
-    return w.axes[2].offsets.size() <= 1;
-  });
-  out << "Goal WRT '" << report.goal_wrt << "' alone: "
-      << (report.goal_sufficient ? "sufficient" : "NOT sufficient");
+  const bool no_theta = std::all_of(report.wrts.begin(), report.wrts.end(),
+                                    [](const auto& w) { return w.axes[2].offsets.size() <= 1; });
+  out << "Goal WRT '" << report.goal_wrt
+      << "' alone: " << (report.goal_sufficient ? "sufficient" : "NOT sufficient");
   if (!report.goal_sufficient) {
     out << ": " << report.goal_failures << " of " << report.pairs << " pairs indistinguishable";
   }
@@ -280,7 +281,8 @@ std::string ToText(const InformativenessReport& report) {
           out << " .";
           continue;
         }
-        std::snprintf(number, sizeof(number), " %.2f/%.2f", profile.at_true[i], profile.at_other[i]);
+        std::snprintf(number, sizeof(number), " %.2f/%.2f", profile.at_true[i],
+                      profile.at_other[i]);
         out << number;
       }
       out << "\n";

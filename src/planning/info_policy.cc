@@ -28,8 +28,8 @@ LookaheadConfig WithRule(LookaheadConfig config, const TerminationRule& rule, in
 
 std::string RiskReason(double risk, double threshold) {
   char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk, risk < threshold ? "<" : ">=",
-                threshold);
+  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk,
+                risk < threshold ? "<" : ">=", threshold);
   return buffer;
 }
 
@@ -88,6 +88,9 @@ std::string DescribeSearch(const SearchResult& result, int depth) {
       others += others.empty() ? "" : ", ";
       if (!candidate.feasible) {
         others += candidate.wrt->name + " infeasible";
+      } else if (candidate.pruned) {
+        std::snprintf(number, sizeof(number), ">= %.3f", candidate.value);
+        others += candidate.wrt->name + " " + number;
       } else {
         std::snprintf(number, sizeof(number), "%.3f", candidate.value);
         others += candidate.wrt->name + " " + number;

@@ -19,13 +19,13 @@ using geometry::TablePose;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// A belief as the search holds it: dense probabilities (normalized, 0 outside the support)
-// and the cells that carry mass, increasing.
+// A belief as the search holds it, sparse: the cells that carry mass (increasing) and
+// their probabilities (normalized).
 struct LookaheadSearch::Node {
   PoseGrid grid{{0.0, 0.0, 0.0}, {1, 1, 1}, {1.0, 1.0, 1.0}};
-  std::vector<double> p;
   std::vector<int> support;
-  int map = 0;
+  std::vector<double> p;  // parallel to support
+  int map = 0;            // the MAP cell (lowest index on ties)
 };
 
 struct LookaheadSearch::Stats {
@@ -49,39 +49,43 @@ struct LookaheadSearch::NodeContext {
 
 namespace {
 
-// Normalizes `weights` over `cells` (increasing), drops cells at or below `threshold` after
-// normalizing, and fills the node's support and MAP. False when the weights sum to 0.
-bool Finalize(std::vector<double> weights, const std::vector<int>& cells, double threshold,
-              std::vector<double>* p, std::vector<int>* support, int* map) {
+// Makes `node` the normalized distribution of `weights` over `cells` (increasing, parallel),
+// dropping cells at or below `threshold` after normalizing. False when the weights sum to 0.
+bool Finalize(const std::vector<int>& cells, const std::vector<double>& weights, double threshold,
+              LookaheadSearch::Node* node);
+
+}  // namespace
+
+namespace {
+
+bool Finalize(const std::vector<int>& cells, const std::vector<double>& weights, double threshold,
+              LookaheadSearch::Node* node) {
   double sum = 0.0;
-  for (int s : cells) sum += weights[s];
+  for (double w : weights) sum += w;
   if (!(sum > 0.0)) return false;
-  support->clear();
+  node->support.clear();
+  node->p.clear();
   double kept = 0.0;
-  for (int s : cells) {
-    const double q = weights[s] / sum;
-    if (q > threshold) {
-      support->push_back(s);
-      kept += weights[s];
-    } else {
-      weights[s] = 0.0;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (weights[i] / sum > threshold) {
+      node->support.push_back(cells[i]);
+      node->p.push_back(weights[i]);
+      kept += weights[i];
     }
   }
-  if (support->empty()) {
+  if (node->support.empty()) {
     // Everything is tiny but not zero: keep the largest.
-    int best = cells.front();
-    for (int s : cells) {
-      if (weights[s] > weights[best]) best = s;
-    }
-    support->push_back(best);
+    const size_t best = std::max_element(weights.begin(), weights.end()) - weights.begin();
+    node->support.push_back(cells[best]);
+    node->p.push_back(weights[best]);
     kept = weights[best];
   }
-  for (int s : *support) weights[s] /= kept;
-  *map = support->front();
-  for (int s : *support) {
-    if (weights[s] > weights[*map]) *map = s;
+  size_t map = 0;
+  for (size_t i = 0; i < node->p.size(); ++i) {
+    node->p[i] /= kept;
+    if (node->p[i] > node->p[map]) map = i;
   }
-  *p = std::move(weights);
+  node->map = node->support[map];
   return true;
 }
 
@@ -109,9 +113,8 @@ void ValidateLookaheadConfig(const LookaheadConfig& c) {
   ValidateReductionConfig(c.reduction);
 }
 
-LookaheadSearch::LookaheadSearch(const model::ObjectModel& object,
-                                 const estimation::Filter& filter, const CompiledModel& compiled,
-                                 LookaheadConfig config)
+LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
+                                 const CompiledModel& compiled, LookaheadConfig config)
     : object_(object), filter_(filter), compiled_(compiled), config_(config) {
   ValidateLookaheadConfig(config_);
   if (object.wrts.empty()) TACTEX_THROW("object '" << object.name << "' has no WRTs");
@@ -119,6 +122,11 @@ LookaheadSearch::LookaheadSearch(const model::ObjectModel& object,
     compiled_wrts_.push_back(&compiled.Find(object.wrts[j].name));
     if (&object.wrts[j] == &object.goal()) goal_ = static_cast<int>(j);
   }
+  for (size_t j = 0; j < object.wrts.size(); ++j) action_order_.push_back(static_cast<int>(j));
+  std::stable_sort(action_order_.begin(), action_order_.end(), [&](int a, int b) {
+    if ((a == goal_) != (b == goal_)) return a == goal_;
+    return object.wrts[a].cost < object.wrts[b].cost;
+  });
   for (int k = 0; k < CompiledCluster::kRuledOut; ++k) {
     step_weight_.push_back(std::exp(-compiled.config.likelihood_step_nats * k));
   }
@@ -127,17 +135,22 @@ LookaheadSearch::LookaheadSearch(const model::ObjectModel& object,
 LookaheadSearch::Node LookaheadSearch::MakeNode(const Belief& belief) const {
   Node node{belief.grid(), {}, {}, 0};
   std::vector<int> cells;
-  cells.reserve(belief.num_cells());
+  std::vector<double> weights;
   for (int s = 0; s < belief.num_cells(); ++s) {
-    if (belief.probability(s) > 0.0) cells.push_back(s);
+    if (belief.probability(s) > 0.0) {
+      cells.push_back(s);
+      weights.push_back(belief.probability(s));
+    }
   }
-  std::vector<double> weights(belief.probabilities().begin(), belief.probabilities().end());
-  TACTEX_CHECK(Finalize(std::move(weights), cells, config_.support_threshold, &node.p,
-                        &node.support, &node.map));
+  TACTEX_CHECK(Finalize(cells, weights, config_.support_threshold, &node));
   return node;
 }
 
-Belief LookaheadSearch::ToBelief(const Node& node) const { return Belief(node.grid, node.p); }
+Belief LookaheadSearch::ToBelief(const Node& node) const {
+  std::vector<double> dense(node.grid.num_cells(), 0.0);
+  for (size_t i = 0; i < node.support.size(); ++i) dense[node.support[i]] = node.p[i];
+  return Belief(node.grid, std::move(dense));
+}
 
 LookaheadSearch::NodeContext LookaheadSearch::Context(const Node& node) const {
   const TablePose at = node.grid.CanonicalPose(node.map);
@@ -158,13 +171,13 @@ std::vector<double> LookaheadSearch::Probabilities(const Node& node, const NodeC
   const CompiledWrt& compiled = *compiled_wrts_[wrt];
   std::vector<double> probabilities(compiled.clusters.size(), 0.0);
   for (size_t i = 0; i < node.support.size(); ++i) {
-    probabilities[compiled.assignment[context.relative[i]]] += node.p[node.support[i]];
+    probabilities[compiled.assignment[context.relative[i]]] += node.p[i];
   }
   return probabilities;
 }
 
-LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContext& context,
-                                              int wrt, int cluster, Stats* stats) const {
+LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContext& context, int wrt,
+                                              int cluster, Stats* stats) const {
   ++stats->updates;
   const model::Wrt& action = object_.wrts[wrt];
   const CompiledCluster& compiled = compiled_wrts_[wrt]->clusters.at(cluster);
@@ -186,18 +199,21 @@ LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContex
         filter_.transition_model().Apply(ToBelief(node), action, context.at, observation).belief);
     source = &*moved;
   }
-  std::vector<double> weights(source->p.size(), 0.0);
+  std::vector<int> cells;
+  std::vector<double> weights;
+  cells.reserve(source->support.size());
+  weights.reserve(source->support.size());
   const std::vector<uint8_t>& table = compiled.log_likelihood_steps;
   for (size_t i = 0; i < source->support.size(); ++i) {
     const int s = source->support[i];
     const int r = source == &node ? context.relative[i] : context.indexer(s);
     const uint8_t step = table[r];
     if (step == CompiledCluster::kRuledOut) continue;
-    weights[s] = source->p[s] * step_weight_[step];
+    cells.push_back(s);
+    weights.push_back(source->p[i] * step_weight_[step]);
   }
   Node posterior{source->grid, {}, {}, 0};
-  if (!Finalize(std::move(weights), source->support, config_.support_threshold, &posterior.p,
-                &posterior.support, &posterior.map)) {
+  if (!Finalize(cells, weights, config_.support_threshold, &posterior)) {
     // No cell with mass explains the representative: it teaches nothing here.
     posterior = *source;
   }
@@ -234,12 +250,14 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
     const double inverse_theta = geometry::WrapAngle(-theta);
     slice.c2 = std::cos(inverse_theta);
     slice.s2 = std::sin(inverse_theta);
-    slice.theta_inside = std::abs(geometry::WrapAngle(inverse_theta + at.theta_rad)) <= region.theta_rad;
+    slice.theta_inside =
+        std::abs(geometry::WrapAngle(inverse_theta + at.theta_rad)) <= region.theta_rad;
   }
   const double ca = std::cos(at.theta_rad);
   const double sa = std::sin(at.theta_rad);
   double outside = 0.0;
-  for (int s : node.support) {
+  for (size_t n = 0; n < node.support.size(); ++n) {
+    const int s = node.support[n];
     const int i = s % nx;
     const int j = (s / nx) % ny;
     const int k = s / (nx * ny);
@@ -249,7 +267,8 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
     if (object_.symmetric) {
       const double dx = at.x_m - x;
       const double dy = at.y_m - y;
-      inside = std::abs(ca * dx + sa * dy) <= region.x_m && std::abs(-sa * dx + ca * dy) <= region.y_m;
+      inside =
+          std::abs(ca * dx + sa * dy) <= region.x_m && std::abs(-sa * dx + ca * dy) <= region.y_m;
     } else {
       const Slice& slice = slices[k];
       const double ix = -(slice.c * x + slice.s * y);
@@ -258,7 +277,7 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
       const double ey = iy + slice.s2 * at.x_m + slice.c2 * at.y_m;
       inside = std::abs(ex) <= region.x_m && std::abs(ey) <= region.y_m && slice.theta_inside;
     }
-    if (!inside) outside += node.p[s];
+    if (!inside) outside += node.p[n];
   }
   return std::clamp(outside, 0.0, 1.0);
 }
@@ -266,8 +285,7 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
 double LookaheadSearch::Leaf(const Node& node) const {
   if (config_.leaf == LeafValue::kRisk) return NodeRisk(node);
   double entropy = 0.0;
-  for (int s : node.support) {
-    const double q = node.p[s];
+  for (double q : node.p) {
     if (q > 0.0) entropy -= q * std::log(q);
   }
   return entropy;
@@ -309,10 +327,14 @@ double LookaheadSearch::Value(const Node& node, int n, Stats* stats) const {
   if (n == 0) return Leaf(node);
   ++stats->nodes;
   const NodeContext context = Context(node);
+  // The goal first, then by cost: a non-goal action is worth at least its cost (every V is
+  // ≥ 0), so once some action is worth less it need not be searched. The minimum, and so
+  // the result, is the same as searching every action.
   double best = kInfinity;
-  for (size_t j = 0; j < object_.wrts.size(); ++j) {
+  for (int j : action_order_) {
     if (!context.feasible[j]) continue;
-    best = std::min(best, ActionValue(node, context, static_cast<int>(j), n, stats));
+    if (j != goal_ && object_.wrts[j].cost >= best) continue;
+    best = std::min(best, ActionValue(node, context, j, n, stats));
   }
   return best == kInfinity ? Leaf(node) : best;
 }
@@ -354,113 +376,152 @@ SearchResult LookaheadSearch::Search(const Belief& belief) const {
     if (result.candidates[j].kept_mass < config_.min_kept_mass) candidates[j] = {{j, -1, 1.0, -1}};
   }
 
-  // Belief-dependent clustering: posteriors of the likeliest clusters of every WRT, computed
-  // in parallel, then grouped per WRT by the spread of their posteriors.
-  std::vector<Node> posteriors;
-  std::vector<Stats> task_stats;
-  const bool cluster_root = config_.root_clustering && depth >= config_.root_clustering_min_depth;
-  if (cluster_root) {
-    std::vector<Branch*> to_update;
-    for (int j = 0; j < num_wrts; ++j) {
-      std::vector<Branch>& list = candidates[j];
-      if (list.empty() || list.front().cluster < 0) continue;
-      std::stable_sort(list.begin(), list.end(),
-                       [](const Branch& a, const Branch& b) { return a.probability > b.probability; });
-      double covered = 0.0;
-      size_t keep = 0;
-      while (keep < list.size() && keep < static_cast<size_t>(config_.reduction.max_root_clusters) &&
-             covered < config_.reduction.root_clustering_mass * result.candidates[j].kept_mass) {
-        covered += list[keep++].probability;
-      }
-      list.resize(keep);
-      for (Branch& branch : list) to_update.push_back(&branch);
-    }
-    posteriors.resize(to_update.size());
-    task_stats.assign(to_update.size(), Stats{});
-    estimation::internal::ParallelFor(
-        static_cast<int>(to_update.size()), config_.num_threads, 1,
-        [&](int begin, int end, int /*worker*/) {
-          for (int t = begin; t < end; ++t) {
-            posteriors[t] = Update(root, context, to_update[t]->wrt, to_update[t]->cluster,
-                                   &task_stats[t]);
-          }
-        });
-    for (size_t t = 0; t < to_update.size(); ++t) {
-      to_update[t]->posterior = static_cast<int>(t);
-      total.Add(task_stats[t]);
-    }
-    const std::array<double, 3> floor = {0.1 * root.grid.cell_size(Axis::kX),
-                                         0.1 * root.grid.cell_size(Axis::kY),
-                                         0.1 * root.grid.cell_size(Axis::kTheta)};
-    for (int j = 0; j < num_wrts; ++j) {
-      std::vector<Branch>& list = candidates[j];
-      if (list.empty() || list.front().cluster < 0) continue;
-      std::vector<PosteriorSummary> summaries;
-      for (const Branch& branch : list) {
-        summaries.push_back({branch.probability, ToBelief(posteriors[branch.posterior]).Variance()});
-      }
-      const std::vector<int> group = GroupByPosteriorSpread(
-          summaries, floor, config_.reduction.posterior_std_ratio);
-      const int num_groups = *std::max_element(group.begin(), group.end()) + 1;
-      std::vector<Branch> grouped(num_groups);
-      std::vector<double> best(num_groups, -1.0);
-      for (size_t b = 0; b < list.size(); ++b) {
-        Branch& g = grouped[group[b]];
-        if (list[b].probability > best[group[b]]) {
-          best[group[b]] = list[b].probability;
-          g.wrt = j;
-          g.cluster = list[b].cluster;
-          g.posterior = list[b].posterior;
-        }
-        g.probability += list[b].probability;
-      }
-      list = std::move(grouped);
+  // The candidates in tiers of equal cost, the goal's first (action_order_). A non-goal
+  // candidate is worth at least its cost, so a tier that costs as much as the best value
+  // found so far cannot win and is only bounded (unless exact values are asked for).
+  std::vector<std::vector<int>> tiers;
+  for (int j : action_order_) {
+    if (!context.feasible[j]) continue;
+    const bool same_tier = !tiers.empty() && tiers.back().front() != goal_ &&
+                           object_.wrts[tiers.back().front()].cost == object_.wrts[j].cost;
+    if (same_tier || (!tiers.empty() && tiers.back().front() == goal_ &&
+                      object_.wrts[j].cost == object_.wrts[goal_].cost)) {
+      tiers.back().push_back(j);
+    } else {
+      tiers.push_back({j});
     }
   }
 
-  // Belief-dependent sub-sampling, then each chosen branch's U in parallel.
-  std::vector<Branch> tasks;
-  for (int j = 0; j < num_wrts; ++j) {
-    std::vector<double> probabilities;
-    for (const Branch& branch : candidates[j]) probabilities.push_back(branch.probability);
-    for (int b : SelectMostLikely(probabilities, config_.reduction.branch_mass,
-                                  config_.reduction.max_branches)) {
-      tasks.push_back(candidates[j][b]);
+  std::vector<Node> posteriors;
+  const std::array<double, 3> floor = {0.1 * root.grid.cell_size(Axis::kX),
+                                       0.1 * root.grid.cell_size(Axis::kY),
+                                       0.1 * root.grid.cell_size(Axis::kTheta)};
+  const bool cluster_root = config_.root_clustering && depth >= config_.root_clustering_min_depth;
+  for (const std::vector<int>& tier : tiers) {
+    const bool bounded_out = !config_.exact_root_values && tier.front() != goal_ &&
+                             object_.wrts[tier.front()].cost >= result.best_value;
+    if (bounded_out) {
+      for (int j : tier) {
+        result.candidates[j].pruned = true;
+        result.candidates[j].value = object_.wrts[j].cost;
+      }
+      continue;
     }
-  }
-  std::vector<double> values(tasks.size(), 0.0);
-  task_stats.assign(tasks.size(), Stats{});
-  estimation::internal::ParallelFor(
-      static_cast<int>(tasks.size()), config_.num_threads, 1,
-      [&](int begin, int end, int /*worker*/) {
-        for (int t = begin; t < end; ++t) {
-          const Branch& branch = tasks[t];
-          if (branch.cluster < 0) {
-            values[t] = U(root, branch.wrt, depth, &task_stats[t]);
-          } else if (branch.posterior >= 0) {
-            values[t] = U(posteriors[branch.posterior], branch.wrt, depth, &task_stats[t]);
-          } else {
-            values[t] = U(Update(root, context, branch.wrt, branch.cluster, &task_stats[t]),
-                          branch.wrt, depth, &task_stats[t]);
-          }
+    // Belief-dependent clustering: posteriors of the likeliest clusters of each WRT of the
+    // tier, computed in parallel, then grouped per WRT by the spread of their posteriors.
+    if (cluster_root) {
+      std::vector<Branch*> to_update;
+      for (int j : tier) {
+        std::vector<Branch>& list = candidates[j];
+        if (list.empty() || list.front().cluster < 0) continue;
+        std::stable_sort(list.begin(), list.end(), [](const Branch& x, const Branch& y) {
+          return x.probability > y.probability;
+        });
+        double covered = 0.0;
+        size_t keep = 0;
+        while (keep < list.size() &&
+               keep < static_cast<size_t>(config_.reduction.max_root_clusters) &&
+               covered < config_.reduction.root_clustering_mass * result.candidates[j].kept_mass) {
+          covered += list[keep++].probability;
         }
-      });
-  std::vector<double> weighted(num_wrts, 0.0);
-  for (size_t t = 0; t < tasks.size(); ++t) {
-    const int j = tasks[t].wrt;
-    weighted[j] += tasks[t].probability * values[t];
-    result.candidates[j].branch_mass += tasks[t].probability;
-    ++result.candidates[j].branches;
-    total.Add(task_stats[t]);
-  }
-  for (int j = 0; j < num_wrts; ++j) {
-    CandidateValue& candidate = result.candidates[j];
-    if (!candidate.feasible || candidate.branches == 0) continue;
-    candidate.value = weighted[j] / candidate.branch_mass;
-    if (candidates[j].size() == 1 && candidates[j].front().cluster < 0) candidate.branch_mass = 0.0;
-    if (candidate.value < result.best_value) {
-      result.best_value = candidate.value;
-      result.best = candidate.wrt;
+        list.resize(keep);
+        for (Branch& branch : list) to_update.push_back(&branch);
+      }
+      const size_t first = posteriors.size();
+      posteriors.resize(first + to_update.size());
+      std::vector<Stats> update_stats(to_update.size());
+      estimation::internal::ParallelFor(static_cast<int>(to_update.size()), config_.num_threads, 1,
+                                        [&](int begin, int end, int /*worker*/) {
+                                          for (int t = begin; t < end; ++t) {
+                                            posteriors[first + t] =
+                                                Update(root, context, to_update[t]->wrt,
+                                                       to_update[t]->cluster, &update_stats[t]);
+                                          }
+                                        });
+      for (size_t t = 0; t < to_update.size(); ++t) {
+        to_update[t]->posterior = static_cast<int>(first + t);
+        total.Add(update_stats[t]);
+      }
+      for (int j : tier) {
+        std::vector<Branch>& list = candidates[j];
+        if (list.empty() || list.front().cluster < 0) continue;
+        std::vector<PosteriorSummary> summaries;
+        for (const Branch& branch : list) {
+          summaries.push_back(
+              {branch.probability, ToBelief(posteriors[branch.posterior]).Variance()});
+        }
+        const std::vector<int> group =
+            GroupByPosteriorSpread(summaries, floor, config_.reduction.posterior_std_ratio);
+        const int num_groups = *std::max_element(group.begin(), group.end()) + 1;
+        std::vector<Branch> grouped(num_groups);
+        std::vector<double> best(num_groups, -1.0);
+        for (size_t b = 0; b < list.size(); ++b) {
+          Branch& g = grouped[group[b]];
+          if (list[b].probability > best[group[b]]) {
+            best[group[b]] = list[b].probability;
+            g.wrt = j;
+            g.cluster = list[b].cluster;
+            g.posterior = list[b].posterior;
+          }
+          g.probability += list[b].probability;
+        }
+        list = std::move(grouped);
+      }
+    }
+
+    // Belief-dependent sub-sampling, then each chosen branch's U in parallel.
+    std::vector<Branch> tasks;
+    for (int j : tier) {
+      std::vector<double> probabilities;
+      for (const Branch& branch : candidates[j]) probabilities.push_back(branch.probability);
+      for (int b : SelectMostLikely(probabilities, config_.reduction.branch_mass,
+                                    config_.reduction.max_branches)) {
+        tasks.push_back(candidates[j][b]);
+      }
+    }
+    std::vector<double> values(tasks.size(), 0.0);
+    std::vector<Stats> task_stats(tasks.size());
+    estimation::internal::ParallelFor(
+        static_cast<int>(tasks.size()), config_.num_threads, 1,
+        [&](int begin, int end, int /*worker*/) {
+          for (int t = begin; t < end; ++t) {
+            const Branch& branch = tasks[t];
+            if (branch.cluster < 0) {
+              values[t] = U(root, branch.wrt, depth, &task_stats[t]);
+            } else if (branch.posterior >= 0) {
+              values[t] = U(posteriors[branch.posterior], branch.wrt, depth, &task_stats[t]);
+            } else {
+              values[t] = U(Update(root, context, branch.wrt, branch.cluster, &task_stats[t]),
+                            branch.wrt, depth, &task_stats[t]);
+            }
+          }
+        });
+    std::vector<double> weighted(num_wrts, 0.0);
+    for (size_t t = 0; t < tasks.size(); ++t) {
+      const int j = tasks[t].wrt;
+      weighted[j] += tasks[t].probability * values[t];
+      result.candidates[j].branch_mass += tasks[t].probability;
+      ++result.candidates[j].branches;
+      total.Add(task_stats[t]);
+    }
+    for (int j : tier) {
+      CandidateValue& candidate = result.candidates[j];
+      if (candidate.branches == 0) continue;
+      candidate.value = weighted[j] / candidate.branch_mass;
+      if (candidates[j].size() == 1 && candidates[j].front().cluster < 0) {
+        candidate.branch_mass = 0.0;
+      }
+    }
+    // The best so far, ties to the object's order.
+    for (int j = 0; j < num_wrts; ++j) {
+      const CandidateValue& candidate = result.candidates[j];
+      if (!candidate.feasible || candidate.pruned || candidate.branches == 0) continue;
+      if (candidate.value < result.best_value ||
+          (candidate.value == result.best_value && result.best != nullptr &&
+           j < result.best - object_.wrts.data())) {
+        result.best_value = candidate.value;
+        result.best = candidate.wrt;
+      }
     }
   }
   result.nodes_expanded = total.nodes;
@@ -498,11 +559,12 @@ Belief LookaheadSearch::Posterior(const Belief& belief, const model::Wrt& wrt, i
 }
 
 double LookaheadSearch::Risk(const Belief& belief) const {
-  Node node{belief.grid(), std::vector<double>(belief.probabilities().begin(),
-                                               belief.probabilities().end()),
-            {}, belief.MapIndex()};
+  Node node{belief.grid(), {}, {}, belief.MapIndex()};
   for (int s = 0; s < belief.num_cells(); ++s) {
-    if (belief.probability(s) > 0.0) node.support.push_back(s);
+    if (belief.probability(s) > 0.0) {
+      node.support.push_back(s);
+      node.p.push_back(belief.probability(s));
+    }
   }
   return NodeRisk(node);
 }

@@ -70,7 +70,8 @@ estimation::Observation ToObservation(const NominalObservation& nominal, const T
     }
     estimation::ContactReading reading;
     reading.sensor = contact.sensor;
-    reading.kind = contact.normal_measured ? model::SensorKind::kFingertip : model::SensorKind::kPad;
+    reading.kind =
+        contact.normal_measured ? model::SensorKind::kFingertip : model::SensorKind::kPad;
     reading.location_world = at_in_world * contact.location;
     reading.normal_world = at_in_world.linear() * contact.normal;
     reading.normal_measured = contact.normal_measured;
@@ -105,63 +106,79 @@ PoseGrid RelativeGridFor(const PoseGrid& belief_grid) {
 
 RelativeIndexer::RelativeIndexer(const PoseGrid& relative_grid, const PoseGrid& belief_grid,
                                  const TablePose& at)
-    : relative_grid_(relative_grid),
-      belief_grid_(belief_grid),
-      at_(at),
-      cos_(std::cos(at.theta_rad)),
-      sin_(std::sin(at.theta_rad)) {}
-
-int RelativeIndexer::operator()(int cell) const {
-  const TablePose s = belief_grid_.CanonicalPose(cell);
-  const double dx = s.x_m - at_.x_m;
-  const double dy = s.y_m - at_.y_m;
-  const double rx = cos_ * dx + sin_ * dy;
-  const double ry = -sin_ * dx + cos_ * dy;
-  const double rt = geometry::WrapAngle(s.theta_rad - at_.theta_rad);
-  return relative_grid_.Index({NearestAlongAxis(relative_grid_, Axis::kX, rx),
-                               NearestAlongAxis(relative_grid_, Axis::kY, ry),
-                               NearestAlongAxis(relative_grid_, Axis::kTheta, rt)});
+    : nx_(belief_grid.count(Axis::kX)),
+      ny_(belief_grid.count(Axis::kY)),
+      rel_nx_(relative_grid.count(Axis::kX)),
+      rel_ny_(relative_grid.count(Axis::kY)) {
+  // r = at⁻¹ s: (rx, ry) = R(−θ_at) (s − at) in metres, then grid coordinates
+  // (r / cell + (n − 1) / 2, the relative grid being centred on the identity).
+  const double c = std::cos(at.theta_rad);
+  const double s = std::sin(at.theta_rad);
+  const double inv_x = 1.0 / relative_grid.cell_size(Axis::kX);
+  const double inv_y = 1.0 / relative_grid.cell_size(Axis::kY);
+  const double centre_u = 0.5 * (rel_nx_ - 1);
+  const double centre_v = 0.5 * (rel_ny_ - 1);
+  for (int i = 0; i < nx_; ++i) {
+    const double dx = belief_grid.AxisValue(Axis::kX, i) - at.x_m;
+    ux_x_.push_back(c * dx * inv_x + centre_u);
+    vy_x_.push_back(-s * dx * inv_y + centre_v);
+  }
+  for (int j = 0; j < ny_; ++j) {
+    const double dy = belief_grid.AxisValue(Axis::kY, j) - at.y_m;
+    ux_y_.push_back(s * dy * inv_x);
+    vy_y_.push_back(c * dy * inv_y);
+  }
+  for (int k = 0; k < belief_grid.count(Axis::kTheta); ++k) {
+    const double rt = geometry::WrapAngle(belief_grid.AxisValue(Axis::kTheta, k) - at.theta_rad);
+    theta_offset_.push_back(NearestAlongAxis(relative_grid, Axis::kTheta, rt) * rel_nx_ * rel_ny_);
+  }
 }
 
-NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator,
-                                 const model::Wrt& wrt, const PoseGrid& relative_grid,
-                                 int num_threads) {
+int RelativeIndexer::operator()(int cell) const {
+  const int i = cell % nx_;
+  const int j = (cell / nx_) % ny_;
+  const int k = cell / (nx_ * ny_);
+  const int u = std::clamp(static_cast<int>(std::lround(ux_x_[i] + ux_y_[j])), 0, rel_nx_ - 1);
+  const int v = std::clamp(static_cast<int>(std::lround(vy_x_[i] + vy_y_[j])), 0, rel_ny_ - 1);
+  return theta_offset_[k] + v * rel_nx_ + u;
+}
+
+NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, const model::Wrt& wrt,
+                                 const PoseGrid& relative_grid, int num_threads) {
   const auto start = std::chrono::steady_clock::now();
   NominalTable table{relative_grid, {}, 0.0};
   table.observations.resize(relative_grid.num_cells());
   const world::PreparedWrt prepared = simulator.Prepare(wrt);
   const TablePose identity{0.0, 0.0, 0.0};
-  estimation::internal::ParallelFor(
-      relative_grid.num_cells(), std::max(1, num_threads), kPosesPerChunk,
-      [&](int begin, int end, int /*worker*/) {
-        for (int r = begin; r < end; ++r) {
-          const estimation::Observation observation =
-              simulator.Simulate(prepared, identity, relative_grid.CanonicalPose(r));
-          table.observations[r] = ToNominal(observation, identity);
-        }
-      });
-  table.compute_ms = std::chrono::duration<double, std::milli>(
-                         std::chrono::steady_clock::now() - start)
-                         .count();
+  estimation::internal::ParallelFor(relative_grid.num_cells(), std::max(1, num_threads),
+                                    kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
+                                      for (int r = begin; r < end; ++r) {
+                                        const estimation::Observation observation =
+                                            simulator.Simulate(prepared, identity,
+                                                               relative_grid.CanonicalPose(r));
+                                        table.observations[r] = ToNominal(observation, identity);
+                                      }
+                                    });
+  table.compute_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return table;
 }
 
 std::vector<NominalObservation> NominalObservationsAt(const world::GeometricSimulator& simulator,
                                                       const model::Wrt& wrt, const TablePose& at,
                                                       const PoseGrid& grid,
-                                                      std::span<const int> cells,
-                                                      int num_threads) {
+                                                      std::span<const int> cells, int num_threads) {
   std::vector<NominalObservation> out(cells.size());
   const world::PreparedWrt prepared = simulator.Prepare(wrt);
-  estimation::internal::ParallelFor(
-      static_cast<int>(cells.size()), std::max(1, num_threads), kPosesPerChunk,
-      [&](int begin, int end, int /*worker*/) {
-        for (int n = begin; n < end; ++n) {
-          const estimation::Observation observation =
-              simulator.Simulate(prepared, at, grid.CanonicalPose(cells[n]));
-          out[n] = ToNominal(observation, at);
-        }
-      });
+  estimation::internal::ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads),
+                                    kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
+                                      for (int n = begin; n < end; ++n) {
+                                        const estimation::Observation observation =
+                                            simulator.Simulate(prepared, at,
+                                                               grid.CanonicalPose(cells[n]));
+                                        out[n] = ToNominal(observation, at);
+                                      }
+                                    });
   return out;
 }
 

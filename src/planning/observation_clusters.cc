@@ -211,8 +211,8 @@ ClusterSet ClusterObservations(std::span<const NominalObservation> observations,
                                const ObservationReductionConfig& config) {
   ValidateReductionConfig(config);
   if (weights.size() != observations.size()) {
-    TACTEX_THROW("ClusterObservations: " << weights.size() << " weights for "
-                                         << observations.size() << " observations");
+    TACTEX_THROW("ClusterObservations: " << weights.size() << " weights for " << observations.size()
+                                         << " observations");
   }
   ClusterSet set;
   set.assignment.assign(observations.size(), -1);
@@ -257,8 +257,8 @@ ClusterSet ClusterObservations(std::span<const NominalObservation> observations,
         distances[static_cast<size_t>(j) * n + i] = d;
       }
     }
-    for (const std::vector<int>& joined : CompleteLinkage(std::move(distances), n,
-                                                          config.merge_distance)) {
+    for (const std::vector<int>& joined :
+         CompleteLinkage(std::move(distances), n, config.merge_distance)) {
       std::vector<int> all;
       for (int seed : joined) all.insert(all.end(), seeds[seed].begin(), seeds[seed].end());
       groups.emplace_back(static_cast<int>(s), std::move(all));
@@ -302,8 +302,7 @@ std::array<std::vector<double>, 3> SubsamplingBeliefs(const belief::PoseGrid& re
   const double f = config.intermediate_sigma_fraction;
   const double k = config.focused_sigma_cells;
   const std::array<std::array<double, 3>, 3> sigmas = {
-      sigma,
-      std::array<double, 3>{f * sigma[0], f * sigma[1], f * sigma[2]},
+      sigma, std::array<double, 3>{f * sigma[0], f * sigma[1], f * sigma[2]},
       std::array<double, 3>{k * belief_cell[0], k * belief_cell[1], k * belief_cell[2]}};
   std::array<std::vector<double>, 3> beliefs;
   for (int b = 0; b < 3; ++b) {

@@ -29,10 +29,10 @@ const Scene& LongBox() {
   return *scene;
 }
 
-// A very coarse grid (9 × 9 × 7 cells) keeps every compile here well under a second.
+// A very coarse grid (7 × 7 × 5 cells) keeps every compile here well under a second.
 CompiledModelConfig Coarse() {
   CompiledModelConfig config;
-  config.belief.counts = {9, 9, 7};
+  config.belief.counts = {7, 7, 5};
   return config;
 }
 
@@ -98,18 +98,21 @@ TEST(CompiledModelTest, TheCacheIsWrittenOnceAndReadsBackTheSameModel) {
   ExpectSameModel(first, second);
   // One file per model: nothing else (no leftover temporary) in the folder.
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(cache.path())) files += entry.is_regular_file();
+  for (const auto& entry : std::filesystem::directory_iterator(cache.path()))
+    files += entry.is_regular_file();
   EXPECT_EQ(files, 1);
 }
 
 TEST(CompiledModelTest, ACorruptCacheFileIsRecompiledNotTrusted) {
   const Scene& s = LongBox();
   const TemporaryDirectory cache;
-  const CompiledModel compiled = LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
+  const CompiledModel compiled =
+      LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
   const std::filesystem::path file = CompiledModelPath(cache.path(), "box", compiled.key);
   const auto size = std::filesystem::file_size(file);
   std::filesystem::resize_file(file, size / 2);
-  const CompiledModel truncated = LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
+  const CompiledModel truncated =
+      LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
   EXPECT_FALSE(truncated.loaded_from_cache);
   ExpectSameModel(compiled, truncated);
   // Rewritten whole: the next load reads it.
@@ -119,8 +122,10 @@ TEST(CompiledModelTest, ACorruptCacheFileIsRecompiledNotTrusted) {
     f.seekp(8);
     f.put('\x7f');  // the format version
   }
-  EXPECT_FALSE(LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path()).loaded_from_cache);
-  EXPECT_TRUE(LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path()).loaded_from_cache);
+  EXPECT_FALSE(
+      LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path()).loaded_from_cache);
+  EXPECT_TRUE(
+      LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path()).loaded_from_cache);
 }
 
 TEST(CompiledModelTest, TheKeyFollowsTheObjectTheGridAndTheConfigButNotTheThreads) {
@@ -130,7 +135,7 @@ TEST(CompiledModelTest, TheKeyFollowsTheObjectTheGridAndTheConfigButNotTheThread
   threads.num_threads = 1;
   EXPECT_EQ(CompiledModelKey(s.hand, s.object, s.sdf, threads), key);
   CompiledModelConfig grid = Coarse();
-  grid.belief.counts = {9, 9, 9};
+  grid.belief.counts = {7, 7, 7};
   EXPECT_NE(CompiledModelKey(s.hand, s.object, s.sdf, grid), key);
   CompiledModelConfig sigma = Coarse();
   sigma.prior_sigma[2] = DegToRad(3);
@@ -164,13 +169,13 @@ TEST(CompiledModelTest, EachKeptClusterIsBestExplainedNearItsOwnRelativePose) {
         continue;
       }
       ++kept;
-      ASSERT_EQ(static_cast<int>(cluster.log_likelihood_steps.size()), model.relative_grid.num_cells());
+      ASSERT_EQ(static_cast<int>(cluster.log_likelihood_steps.size()),
+                model.relative_grid.num_cells());
       // Within 3 nats of the best pose: a fingertip's residuals are zero there, but a pad's
       // reading is its centre, a few millimetres off the surface, which poses a cell away
       // may explain better.
       EXPECT_LE(cluster.log_likelihood_steps[cluster.stats.representative], 12) << wrt.name;
-      EXPECT_EQ(wrt.assignment[cluster.stats.representative],
-                &cluster - wrt.clusters.data());
+      EXPECT_EQ(wrt.assignment[cluster.stats.representative], &cluster - wrt.clusters.data());
     }
     EXPECT_EQ(kept, wrt.num_kept);
     EXPECT_GT(wrt.kept_mass[2], 0.9) << wrt.name;

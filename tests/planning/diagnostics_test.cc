@@ -75,7 +75,9 @@ TEST(DiagnosticsTest, TheLongBoxsGraspAloneIsUninformativeAlongItsLengthAndTheSe
   // The end touch's own profile along x: every offset outside the goal told apart.
   const AxisProfile& x = end_touch.axes[0];
   for (size_t i = 0; i < x.offsets.size(); ++i) {
-    if (x.outside_goal[i]) EXPECT_LE(x.at_true[i], report.threshold) << x.offsets[i];
+    if (x.outside_goal[i]) {
+      EXPECT_LE(x.at_true[i], report.threshold) << x.offsets[i];
+    }
   }
   const std::string text = ToText(report);
   EXPECT_NE(text.find("Goal WRT 'grasp' alone: NOT sufficient"), std::string::npos) << text;

@@ -27,9 +27,13 @@ struct Box {
 
 const Box& LongBox() {
   static const Box* box = [] {
-    auto* made = new Box{model::HandModel::LoadDefault(),
-                         model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box"),
-                         {}, {}, {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}}, nullptr};
+    auto* made =
+        new Box{model::HandModel::LoadDefault(),
+                model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box"),
+                {},
+                {},
+                {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}},
+                nullptr};
     made->sdf = geometry::SignedDistanceField::Build(made->object.mesh);
     belief::BeliefConfig belief;
     belief.counts = {17, 17, 13};

@@ -29,9 +29,13 @@ struct Box {
 
 const Box& LongBox() {
   static const Box* box = [] {
-    auto* made = new Box{model::HandModel::LoadDefault(),
-                         model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box"),
-                         {}, {}, {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}}, nullptr};
+    auto* made =
+        new Box{model::HandModel::LoadDefault(),
+                model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box"),
+                {},
+                {},
+                {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}},
+                nullptr};
     made->sdf = geometry::SignedDistanceField::Build(made->object.mesh);
     CompiledModelConfig config;
     config.belief.counts = {17, 17, 13};
@@ -108,8 +112,9 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
       const auto va = a.Variance();
       const auto vb = b.Variance();
       for (int axis = 0; axis < 3; ++axis) {
-        EXPECT_NEAR(std::sqrt(va[axis]), std::sqrt(vb[axis]),
-                    0.25 * std::sqrt(vb[axis]) + 0.5 * box.grid.cell_size(static_cast<belief::Axis>(axis)))
+        EXPECT_NEAR(
+            std::sqrt(va[axis]), std::sqrt(vb[axis]),
+            0.25 * std::sqrt(vb[axis]) + 0.5 * box.grid.cell_size(static_cast<belief::Axis>(axis)))
             << name << " cluster " << c << " axis " << axis;
       }
       ++compared;
@@ -248,8 +253,8 @@ const SensorCase& Sensors() {
         cluster.stats.kept = true;
         cluster.representative.contacts.push_back({1, 0, {0, 0, 0.05}, {1, 0, 0}, true});
         for (int r = 0; r < relative.num_cells(); ++r) {
-          cluster.log_likelihood_steps.push_back(wrt.assignment[r] == k ? 0
-                                                                        : CompiledCluster::kRuledOut);
+          cluster.log_likelihood_steps.push_back(
+              wrt.assignment[r] == k ? 0 : CompiledCluster::kRuledOut);
         }
         wrt.clusters.push_back(std::move(cluster));
       }

@@ -156,8 +156,9 @@ TEST(NominalObservationsTest, TheGoalGraspSeesTheSameContactsWhereverTheBoxSitsA
   const NominalObservation end0 = nominal(end_touch, 0.0);
   const NominalObservation end2 = nominal(end_touch, 0.02);
   ASSERT_FALSE(end0.contacts.empty());
-  const bool differs = !end0.SameStructure(end2) ||
-                       (end0.contacts.back().location - end2.contacts.back().location).norm() > 0.01;
+  const bool differs =
+      !end0.SameStructure(end2) ||
+      (end0.contacts.back().location - end2.contacts.back().location).norm() > 0.01;
   EXPECT_TRUE(differs);
 }
 

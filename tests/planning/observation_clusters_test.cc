@@ -94,8 +94,8 @@ TEST(ObservationClustersTest, ClusteringIsDeterministic) {
   std::vector<NominalObservation> observations;
   std::vector<double> weights;
   for (int i = 0; i < 300; ++i) {
-    observations.push_back(OneContact(i % 3, {0.002 * (i % 50), 0.003 * (i % 7), 0.0},
-                                      {1.0, 0.1 * (i % 5), 0.0}));
+    observations.push_back(
+        OneContact(i % 3, {0.002 * (i % 50), 0.003 * (i % 7), 0.0}, {1.0, 0.1 * (i % 5), 0.0}));
     weights.push_back((i * 37) % 11);
   }
   const ClusterSet a = ClusterObservations(observations, weights, config);
@@ -151,8 +151,7 @@ TEST(ObservationClustersTest, PosteriorsOfSimilarSpreadAreGroupedUnderTheirLikel
       {0.2, {1e-6, 1e-4, 0.01}},       // x collapsed: different
       {0.4, {1e-6, 1.1e-4, 0.012}},    // like 2
   };
-  const std::vector<int> group =
-      GroupByPosteriorSpread(posteriors, {0.001, 0.001, 0.01}, 1.5);
+  const std::vector<int> group = GroupByPosteriorSpread(posteriors, {0.001, 0.001, 0.01}, 1.5);
   ASSERT_EQ(group.size(), 4u);
   EXPECT_EQ(group[0], group[1]);
   EXPECT_EQ(group[2], group[3]);
@@ -183,9 +182,9 @@ TEST(ObservationClustersTest, BadConfigsAreRejected) {
   config.branch_mass = 1.5;
   EXPECT_THROW(ValidateReductionConfig(config), Error);
   config = {};
-  EXPECT_THROW(ClusterObservations(std::vector<NominalObservation>(3), std::vector<double>(2),
-                                   config),
-               Error);
+  EXPECT_THROW(
+      ClusterObservations(std::vector<NominalObservation>(3), std::vector<double>(2), config),
+      Error);
 }
 
 // The paper's claim (IV-A.2): sub-sampling leaves on the order of 50 clusters. The drill at
@@ -204,11 +203,11 @@ TEST(ObservationClustersTest, TheDrillAtHighUncertaintyKeepsAboutFiftyClustersPe
       belief::PoseGrid::ForPrior({0, 0, 0}, sigma[0], sigma[1], sigma[2], {{15, 15, 13}});
   const belief::PoseGrid relative = RelativeGridFor(grid);
   const ObservationReductionConfig config;
-  const auto beliefs = SubsamplingBeliefs(
-      relative, sigma,
-      {grid.cell_size(belief::Axis::kX), grid.cell_size(belief::Axis::kY),
-       grid.cell_size(belief::Axis::kTheta)},
-      config);
+  const auto beliefs =
+      SubsamplingBeliefs(relative, sigma,
+                         {grid.cell_size(belief::Axis::kX), grid.cell_size(belief::Axis::kY),
+                          grid.cell_size(belief::Axis::kTheta)},
+                         config);
   for (const char* name : {"grasp", "info1"}) {
     const NominalTable table = ComputeNominalTable(simulator, object.FindWrt(name), relative, 2);
     ClusterSet set = ClusterObservations(table.observations, beliefs[0], config);

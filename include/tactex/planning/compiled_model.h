@@ -32,6 +32,13 @@ struct CompiledModelConfig {
   /// The observation model whose contact factors the likelihood tables hold; set it to the
   /// filter's (its num_threads is only used while compiling).
   estimation::ObservationModelConfig observation;
+  /// Whether the table of the no-contact cluster also holds the swept-path factor
+  /// P_f(ψ, r): every no-contact observation of a WRT sweeps the same path (the arm runs to
+  /// its end, the fingers close fully), so the factor is exact for the whole cluster, and it
+  /// is all a no-contact outcome teaches (poses the hand swept through are ruled out). The
+  /// paper's search ignores ψ everywhere (IV-A.2); off, a no-contact outcome leaves the
+  /// belief as it was. Contact clusters never use ψ (their members stop at different places).
+  bool no_contact_swept_path = true;
   /// Likelihood tables store −log Pr(o_c | r) above its minimum in steps of this many nats,
   /// 254 steps at most; beyond that a relative pose is ruled out.
   double likelihood_step_nats = 0.25;
@@ -43,7 +50,7 @@ struct CompiledModelConfig {
 /// relative pose.
 struct CompiledCluster {
   ObservationCluster stats;
-  NominalObservation representative;  ///< In the frame of the WRT's parameterization.
+  NominalObservation representative;        ///< In the frame of the WRT's parameterization.
   geometry::TablePose representative_pose;  ///< The relative pose it was observed at.
   /// Kept clusters: per relative cell, round((−log L + log L_max) / step) for the
   /// representative's contact factors (ObservationModel, with the cell-size inflation), or

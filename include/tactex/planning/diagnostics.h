@@ -41,7 +41,7 @@ double Informativeness(const NominalObservation& a, const NominalObservation& b,
 /// How one WRT fares along one axis: the offsets of j from k along that axis alone, and
 /// the informativeness of the action at k (I^k_jk) and at j (I^j_jk) at each.
 struct AxisProfile {
-  int axis = 0;  ///< 0 x, 1 y, 2 θ.
+  int axis = 0;                 ///< 0 x, 1 y, 2 θ.
   std::vector<double> offsets;  ///< Metres or radians.
   std::vector<bool> outside_goal;
   std::vector<double> at_true;   ///< I^k_jk.
@@ -64,7 +64,7 @@ struct WrtInformativeness {
 struct AxisVerdict {
   int axis = 0;
   bool informative = true;
-  int failures = 0;            ///< Failing offsets along this axis alone.
+  int failures = 0;                 ///< Failing offsets along this axis alone.
   double min_failing_offset = 0.0;  ///< Smallest and largest |offset| that fails (m or rad).
   double max_failing_offset = 0.0;
 };

@@ -72,8 +72,8 @@ class RrgInfoEntropyPolicy final : public Policy {
   LookaheadSearch search_;
 };
 
-/// "lookahead d=2: end_touch 1.412 (grasp 1.601, sweep 1.800; reorient infeasible),
-/// 57 nodes, 12 ms": a search's verdict in one line.
+/// "lookahead d=2: end_touch 1.412 (grasp 1.601, sweep >= 1.500, reorient infeasible),
+/// 57 nodes, 12 ms": a search's verdict in one line (">=": pruned by its cost).
 std::string DescribeSearch(const SearchResult& result, int depth);
 
 }  // namespace tactex::planning

@@ -52,6 +52,11 @@ struct LookaheadConfig {
   double min_kept_mass = 1e-3;
   /// Cells of a search belief at or below this probability are dropped (set to 0).
   double support_threshold = 1e-12;
+  /// A non-goal WRT is worth at least its cost (every V is ≥ 0). When false, root
+  /// candidates that cost at least the best value found among cheaper ones are not searched
+  /// (CandidateValue::pruned, value = that bound); inner nodes always prune this way. The
+  /// choice is the same either way; only the reported values of such candidates differ.
+  bool exact_root_values = false;
   /// Threads over the root's branches (each branch's subtree runs on one thread).
   int num_threads = 2;
   /// WRTs whose instantiated waypoints leave it are not candidates.
@@ -70,11 +75,14 @@ struct CandidateValue {
   bool feasible = true;
   std::string infeasible_reason;
   /// Σ_o Pr(o | b, τ_j(ŵ)) U_D(SE(b, τ_j, o), τ_j) over the branched clusters (their
-  /// probabilities renormalized); +inf when infeasible.
+  /// probabilities renormalized); +inf when infeasible; a lower bound (its cost) when pruned.
   double value = std::numeric_limits<double>::infinity();
-  int branches = 0;           ///< Observation branches at the root.
-  double branch_mass = 0.0;   ///< Their probability under b (before renormalizing).
-  double kept_mass = 0.0;     ///< Probability of all kept clusters under b.
+  /// Not searched: its cost alone was no better than the best value (see
+  /// LookaheadConfig::exact_root_values).
+  bool pruned = false;
+  int branches = 0;          ///< Observation branches at the root.
+  double branch_mass = 0.0;  ///< Their probability under b (before renormalizing).
+  double kept_mass = 0.0;    ///< Probability of all kept clusters under b.
 };
 
 /// What a search found, and what it cost.
@@ -82,8 +90,8 @@ struct SearchResult {
   const model::Wrt* best = nullptr;  ///< Least expected value; nullptr when none is feasible.
   double best_value = std::numeric_limits<double>::infinity();
   std::vector<CandidateValue> candidates;  ///< In the object's WRT order.
-  int nodes_expanded = 0;   ///< Belief nodes whose actions were evaluated (the root included).
-  int belief_updates = 0;   ///< SE computations.
+  int nodes_expanded = 0;  ///< Belief nodes whose actions were evaluated (the root included).
+  int belief_updates = 0;  ///< SE computations.
   double elapsed_ms = 0.0;
 };
 
@@ -116,8 +124,7 @@ class LookaheadSearch {
 
   /// SE(b, τ(ŵ(b)), o_c) as the search computes it, for cluster `cluster` of `wrt` (kept or
   /// not under kFilter; kept only under kCompiled). @throws tactex::Error otherwise.
-  belief::Belief Posterior(const belief::Belief& belief, const model::Wrt& wrt,
-                           int cluster) const;
+  belief::Belief Posterior(const belief::Belief& belief, const model::Wrt& wrt, int cluster) const;
 
   /// ρ0 over the search's representation (equal to planning::Risk for the same belief).
   double Risk(const belief::Belief& belief) const;
@@ -125,8 +132,10 @@ class LookaheadSearch {
   const LookaheadConfig& config() const { return config_; }
   const CompiledModel& compiled() const { return compiled_; }
 
+ public:
+  struct Node;  ///< A search belief (sparse); defined in the source.
+
  private:
-  struct Node;
   struct Stats;
   struct NodeContext;
   Node MakeNode(const belief::Belief& belief) const;
@@ -147,7 +156,8 @@ class LookaheadSearch {
   const CompiledModel& compiled_;
   LookaheadConfig config_;
   std::vector<const CompiledWrt*> compiled_wrts_;  ///< Parallel to object_.wrts.
-  int goal_ = 0;  ///< Index of the goal WRT in object_.wrts.
+  int goal_ = 0;                                   ///< Index of the goal WRT in object_.wrts.
+  std::vector<int> action_order_;                  ///< The goal, then the others by cost.
   std::vector<double> step_weight_;  ///< exp(−k · step) for each likelihood step k.
 };
 

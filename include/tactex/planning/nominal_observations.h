@@ -17,7 +17,7 @@ namespace tactex::planning {
 /// One contact reading of a nominal observation, in the frame of the pose ŵ the WRT was
 /// parameterized at (ŵ's object frame), so that it does not depend on where ŵ is.
 struct NominalContact {
-  int motion = 0;  ///< estimation::Motion as an index: 0 arm, 1..3 fingers.
+  int motion = 0;   ///< estimation::Motion as an index: 0 arm, 1..3 fingers.
   int sensor = -1;  ///< Index into model::HandModel::sensors().
   Eigen::Vector3d location = Eigen::Vector3d::Zero();  ///< Metres, ŵ's frame.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< Unit, ŵ's frame.
@@ -57,7 +57,8 @@ geometry::TablePose RelativePose(const geometry::TablePose& at, const geometry::
 belief::PoseGrid RelativeGridFor(const belief::PoseGrid& belief_grid);
 
 /// Maps the cells of a belief grid to the relative-grid cells of their poses seen from `at`
-/// (the nearest cell, clamped at the relative grid's border). Cheap: a rotation per cell.
+/// (the nearest cell, clamped at the relative grid's border). Cheap: the rotation is split
+/// into per-row and per-column terms in the constructor, so a lookup is a few additions.
 class RelativeIndexer {
  public:
   RelativeIndexer(const belief::PoseGrid& relative_grid, const belief::PoseGrid& belief_grid,
@@ -66,11 +67,13 @@ class RelativeIndexer {
   int operator()(int cell) const;
 
  private:
-  belief::PoseGrid relative_grid_;
-  belief::PoseGrid belief_grid_;
-  geometry::TablePose at_;
-  double cos_ = 1.0;
-  double sin_ = 0.0;
+  int nx_ = 1;  // belief grid counts
+  int ny_ = 1;
+  int rel_nx_ = 1;  // relative grid counts along x and y
+  int rel_ny_ = 1;
+  // Continuous relative-grid coordinates: u = ux_x[i] + ux_y[j], v = vy_x[i] + vy_y[j].
+  std::vector<double> ux_x_, ux_y_, vy_x_, vy_y_;
+  std::vector<int> theta_offset_;  // per belief θ cell: relative θ cell · rel_nx · rel_ny
 };
 
 /// Nominal observations of one WRT over a relative grid: observations[r] is what τ(identity)
@@ -85,9 +88,8 @@ struct NominalTable {
 /// the geometric simulator (the estimator's SDF and hand samples, never MuJoCo), the WRT
 /// parameterized at the identity and the object at each relative pose. Deterministic; the
 /// same for any thread count.
-NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator,
-                                 const model::Wrt& wrt, const belief::PoseGrid& relative_grid,
-                                 int num_threads = 2);
+NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, const model::Wrt& wrt,
+                                 const belief::PoseGrid& relative_grid, int num_threads = 2);
 
 /// The nominal observations of τ(at) for the object at the canonical pose of each of `cells`
 /// of `grid`, computed directly (no table): the reference the table is checked against.

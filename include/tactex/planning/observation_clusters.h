@@ -70,7 +70,7 @@ double ObservationDistance(const NominalObservation& a, const NominalObservation
 struct ObservationCluster {
   int representative = -1;  ///< The member of largest weight (lowest index on ties).
   int num_members = 0;
-  int structure = -1;  ///< Index into ClusterSet::structures.
+  int structure = -1;   ///< Index into ClusterSet::structures.
   double weight = 0.0;  ///< Summed weight of the members.
   /// Probability under the sub-sampling beliefs (initial, intermediate, focused).
   std::array<double, 3> probabilities{};
