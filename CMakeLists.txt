@@ -24,7 +24,10 @@ find_package(Threads REQUIRED)
 add_library(tactex_warnings INTERFACE)
 target_compile_options(tactex_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TACTEX_WERROR}>:-Werror>
   # GCC 12 reports false -Wrestrict overlaps inside std::string concatenation (GCC PR105329).
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+  # Aggregates with default member initializers are meant to be initialized in part
+  # (`Decision{.wrt = ..., .reason = ...}`), which GCC's -Wextra reports.
+  -Wno-missing-field-initializers)
 if(TACTEX_SANITIZE)
   target_compile_options(tactex_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(tactex_warnings INTERFACE -fsanitize=address,undefined)

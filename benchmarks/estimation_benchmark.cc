@@ -9,6 +9,11 @@
 //   stays, fingers 1 and 2 close fully without touching;
 // - no contact: the same hand descends 13 cm behind the drill (palm x = −0.13) to 20 cm,
 //   its fingertips down beside the battery pack, and closes its fingers on nothing.
+//
+// BM_ObservationDrillNoContact/T times the observation model alone on the no-contact
+// observation over the whole grid on T threads (T = 1 is the figure least disturbed by a
+// busy machine); BM_ObservationDrillNoContactFewCells over the 100 cells of most prior mass
+// (the cost of building the swept points' trees, which every evaluation pays).
 
 #include <benchmark/benchmark.h>
 
@@ -173,6 +178,42 @@ void BM_FilterUpdateDrillNoContact(benchmark::State& state) {
   RunUpdate(state, NoContactObservation(Scene().hand));
 }
 BENCHMARK(BM_FilterUpdateDrillNoContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void RunObservation(benchmark::State& state, int num_threads, int max_cells) {
+  const DrillScene& scene = Scene();
+  ObservationModelConfig config;
+  config.num_threads = num_threads;
+  const ObservationModel model(scene.hand, scene.drill, scene.sdf, config);
+  const belief::Belief prior = HighUncertaintyPrior();
+  std::vector<int> cells = prior.Support();
+  if (static_cast<int>(cells.size()) > max_cells) {
+    std::stable_sort(cells.begin(), cells.end(), [&](int a, int b) {
+      return prior.probabilities()[a] > prior.probabilities()[b];
+    });
+    cells.resize(max_cells);
+    std::sort(cells.begin(), cells.end());
+  }
+  const Observation observation = NoContactObservation(scene.hand);
+  ObservationLikelihood likelihood;
+  for (auto _ : state) {
+    likelihood = model.Evaluate(prior.grid(), cells, observation);
+    benchmark::DoNotOptimize(likelihood);
+  }
+  state.counters["cells"] = static_cast<double>(cells.size());
+  state.counters["path_queries"] = static_cast<double>(likelihood.path_queries);
+  state.counters["node_queries"] = static_cast<double>(likelihood.node_queries);
+  state.counters["sample_queries"] = static_cast<double>(likelihood.sample_queries);
+}
+
+void BM_ObservationDrillNoContact(benchmark::State& state) {
+  RunObservation(state, static_cast<int>(state.range(0)), 1 << 30);
+}
+BENCHMARK(BM_ObservationDrillNoContact)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ObservationDrillNoContactFewCells(benchmark::State& state) {
+  RunObservation(state, 2, 100);
+}
+BENCHMARK(BM_ObservationDrillNoContactFewCells)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The transition alone, for a contact observation (the stay and bump mixture).
 void BM_TransitionDrillContact(benchmark::State& state) {

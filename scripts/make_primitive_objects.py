@@ -203,9 +203,11 @@ def write_obj(path, groups, header):
         lines.append(f"o {group_name}")
         for shell in shells:
             for vertex in shell.vertices:
-                # Round first so that -0.0 and 1e-18 print as 0.000000.
+                # Nine decimals (1 nm) keep the faces of a cone or an oval prism planar and
+                # the parts convex to well under a micrometre once read back. Round first
+                # so that -0.0 and 1e-18 print as 0.000000000.
                 x, y, z = (round(c, 9) + 0.0 for c in vertex)
-                lines.append(f"v {x:.6f} {y:.6f} {z:.6f}")
+                lines.append(f"v {x:.9f} {y:.9f} {z:.9f}")
         base = offset
         for shell in shells:
             for i, j, k in shell.triangles:

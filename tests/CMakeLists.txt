@@ -50,6 +50,8 @@ tactex_add_test_binary(tactex_world_tests
   world/workspace_test.cc
   world/mujoco_world_test.cc
   world/geometric_world_test.cc
+  world/object_set_test.cc
+  world/ycb_objects_test.cc
   io/json_test.cc
 )
 

@@ -9,6 +9,7 @@
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
+#include "tactex/planning/diagnostics.h"
 #include "tactex/world/mujoco_world.h"
 
 namespace tactex::cli {
@@ -38,8 +39,8 @@ void PrintObservation(const estimation::Observation& observation, const model::H
                   FormatPoint(motion.stop.hand_in_world.translation()).c_str());
     } else {
       const double flex = motion.stop.flex_rad[static_cast<int>(motion.motion) - 1];
-      std::printf("%s at flexion %.0f deg", flex >= max_flex_rad - 0.03 ? "closed fully" : "stopped",
-                  RadToDeg(flex));
+      std::printf("%s at flexion %.0f deg",
+                  flex >= max_flex_rad - 0.03 ? "closed fully" : "stopped", RadToDeg(flex));
     }
     if (motion.contacts.empty()) {
       std::printf(", no contact\n");
@@ -107,10 +108,10 @@ int RunSimulate(const SimulateOptions& options) {
     observation = world.Execute(wrt, at);
   }
   const world::ActionTruth& truth = world.last_truth();
-  const geometry::TablePose moved{truth.object_after.x_m - truth.object_before.x_m,
-                                  truth.object_after.y_m - truth.object_before.y_m,
-                                  geometry::WrapAngle(truth.object_after.theta_rad -
-                                                      truth.object_before.theta_rad)};
+  const geometry::TablePose moved{
+      truth.object_after.x_m - truth.object_before.x_m,
+      truth.object_after.y_m - truth.object_before.y_m,
+      geometry::WrapAngle(truth.object_after.theta_rad - truth.object_before.theta_rad)};
   const double wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
@@ -172,9 +173,23 @@ int RunEpisode(const EpisodeOptions& options) {
   bool cached = false;
   const auto sdf_start = std::chrono::steady_clock::now();
   const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, &cached);
-  const double sdf_ms = std::chrono::duration<double, std::milli>(
-                            std::chrono::steady_clock::now() - sdf_start).count();
+  const double sdf_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sdf_start)
+          .count();
   const experiment::EpisodeRunner runner(object, hand, sdf);
+  std::string planner_note;
+  if (config.strategy == planning::Strategy::kRrgInfo ||
+      config.strategy == planning::Strategy::kRrgInfoEntropy) {
+    const planning::CompiledModel& compiled = runner.Compiled(config);
+    char note[160];
+    std::snprintf(note, sizeof(note),
+                  compiled.loaded_from_cache
+                      ? "planner tables read from the cache (%.1f MB, %.0f ms)\n"
+                      : "compiled the planner's tables (%.1f MB, %.0f ms; cached for next time)\n",
+                  static_cast<double>(compiled.file_bytes) / 1e6,
+                  compiled.loaded_from_cache ? compiled.load_ms : compiled.compile_ms);
+    planner_note = note;
+  }
   const experiment::EpisodeResult result = runner.Run(config);
 
   if (options.json_path) {
@@ -192,8 +207,10 @@ int RunEpisode(const EpisodeOptions& options) {
               result.true_pose.ToString().c_str(), 100 * config.target_success,
               1 - config.target_success,
               cached ? "" : "; built the object's distance field (cached for next time)");
-  std::printf("%-4s %-10s %-26s %-8s %-26s %6s %7s %8s %8s\n", "step", "wrt", "aimed at (m, m, deg)",
-              "contacts", "MAP after (m, m, deg)", "risk", "entropy", "select", "update");
+  std::printf("%s", planner_note.c_str());
+  std::printf("%-4s %-10s %-26s %-8s %-26s %6s %7s %8s %8s\n", "step", "wrt",
+              "aimed at (m, m, deg)", "contacts", "MAP after (m, m, deg)", "risk", "entropy",
+              "select", "update");
   for (size_t i = 0; i < result.steps.size(); ++i) {
     const experiment::EpisodeStep& step = result.steps[i];
     char at[40], map[40];
@@ -206,13 +223,76 @@ int RunEpisode(const EpisodeOptions& options) {
                 step.final_grasp ? "-" : map, step.risk, step.entropy, step.select_ms,
                 step.update_ms, step.feasible ? "" : "  (infeasible)",
                 step.explained ? "" : ("  (unexplained: " + step.recovery + ")").c_str());
+    if (!step.candidates.empty()) {
+      std::string values;
+      for (const planning::CandidateScore& candidate : step.candidates) {
+        char value[64];
+        if (!candidate.feasible) {
+          std::snprintf(value, sizeof(value), "%s infeasible", candidate.wrt.c_str());
+        } else {
+          std::snprintf(value, sizeof(value), "%s %s%.3f", candidate.wrt.c_str(),
+                        candidate.pruned ? ">=" : "", candidate.value);
+        }
+        values += (values.empty() ? "" : ", ") + std::string(value);
+      }
+      std::printf("     values: %s (%d nodes)\n", values.c_str(), step.nodes_expanded);
+    }
   }
   std::printf("outcome: %s the goal region, %s, %d action%s (%.1f s)\n",
-              result.in_goal ? "inside" : "outside",
-              result.lifted ? "lifted" : "not lifted", result.actions,
-              result.actions == 1 ? "" : "s", result.wall_ms / 1000.0);
+              result.in_goal ? "inside" : "outside", result.lifted ? "lifted" : "not lifted",
+              result.actions, result.actions == 1 ? "" : "s", result.wall_ms / 1000.0);
   std::printf("%s\n", result.success ? "SUCCESS: the final grasp was in the goal region"
-                                      : "FAILURE: the final grasp was outside the goal region");
+                                     : "FAILURE: the final grasp was outside the goal region");
+  return 0;
+}
+
+int RunDiagnose(const DiagnoseOptions& options) {
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  const model::ObjectModel object = library.Load(options.object);
+  const model::HandModel hand = model::HandModel::LoadDefault();
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object);
+  const planning::InformativenessReport report =
+      planning::DiagnoseInformativeness(hand, object, sdf);
+  if (options.json_path) {
+    const auto axes = [](const std::array<planning::AxisVerdict, 3>& verdicts) {
+      nlohmann::json out = nlohmann::json::array();
+      constexpr const char* kNames[3] = {"x", "y", "theta"};
+      for (const planning::AxisVerdict& v : verdicts) {
+        const bool angle = v.axis == 2;
+        out.push_back({{"axis", kNames[v.axis]},
+                       {"informative", v.informative},
+                       {"failures", v.failures},
+                       {angle ? "min_failing_offset_deg" : "min_failing_offset_m",
+                        angle ? RadToDeg(v.min_failing_offset) : v.min_failing_offset},
+                       {angle ? "max_failing_offset_deg" : "max_failing_offset_m",
+                        angle ? RadToDeg(v.max_failing_offset) : v.max_failing_offset}});
+      }
+      return out;
+    };
+    nlohmann::json wrts = nlohmann::json::array();
+    for (const planning::WrtInformativeness& w : report.wrts) {
+      wrts.push_back({{"name", w.wrt},
+                      {"kind", std::string(model::WrtKindName(w.kind))},
+                      {"failures", w.failures},
+                      {"repairs", w.repairs}});
+    }
+    const nlohmann::json json = {{"object", report.object},
+                                 {"goal_wrt", report.goal_wrt},
+                                 {"threshold", report.threshold},
+                                 {"pairs", report.pairs},
+                                 {"goal",
+                                  {{"sufficient", report.goal_sufficient},
+                                   {"failures", report.goal_failures},
+                                   {"axes", axes(report.goal_axes)}}},
+                                 {"set",
+                                  {{"sufficient", report.set_sufficient},
+                                   {"failures", report.set_failures},
+                                   {"axes", axes(report.set_axes)}}},
+                                 {"wrts", wrts}};
+    io::WriteJson(json, *options.json_path);
+    if (*options.json_path == "-") return 0;
+  }
+  std::printf("%s", planning::ToText(report).c_str());
   return 0;
 }
 

@@ -43,4 +43,12 @@ struct EpisodeOptions {
 };
 int RunEpisode(const EpisodeOptions& options);
 
+/// `tactex diagnose`: whether the object's WRTs are informative enough (the paper, III-D).
+struct DiagnoseOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string object;
+  std::optional<std::string> json_path;
+};
+int RunDiagnose(const DiagnoseOptions& options);
+
 }  // namespace tactex::cli

@@ -18,13 +18,17 @@ int main(int argc, char** argv) {
       "  tactex objects\n"
       "  tactex simulate --object can --wrt grasp --true-pose 0.02,0,15 --at 0,0,0 --lift\n"
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
+      "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
+      "  tactex diagnose --object box\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
-  CLI::App* objects_cmd = app.add_subcommand("objects", "List the objects, their WRTs and goal tolerances");
+  CLI::App* objects_cmd =
+      app.add_subcommand("objects", "List the objects, their WRTs and goal tolerances");
   objects_cmd->add_option("--path", objects.extra_roots,
                           "Also load objects from this folder (one subfolder per object)");
-  objects_cmd->add_option("--json", objects.json_path, "Write the list as JSON to FILE, or - for stdout");
+  objects_cmd->add_option("--json", objects.json_path,
+                          "Write the list as JSON to FILE, or - for stdout");
 
   cli::SimulateOptions simulate;
   std::string true_pose_text, at_text;
@@ -33,14 +37,17 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--object", simulate.object, "Object name (see `tactex objects`)")
       ->required();
   simulate_cmd->add_option("--wrt", simulate.wrt, "WRT name (see `tactex objects`)")->required();
-  simulate_cmd->add_option("--true-pose", true_pose_text, "Where the object really is: X,Y,THETA_DEG")
+  simulate_cmd
+      ->add_option("--true-pose", true_pose_text, "Where the object really is: X,Y,THETA_DEG")
       ->required();
-  simulate_cmd->add_option("--at", at_text,
-                           "Where the WRT is aimed (the estimate ŵ): X,Y,THETA_DEG; default the true pose");
+  simulate_cmd->add_option(
+      "--at", at_text,
+      "Where the WRT is aimed (the estimate ŵ): X,Y,THETA_DEG; default the true pose");
   simulate_cmd->add_flag("--lift", simulate.lift,
                          "Grasp firmly and lift 10 cm; report in-goal and lifted");
   simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)");
-  simulate_cmd->add_option("--json", simulate.json_path, "Write the result as JSON to FILE, or - for stdout");
+  simulate_cmd->add_option("--json", simulate.json_path,
+                           "Write the result as JSON to FILE, or - for stdout");
   simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
 
   cli::EpisodeOptions episode;
@@ -50,8 +57,12 @@ int main(int argc, char** argv) {
       "policy acts in MuJoCo, and each step shows the belief's MAP, risk and entropy");
   episode_cmd->add_option("--object", episode.object, "Object name (see `tactex objects`)")
       ->required();
-  episode_cmd->add_option("--strategy", episode.strategy, "open-loop or rrg-goal (default rrg-goal)");
-  episode_cmd->add_option("--depth", episode.depth, "Lookahead depth for rrg-info (default 1)");
+  episode_cmd->add_option("--strategy", episode.strategy,
+                          "open-loop, rrg-goal, rrg-info or rrg-info-entropy (default rrg-goal)");
+  episode_cmd->add_option("--depth", episode.depth,
+                          "Lookahead depth for rrg-info, 1 to 3 (default 1); the first rrg-info "
+                          "episode of an object compiles its planner tables (about a minute, "
+                          "cached)");
   episode_cmd->add_option("--uncertainty", episode.uncertainty,
                           "Prior: low (1 cm, 1 cm, 3 deg), high (5 cm, 5 cm, 30 deg), or "
                           "SX_CM,SY_CM,STHETA_DEG (default high)");
@@ -60,6 +71,16 @@ int main(int argc, char** argv) {
   episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise");
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
+
+  cli::DiagnoseOptions diagnose;
+  CLI::App* diagnose_cmd = app.add_subcommand(
+      "diagnose",
+      "Report whether the goal WRT alone tells every pose outside the goal set from the true\n"
+      "one (the paper's condition (1)), along which axes it fails, and which WRTs repair it");
+  diagnose_cmd->add_option("--object", diagnose.object, "Object name (see `tactex objects`)")
+      ->required();
+  diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
+  diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
 
   try {
     app.parse(argc, argv);
@@ -80,6 +101,7 @@ int main(int argc, char** argv) {
       return cli::RunSimulate(simulate);
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
+    if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

@@ -1,12 +1,12 @@
 #include "tactex/estimation/observation_model.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
-#include <numeric>
 #include <tuple>
 #include <utility>
 
@@ -21,8 +21,6 @@ using model::HandConfiguration;
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2π) / 2
 constexpr int kCellsPerChunk = 16;
-// A leaf of a path tree bounds this many consecutive instances of a link one by one.
-constexpr int kInstancesPerPathLeaf = 4;
 // A link pose that changes by less than this (metres or radians) along a finger motion is
 // static: it does not belong to the motion's moving part.
 constexpr double kStaticLinkTolerance = 1e-7;
@@ -64,6 +62,7 @@ struct PoseFrame {
   double tx = 0.0;
   double ty = 0.0;
 
+  PoseFrame() = default;
   explicit PoseFrame(const geometry::TablePose& pose)
       : c(std::cos(pose.theta_rad)), s(std::sin(pose.theta_rad)), tx(pose.x_m), ty(pose.y_m) {}
 
@@ -75,40 +74,40 @@ struct PoseFrame {
   Eigen::Vector3d Vector(const Eigen::Vector3d& v) const {
     return {c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z()};
   }
-  // R(−θ) as a matrix.
-  Eigen::Matrix3d Rotation() const {
-    Eigen::Matrix3d r;
-    r << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
-    return r;
-  }
 };
 
 }  // namespace
 
-// One moving link at one checked configuration, in the world.
-struct PreparedInstance {
-  int link = 0;
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // link_in_world
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // of the link's root sphere
-};
-
-// A sphere bounding the root spheres of instances [begin, end) of one link, consecutive along
-// the path; an inner node has two children (first_child, first_child + 1), a leaf one
-// instance (begin).
-struct PathNode {
-  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
-  double radius_m = 0.0;
+// The swept points of one motion (every checked configuration of its moving part, every
+// surface sample), in the world, under a binary tree of boxes. Node 0 is the root; an inner
+// node has two children (first_child, first_child + 1); a node holds the points
+// [begin, end).
+struct SweptNode {
+  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // of the points' box
+  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;  // no point is farther than this from centre_world
   int first_child = -1;
   int begin = 0;
   int end = 0;
+  int configuration = -1;  // of all its points, or -1 when they span several (diagnostics)
 };
+
+// What the search reads of a SweptNode, in 32 bytes: the box and radius rounded outward
+// to floats, and the first child (0 for a leaf) with bit 31 set when the node's points
+// span several configurations.
+struct SearchNode {
+  float centre[3];
+  float radius_m;
+  float half_extents_m[3];
+  uint32_t children;
+};
+constexpr uint32_t kSeveralConfigurations = 1u << 31;
 
 struct PreparedPath {
   int term = 0;
-  std::vector<PreparedInstance> instances;
-  std::vector<PathNode> nodes;
-  std::vector<int> roots;  // one per moving link
+  std::vector<Eigen::Vector3d> points_world;  // in the tree's order
+  std::vector<SweptNode> nodes;  // empty when no point is within the object's heights
+  std::vector<SearchNode> search_nodes;  // parallel to nodes
 };
 
 struct PreparedContact {
@@ -244,6 +243,180 @@ void ValidateConfig(const ObservationModelConfig& c) {
   }
 }
 
+// The tree of PreparedPath over `points` (world) and the checked configuration of each:
+// a node's points are split at the middle of their box's longest side, so that a node holds
+// points close together whichever configurations they come from, until at most
+// kLeafPoints remain or the box's half-diagonal is at most `leaf_radius_m`. The split runs
+// on float copies of the points (16 bytes each, for the cache); boxes and radii are then
+// computed exactly from the points, bottom up.
+void BuildSweptTree(const std::vector<Eigen::Vector3d>& points,
+                    const std::vector<int>& configurations, double leaf_radius_m,
+                    PreparedPath* path) {
+  constexpr int kLeafPoints = 24;
+  path->points_world.clear();
+  path->nodes.clear();
+  path->search_nodes.clear();
+  const int n = static_cast<int>(points.size());
+  if (n == 0) return;
+  // Two copies of the points as floats (16 bytes each, for the cache): a node's points are
+  // in copy `side[node]`, [begin, end), and its split writes its children's into the other.
+  struct Item {
+    float x[3];
+    int index;
+  };
+  std::vector<Item> copies[2] = {std::vector<Item>(n), std::vector<Item>(n)};
+  for (int i = 0; i < n; ++i) {
+    copies[0][i] = {{static_cast<float>(points[i].x()), static_cast<float>(points[i].y()),
+                     static_cast<float>(points[i].z())},
+                    i};
+  }
+  std::vector<SweptNode>& nodes = path->nodes;
+  nodes.reserve(4 * (n / kLeafPoints) + 16);
+  nodes.emplace_back();
+  nodes[0].end = n;
+  std::vector<uint8_t> side = {0};
+  std::vector<int> pending = {0};
+  while (!pending.empty()) {
+    const int index = pending.back();
+    pending.pop_back();
+    const int begin = nodes[index].begin;
+    const int end = nodes[index].end;
+    if (end - begin <= kLeafPoints) continue;
+    const Item* from = copies[side[index]].data();
+    Item* to = copies[1 - side[index]].data();
+    // The box, two points at a time (for the latency of min and max).
+    float low[2][3], high[2][3];
+    for (int lane = 0; lane < 2; ++lane) {
+      for (int a = 0; a < 3; ++a) low[lane][a] = high[lane][a] = from[begin].x[a];
+    }
+    int i = begin;
+    for (; i + 2 <= end; i += 2) {
+      for (int lane = 0; lane < 2; ++lane) {
+        for (int a = 0; a < 3; ++a) {
+          low[lane][a] = std::min(low[lane][a], from[i + lane].x[a]);
+          high[lane][a] = std::max(high[lane][a], from[i + lane].x[a]);
+        }
+      }
+    }
+    for (; i < end; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        low[0][a] = std::min(low[0][a], from[i].x[a]);
+        high[0][a] = std::max(high[0][a], from[i].x[a]);
+      }
+    }
+    int axis = 0;
+    double half_diagonal2 = 0.0;
+    float extent[3];
+    for (int a = 0; a < 3; ++a) {
+      low[0][a] = std::min(low[0][a], low[1][a]);
+      high[0][a] = std::max(high[0][a], high[1][a]);
+      extent[a] = high[0][a] - low[0][a];
+      const double half = 0.5 * (static_cast<double>(high[0][a]) - low[0][a]);
+      half_diagonal2 += half * half;
+      if (extent[a] > extent[axis]) axis = a;
+    }
+    if (half_diagonal2 <= leaf_radius_m * leaf_radius_m) continue;
+    const float split = 0.5f * (low[0][axis] + high[0][axis]);
+    // Without branches: each point is written at both ends of its range in the other copy,
+    // and the end it belongs to advances.
+    int left = begin, right = end - 1;
+    for (int k = begin; k < end; ++k) {
+      const Item item = from[k];
+      const bool below = item.x[axis] < split;
+      to[left] = item;
+      to[right] = item;
+      left += below;
+      right -= !below;
+    }
+    int middle = left;
+    if (middle == begin || middle == end) middle = begin + (end - begin) / 2;  // coincident
+    const int first_child = static_cast<int>(nodes.size());
+    nodes[index].first_child = first_child;
+    nodes.emplace_back();
+    nodes.emplace_back();
+    nodes[first_child].begin = begin;
+    nodes[first_child].end = middle;
+    nodes[first_child + 1].begin = middle;
+    nodes[first_child + 1].end = end;
+    side.push_back(static_cast<uint8_t>(1 - side[index]));
+    side.push_back(static_cast<uint8_t>(1 - side[index]));
+    pending.push_back(first_child + 1);
+    pending.push_back(first_child);
+  }
+  // The points in tree order: each leaf's from the copy they ended in.
+  std::vector<int> order(n);
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].first_child >= 0) continue;
+    for (int k = nodes[i].begin; k < nodes[i].end; ++k) order[k] = copies[side[i]][k].index;
+  }
+
+  path->points_world.resize(n);
+  std::vector<int> point_configuration(n);
+  for (int i = 0; i < n; ++i) {
+    path->points_world[i] = points[order[i]];
+    point_configuration[i] = configurations[order[i]];
+  }
+  const std::vector<Eigen::Vector3d>& sorted = path->points_world;
+  // Children come after their parent: in reverse, every node after its children.
+  for (int index = static_cast<int>(nodes.size()) - 1; index >= 0; --index) {
+    SweptNode& node = nodes[index];
+    Eigen::Vector3d box_low, box_high;
+    if (node.first_child < 0) {
+      box_low = box_high = sorted[node.begin];
+      node.configuration = point_configuration[node.begin];
+      for (int i = node.begin; i < node.end; ++i) {
+        box_low = box_low.cwiseMin(sorted[i]);
+        box_high = box_high.cwiseMax(sorted[i]);
+        if (point_configuration[i] != node.configuration) node.configuration = -1;
+      }
+    } else {
+      const SweptNode& a = nodes[node.first_child];
+      const SweptNode& b = nodes[node.first_child + 1];
+      box_low = (a.centre_world - a.half_extents_m).cwiseMin(b.centre_world - b.half_extents_m);
+      box_high = (a.centre_world + a.half_extents_m).cwiseMax(b.centre_world + b.half_extents_m);
+      node.configuration = a.configuration == b.configuration ? a.configuration : -1;
+    }
+    node.centre_world = 0.5 * (box_low + box_high);
+    node.half_extents_m = 0.5 * (box_high - box_low);
+    double radius = node.half_extents_m.norm();
+    if (node.first_child < 0) {
+      radius = 0.0;
+      for (int i = node.begin; i < node.end; ++i) {
+        radius = std::max(radius, (sorted[i] - node.centre_world).norm());
+      }
+    } else {
+      double through_children = 0.0;
+      for (int child = node.first_child; child < node.first_child + 2; ++child) {
+        through_children =
+            std::max(through_children, (nodes[child].centre_world - node.centre_world).norm() +
+                                           nodes[child].radius_m);
+      }
+      radius = std::min(radius, through_children);
+    }
+    node.radius_m = radius;
+  }
+
+  // The search's copy in floats: the box and sphere about the rounded centre grow by the
+  // rounding and are rounded up.
+  const auto round_up = [](double value) {
+    return std::nextafter(static_cast<float>(value), std::numeric_limits<float>::infinity());
+  };
+  path->search_nodes.resize(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const SweptNode& node = nodes[i];
+    SearchNode& out = path->search_nodes[i];
+    Eigen::Vector3d moved;
+    for (int a = 0; a < 3; ++a) {
+      out.centre[a] = static_cast<float>(node.centre_world[a]);
+      moved[a] = std::abs(static_cast<double>(out.centre[a]) - node.centre_world[a]);
+      out.half_extents_m[a] = round_up(node.half_extents_m[a] + moved[a]);
+    }
+    out.radius_m = round_up(node.radius_m + moved.norm());
+    out.children = node.first_child < 0 ? 0u : static_cast<uint32_t>(node.first_child);
+    if (node.configuration < 0) out.children |= kSeveralConfigurations;
+  }
+}
+
 }  // namespace
 
 ObservationModel::ObservationModel(const model::HandModel& hand, const model::ObjectModel& object,
@@ -254,18 +427,16 @@ ObservationModel::ObservationModel(const model::HandModel& hand, const model::Ob
   if (object.mesh.vertices.empty()) {
     TACTEX_THROW("ObservationModel: object '" << object.name << "' has an empty mesh");
   }
-  // The object's bounding sphere about its box's centre, and its horizontal radius.
-  object_centre_ = 0.5 * (object.mesh.min_corner() + object.mesh.max_corner());
+  // The object's horizontal radius (for the cell-size inflation).
   for (const Eigen::Vector3d& v : object.mesh.vertices) {
-    object_radius_m_ = std::max(object_radius_m_, (v - object_centre_).norm());
     object_horizontal_radius_m_ = std::max(object_horizontal_radius_m_, std::hypot(v.x(), v.y()));
   }
 
   // Each link's samples, thinned to one per cube of the configured edge.
-  links_.resize(hand.links().size());
+  link_points_.resize(hand.links().size());
   std::vector<std::map<std::tuple<long, long, long>, bool>> occupied(hand.links().size());
   for (const model::SurfaceSample& sample : hand.surface_samples()) {
-    TACTEX_CHECK(sample.link >= 0 && sample.link < static_cast<int>(links_.size()));
+    TACTEX_CHECK(sample.link >= 0 && sample.link < static_cast<int>(link_points_.size()));
     if (config_.penetration_sample_spacing_m > 0.0) {
       const Eigen::Vector3d cube = sample.point_in_link / config_.penetration_sample_spacing_m;
       const auto key = std::make_tuple(static_cast<long>(std::floor(cube.x())),
@@ -273,71 +444,43 @@ ObservationModel::ObservationModel(const model::HandModel& hand, const model::Ob
                                        static_cast<long>(std::floor(cube.z())));
       if (!occupied[sample.link].emplace(key, true).second) continue;
     }
-    links_[sample.link].points_in_link.push_back(sample.point_in_link);
+    link_points_[sample.link].push_back(sample.point_in_link);
   }
 
-  // A tree of bounding spheres per link, by median splits along the longest side.
-  constexpr int kLeafSamples = 8;
-  for (LinkGeometry& link : links_) {
-    std::vector<Eigen::Vector3d>& points = link.points_in_link;
-    if (points.empty()) continue;
-    link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, 0, static_cast<int>(points.size())});
-    std::vector<int> pending = {0};
-    while (!pending.empty()) {
-      const int index = pending.back();
-      pending.pop_back();
-      const int begin = link.nodes[index].begin;
-      const int end = link.nodes[index].end;
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      Eigen::Vector3d low = points[begin];
-      Eigen::Vector3d high = points[begin];
-      for (int p = begin; p < end; ++p) {
-        centre += points[p];
-        low = low.cwiseMin(points[p]);
-        high = high.cwiseMax(points[p]);
+  BuildInterior();
+}
+
+void ObservationModel::BuildInterior() {
+  // The nodes with a negative value, and the cells with such a corner: the trilinear
+  // interpolant is negative nowhere else, so no point outside these cells penetrates.
+  const Eigen::Vector3i& dims = sdf_.dims();
+  Eigen::Vector3i low = dims, high = -Eigen::Vector3i::Ones();
+  for (int k = 0; k < dims.z(); ++k) {
+    for (int j = 0; j < dims.y(); ++j) {
+      for (int i = 0; i < dims.x(); ++i) {
+        if (!(sdf_.node(i, j, k) < 0.0f)) continue;
+        low = low.cwiseMin(Eigen::Vector3i(i, j, k));
+        high = high.cwiseMax(Eigen::Vector3i(i, j, k));
       }
-      centre /= (end - begin);
-      double radius = 0.0;
-      for (int p = begin; p < end; ++p) radius = std::max(radius, (points[p] - centre).norm());
-      link.nodes[index].centre_in_link = centre;
-      link.nodes[index].radius_m = radius;
-      // The samples' box along their principal axes, for the tangent-plane bound.
-      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-      for (int p = begin; p < end; ++p) {
-        covariance += (points[p] - centre) * (points[p] - centre).transpose();
-      }
-      const Eigen::Matrix3d axes =
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvectors();
-      Eigen::Vector3d box_low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-      Eigen::Vector3d box_high = -box_low;
-      for (int p = begin; p < end; ++p) {
-        const Eigen::Vector3d local = axes.transpose() * (points[p] - centre);
-        box_low = box_low.cwiseMin(local);
-        box_high = box_high.cwiseMax(local);
-      }
-      link.nodes[index].box_axes_in_link = axes;
-      link.nodes[index].box_centre_in_link = centre + axes * (0.5 * (box_low + box_high));
-      link.nodes[index].box_half_extents_m = 0.5 * (box_high - box_low);
-      if (end - begin <= kLeafSamples || radius <= config_.leaf_radius_m) continue;
-      int axis = 0;
-      (high - low).maxCoeff(&axis);
-      const int middle = begin + (end - begin) / 2;
-      std::nth_element(
-          points.begin() + begin, points.begin() + middle, points.begin() + end,
-          [axis](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a[axis] < b[axis]; });
-      const int first_child = static_cast<int>(link.nodes.size());
-      link.nodes[index].first_child = first_child;
-      link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, begin, middle});
-      link.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, middle, end});
-      pending.push_back(first_child + 1);
-      pending.push_back(first_child);
     }
   }
+  if ((low.array() > high.array()).any()) {
+    // Nothing inside: every point is clear. An empty box.
+    interior_low_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    interior_high_ = -interior_low_;
+    return;
+  }
+  // The box of those cells (the nodes' box grown by a voxel).
+  const double h = sdf_.resolution_m();
+  interior_low_ = sdf_.origin() + h * (low.cast<double>() - Eigen::Vector3d::Ones());
+  interior_high_ = sdf_.origin() + h * (high.cast<double>() + Eigen::Vector3d::Ones());
 }
 
 int ObservationModel::num_penetration_samples() const {
   int n = 0;
-  for (const LinkGeometry& link : links_) n += static_cast<int>(link.points_in_link.size());
+  for (const std::vector<Eigen::Vector3d>& points : link_points_) {
+    n += static_cast<int>(points.size());
+  }
   return n;
 }
 
@@ -359,6 +502,9 @@ std::vector<double> ObservationLikelihood::Total(const std::vector<bool>& keep) 
 
 ObservationModel::Prepared ObservationModel::Prepare(const Observation& observation) const {
   Prepared prepared;
+  // Per swept-path factor, its swept points (world) and the checked configuration of each.
+  std::vector<std::vector<Eigen::Vector3d>> swept_points;
+  std::vector<std::vector<int>> swept_configurations;
   const MotionObservation& arm = observation.motions[static_cast<int>(Motion::kArm)];
   const bool arm_contact = !arm.contacts.empty();
   for (int m = 0; m < kNumMotions; ++m) {
@@ -413,53 +559,25 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
         if (moves[l]) moving.push_back(static_cast<int>(l));
       }
     }
-    std::erase_if(moving, [&](int l) { return links_[l].nodes.empty(); });
+    std::erase_if(moving, [&](int l) { return link_points_[l].empty(); });
     if (!points.empty() && !moving.empty()) {
-      std::vector<std::vector<Eigen::Isometry3d>> poses;
-      poses.reserve(points.size());
-      for (const PathPoint& point : points) poses.push_back(hand_.LinkPoses(point.config));
-      PreparedPath path;
-      path.term = static_cast<int>(prepared.terms.size());
-      for (int l : moving) {
-        const SphereNode& root = links_[l].nodes.front();
-        const int begin = static_cast<int>(path.instances.size());
-        for (size_t k = 0; k < points.size(); ++k) {
-          PreparedInstance instance;
-          instance.link = l;
-          instance.rotation = poses[k][l].linear();
-          instance.translation = poses[k][l].translation();
-          instance.centre_world = poses[k][l] * root.centre_in_link;
-          path.instances.push_back(instance);
-        }
-        // A binary tree over the link's instances in path order.
-        path.roots.push_back(static_cast<int>(path.nodes.size()));
-        path.nodes.push_back(
-            {Eigen::Vector3d::Zero(), 0.0, -1, begin, static_cast<int>(path.instances.size())});
-        std::vector<int> pending = {path.roots.back()};
-        while (!pending.empty()) {
-          const int index = pending.back();
-          pending.pop_back();
-          const int first = path.nodes[index].begin;
-          const int last = path.nodes[index].end;
-          Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-          for (int i = first; i < last; ++i) centre += path.instances[i].centre_world;
-          centre /= (last - first);
-          double radius = 0.0;
-          for (int i = first; i < last; ++i) {
-            radius = std::max(radius, (path.instances[i].centre_world - centre).norm());
+      // Every sample of the moving part at every checked configuration, less those outside
+      // the interior box's heights (which poses on the table do not change).
+      std::vector<Eigen::Vector3d>& world = swept_points.emplace_back();
+      std::vector<int>& configurations = swept_configurations.emplace_back();
+      for (size_t k = 0; k < points.size(); ++k) {
+        const std::vector<Eigen::Isometry3d> poses = hand_.LinkPoses(points[k].config);
+        for (int l : moving) {
+          for (const Eigen::Vector3d& sample : link_points_[l]) {
+            const Eigen::Vector3d p = poses[l] * sample;
+            if (p.z() < interior_low_.z() || p.z() > interior_high_.z()) continue;
+            world.push_back(p);
+            configurations.push_back(static_cast<int>(k));
           }
-          path.nodes[index].centre_world = centre;
-          path.nodes[index].radius_m = radius + root.radius_m;
-          if (last - first <= kInstancesPerPathLeaf) continue;
-          const int middle = first + (last - first) / 2;
-          const int first_child = static_cast<int>(path.nodes.size());
-          path.nodes[index].first_child = first_child;
-          path.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, first, middle});
-          path.nodes.push_back({Eigen::Vector3d::Zero(), 0.0, -1, middle, last});
-          pending.push_back(first_child + 1);
-          pending.push_back(first_child);
         }
       }
+      PreparedPath path;
+      path.term = static_cast<int>(prepared.terms.size());
       TermValues term;
       term.kind = TermKind::kSweptPath;
       term.motion = kind;
@@ -499,33 +617,97 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
       prepared.contacts.push_back(contact);
     }
   }
+  // The motions' trees, side by side (each depends only on its points).
+  internal::ParallelFor(static_cast<int>(prepared.paths.size()), config_.num_threads, 1,
+                        [&](int begin, int end, int) {
+                          for (int p = begin; p < end; ++p) {
+                            BuildSweptTree(swept_points[p], swept_configurations[p],
+                                           config_.leaf_radius_m, &prepared.paths[p]);
+                          }
+                        });
   return prepared;
 }
 
 namespace {
 
-// A sphere on the branch-and-bound queue: a node of a path tree (node < 0, `index` the path
-// node) or a node of one instance's sphere tree (`index` the instance).
+// SignedDistanceField::DistanceAndGradient inlined for the search: the same interpolant of
+// the same values, but for the coordinates scaled by the inverse resolution rather than
+// divided by it (a few ulps apart; the search's slack covers far more).
+class FieldLookup {
+ public:
+  explicit FieldLookup(const geometry::SignedDistanceField& sdf)
+      : sdf_(sdf),
+        origin_(sdf.origin()),
+        high_(sdf.max_corner()),
+        dims_(sdf.dims()),
+        inverse_resolution_(1.0 / sdf.resolution_m()) {}
+
+  // The field at (x, y, z) (object frame), and with kGradient its gradient.
+  template <bool kGradient>
+  double Value(double x, double y, double z, double* gx = nullptr, double* gy = nullptr,
+               double* gz = nullptr) const {
+    const double cx = std::clamp(x, origin_.x(), high_.x());
+    const double cy = std::clamp(y, origin_.y(), high_.y());
+    const double cz = std::clamp(z, origin_.z(), high_.z());
+    const double ux = (cx - origin_.x()) * inverse_resolution_;
+    const double uy = (cy - origin_.y()) * inverse_resolution_;
+    const double uz = (cz - origin_.z()) * inverse_resolution_;
+    const int i = std::min(static_cast<int>(ux), dims_.x() - 2);
+    const int j = std::min(static_cast<int>(uy), dims_.y() - 2);
+    const int k = std::min(static_cast<int>(uz), dims_.z() - 2);
+    const double tx = ux - i, ty = uy - j, tz = uz - k;
+    const double c000 = sdf_.node(i, j, k), c100 = sdf_.node(i + 1, j, k);
+    const double c010 = sdf_.node(i, j + 1, k), c110 = sdf_.node(i + 1, j + 1, k);
+    const double c001 = sdf_.node(i, j, k + 1), c101 = sdf_.node(i + 1, j, k + 1);
+    const double c011 = sdf_.node(i, j + 1, k + 1), c111 = sdf_.node(i + 1, j + 1, k + 1);
+    // As SignedDistanceField: along x, then y, then z.
+    const double c00 = c000 + tx * (c100 - c000);
+    const double c10 = c010 + tx * (c110 - c010);
+    const double c01 = c001 + tx * (c101 - c001);
+    const double c11 = c011 + tx * (c111 - c011);
+    const double c0 = c00 + ty * (c10 - c00);
+    const double c1 = c01 + ty * (c11 - c01);
+    if constexpr (kGradient) {
+      const double dx0 = (c100 - c000) + ty * ((c110 - c010) - (c100 - c000));
+      const double dx1 = (c101 - c001) + ty * ((c111 - c011) - (c101 - c001));
+      *gx = (dx0 + tz * (dx1 - dx0)) * inverse_resolution_;
+      *gy = ((c10 - c00) + tz * ((c11 - c01) - (c10 - c00))) * inverse_resolution_;
+      *gz = (c1 - c0) * inverse_resolution_;
+    }
+    const double value = c0 + tz * (c1 - c0);
+    const double ox = x - cx, oy = y - cy, oz = z - cz;
+    const double outside2 = ox * ox + oy * oy + oz * oz;
+    if (outside2 == 0.0) return value;
+    // Beyond the grid the field grows with the distance to its box.
+    const double outside = std::sqrt(outside2);
+    if constexpr (kGradient) {
+      if (ox != 0.0) *gx = ox / outside;
+      if (oy != 0.0) *gy = oy / outside;
+      if (oz != 0.0) *gz = oz / outside;
+    }
+    return value + outside;
+  }
+
+ private:
+  const geometry::SignedDistanceField& sdf_;
+  Eigen::Vector3d origin_;
+  Eigen::Vector3d high_;
+  Eigen::Vector3i dims_;
+  double inverse_resolution_;
+};
+
+// A node of a swept-point tree on the branch-and-bound queue.
 struct QueueEntry {
   double upper_bound = 0.0;
-  int index = 0;
-  int node = -1;
+  int node = 0;
 };
 
 bool operator<(const QueueEntry& a, const QueueEntry& b) { return a.upper_bound < b.upper_bound; }
 
-// p_obj = rotation · p_link + translation for one link instance at one pose.
-struct LinkTransform {
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-};
-
-// Per-thread work space; `stamp` marks the transforms computed for the current evaluation.
-struct Scratch {
+// Per-thread work space, a cache line of its own: the counters change with every query, and
+// two threads writing to one line would stall each other.
+struct alignas(64) Scratch {
   std::vector<QueueEntry> queue;
-  std::vector<LinkTransform> transforms;
-  std::vector<unsigned> stamp;
-  unsigned generation = 0;
   long path_queries = 0;  // SDF queries, for ObservationLikelihood's diagnostics
   long node_queries = 0;
   long sample_queries = 0;
@@ -535,8 +717,6 @@ struct Scratch {
 
 ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::TablePose> poses,
                                                      const CellSpread& spread,
-                                                     const Eigen::Vector2d& reach_centre,
-                                                     double reach_radius_m,
                                                      const Observation& observation) const {
   const auto start = std::chrono::steady_clock::now();
   Prepared prepared = Prepare(observation);
@@ -549,22 +729,6 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
   }
 
   const double slack = config_.bound_slack_voxels * sdf_.resolution_m();
-  // Links whose whole path no pose's object can reach are dropped once, here.
-  const double object_offset = std::hypot(object_centre_.x(), object_centre_.y());
-  std::vector<std::vector<int>> relevant(prepared.paths.size());
-  size_t max_instances = 0;
-  for (size_t p = 0; p < prepared.paths.size(); ++p) {
-    max_instances = std::max(max_instances, prepared.paths[p].instances.size());
-    for (int root : prepared.paths[p].roots) {
-      const PathNode& node = prepared.paths[p].nodes[root];
-      const double reach = node.radius_m + object_radius_m_ + slack;
-      const double horizontal = (node.centre_world.head<2>() - reach_centre).norm();
-      if (horizontal > reach_radius_m + object_offset + reach) continue;
-      if (std::abs(node.centre_world.z() - object_centre_.z()) > reach) continue;
-      relevant[p].push_back(root);
-    }
-  }
-
   const double penetration_variance =
       config_.sigma_penetration_m * config_.sigma_penetration_m + spread.position_variance_m2 +
       object_horizontal_radius_m_ * object_horizontal_radius_m_ * spread.rotation_variance_rad2;
@@ -576,165 +740,145 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
   // The tangent-plane bound's allowance for curved level sets: r² / (2 R), R = 2 cm.
   constexpr double kInverseTwiceCurvatureRadius = 1.0 / (2.0 * 0.02);
 
-  // The deepest penetration of one path at one pose: best-first branch and bound. A sphere
-  // of radius r whose centre is at signed distance d holds no point deeper than −d + r
-  // (+ slack), and some sample at least −d − r deep.
-  const auto penetration = [&](const PreparedPath& path, const std::vector<int>& roots,
-                               const PoseFrame& frame, Scratch& scratch) -> double {
-    if (++scratch.generation == 0) {
-      std::fill(scratch.stamp.begin(), scratch.stamp.end(), 0u);
-      scratch.generation = 1;
-    }
+  const FieldLookup field(sdf_);
+  const double low_x = interior_low_.x(), low_y = interior_low_.y(), low_z = interior_low_.z();
+  const double high_x = interior_high_.x(), high_y = interior_high_.y();
+  const double high_z = interior_high_.z();
+  const bool oriented = config_.oriented_bounds;
+  const double interior_centre_x = 0.5 * (low_x + high_x);
+  const double interior_centre_y = 0.5 * (low_y + high_y);
+  const double interior_half_x = 0.5 * (high_x - low_x);
+  const double interior_half_y = 0.5 * (high_y - low_y);
+  // The deepest penetration of one motion's swept points at one pose: best-first branch and
+  // bound over its tree. A box of points within r of its centre, at signed distance d, holds
+  // no point deeper than −d + r (+ slack), and none shallower than −d − r.
+  const auto penetration = [&](const PreparedPath& path, const PoseFrame& frame,
+                               Scratch& scratch) -> double {
+    if (path.nodes.empty()) return 0.0;
+    const SearchNode* nodes = path.search_nodes.data();
     std::vector<QueueEntry>& queue = scratch.queue;
     queue.clear();
-    const Eigen::Matrix3d to_object = frame.Rotation();
     double best = 0.0;
-    const auto worth = [&](double upper) {
-      return upper > best + tolerance + tolerance_fraction * best;
-    };
-    const auto push = [&](double upper, int index, int node) {
-      if (!worth(upper)) return;
-      queue.push_back({upper, index, node});
-      std::push_heap(queue.begin(), queue.end());
-    };
-    const auto near_object = [&](const Eigen::Vector3d& centre_object, double radius) {
-      return (centre_object - object_centre_).norm() <= radius + object_radius_m_ + slack;
-    };
-    // Bounds a path node's sphere; false when it certainly holds a sample `cap` deep.
-    const auto bound_path_node = [&](int index) {
-      const PathNode& node = path.nodes[index];
-      const Eigen::Vector3d centre = frame.Point(node.centre_world);
-      if (!near_object(centre, node.radius_m)) return true;
-      const double d = sdf_.Distance(centre);
-      ++scratch.path_queries;
-      if (-d - node.radius_m - slack >= cap) return false;
-      push(-d + node.radius_m + slack, index, -1);
-      return true;
-    };
-    // The children of node `n` of instance `i`'s sample tree, or its samples for a leaf;
-    // false when the cap is reached.
-    const auto expand_link_node = [&](int i, int n) {
-      const PreparedInstance& instance = path.instances[i];
-      LinkTransform& transform = scratch.transforms[i];
-      if (scratch.stamp[i] != scratch.generation) {
-        transform.rotation = to_object * instance.rotation;
-        transform.translation = frame.Point(instance.translation);
-        scratch.stamp[i] = scratch.generation;
-      }
-      const LinkGeometry& geometry = links_[instance.link];
-      const SphereNode& node = geometry.nodes[n];
-      if (node.first_child < 0) {
-        scratch.sample_queries += node.end - node.begin;
-        for (int p = node.begin; p < node.end; ++p) {
-          const double depth = -sdf_.Distance(transform.rotation * geometry.points_in_link[p] +
-                                              transform.translation);
-          if (depth > best) {
-            best = depth;
-            if (best >= cap) return false;
-          }
-        }
+    double threshold = tolerance;  // what a node's bound must exceed to be worth opening
+    // Bounds a node and queues it if worth it; false when it holds only points `cap` deep.
+    const auto bound = [&](uint32_t index) {
+      const SearchNode& node = nodes[index];
+      const double wx = node.centre[0] - frame.tx, wy = node.centre[1] - frame.ty;
+      const double x = frame.c * wx + frame.s * wy;
+      const double y = -frame.s * wx + frame.c * wy;
+      const double z = node.centre[2];
+      const double r = node.radius_m;
+      // A node whose box (axis-aligned around its rotated box) or sphere is clear of the
+      // interior box holds no penetrating point.
+      const double hx = node.half_extents_m[0], hy = node.half_extents_m[1];
+      const double ac = std::abs(frame.c), as = std::abs(frame.s);
+      const double bx = ac * hx + as * hy, by = as * hx + ac * hy, bz = node.half_extents_m[2];
+      const double ex = std::max({low_x - x, x - high_x, 0.0});
+      const double ey = std::max({low_y - y, y - high_y, 0.0});
+      const double ez = std::max({low_z - z, z - high_z, 0.0});
+      if (ex > bx || ey > by || ez > bz || ex * ex + ey * ey + ez * ez > r * r) return true;
+      // ... or separated along the world's x or y axis (the node box's own sides).
+      const double dx = x - interior_centre_x, dy = y - interior_centre_y;
+      if (std::abs(frame.c * dx - frame.s * dy) > hx + ac * interior_half_x + as * interior_half_y ||
+          std::abs(frame.s * dx + frame.c * dy) > hy + as * interior_half_x + ac * interior_half_y) {
         return true;
       }
-      for (int child = node.first_child; child < node.first_child + 2; ++child) {
-        const SphereNode& sphere = geometry.nodes[child];
-        const Eigen::Vector3d centre =
-            transform.rotation * sphere.centre_in_link + transform.translation;
-        Eigen::Vector3d gradient;
-        const double d = config_.oriented_bounds ? sdf_.DistanceAndGradient(centre, &gradient)
-                                                 : sdf_.Distance(centre);
+      double gx, gy, gz;
+      const double d = field.Value<true>(x, y, z, &gx, &gy, &gz);
+      if (node.children & kSeveralConfigurations) {
+        ++scratch.path_queries;
+      } else {
         ++scratch.node_queries;
-        if (-d - sphere.radius_m - slack >= cap) return false;
-        double upper = -d + sphere.radius_m + slack;
-        if (config_.oriented_bounds && gradient.allFinite()) {
-          // Depth rises along −∇SDF; the samples' box reaches this far along it.
-          const Eigen::Vector3d rise = -(transform.rotation.transpose() * gradient);
-          const double reach = rise.dot(sphere.box_centre_in_link - sphere.centre_in_link) +
-                               (sphere.box_axes_in_link.transpose() * rise)
-                                   .cwiseAbs()
-                                   .dot(sphere.box_half_extents_m);
-          upper =
-              std::min(upper, -d + reach + slack +
-                                  sphere.radius_m * sphere.radius_m * kInverseTwiceCurvatureRadius);
-        }
-        push(upper, i, child);
       }
+      if (-d - r - slack >= cap) return false;
+      double upper = -d + r + slack;
+      if (oriented) {
+        // Depth rises along −∇SDF (object frame); the box (world) reaches this far along it.
+        const double rise_x = frame.c * gx - frame.s * gy;
+        const double rise_y = frame.s * gx + frame.c * gy;
+        const double reach = std::abs(rise_x) * node.half_extents_m[0] +
+                             std::abs(rise_y) * node.half_extents_m[1] +
+                             std::abs(gz) * node.half_extents_m[2];
+        upper = std::min(upper, -d + reach + slack + r * r * kInverseTwiceCurvatureRadius);
+      }
+      if (!(upper > threshold)) return true;
+      queue.push_back({upper, static_cast<int>(index)});
+      std::push_heap(queue.begin(), queue.end());
       return true;
     };
-    for (int root : roots) {
-      if (!bound_path_node(root)) return cap;
-    }
+    if (!bound(0)) return cap;
     while (!queue.empty()) {
+      const QueueEntry entry = queue.front();
+      if (!(entry.upper_bound > threshold)) break;
       std::pop_heap(queue.begin(), queue.end());
-      const QueueEntry entry = queue.back();
       queue.pop_back();
-      if (!worth(entry.upper_bound)) break;
-      if (entry.node >= 0) {
-        if (!expand_link_node(entry.index, entry.node)) return cap;
+      const uint32_t children = nodes[entry.node].children & ~kSeveralConfigurations;
+      if (children != 0) {
+        if (!bound(children) || !bound(children + 1)) return cap;
         continue;
       }
-      const PathNode& node = path.nodes[entry.index];
-      if (node.first_child < 0) {
-        if (node.end - node.begin == 1) {
-          // One instance: its sphere is its sample tree's root.
-          if (!expand_link_node(node.begin, 0)) return cap;
+      const SweptNode& leaf = path.nodes[entry.node];
+      scratch.sample_queries += leaf.end - leaf.begin;
+      for (int i = leaf.begin; i < leaf.end; ++i) {
+        const Eigen::Vector3d p = frame.Point(path.points_world[i]);
+        // Outside the interior box the field is not negative.
+        if (p.x() < low_x || p.x() > high_x || p.y() < low_y || p.y() > high_y ||
+            p.z() < low_z || p.z() > high_z) {
           continue;
         }
-        for (int i = node.begin; i < node.end; ++i) {
-          const PreparedInstance& instance = path.instances[i];
-          const double radius = links_[instance.link].nodes.front().radius_m;
-          const Eigen::Vector3d centre = frame.Point(instance.centre_world);
-          if (!near_object(centre, radius)) continue;
-          const double d = sdf_.Distance(centre);
-          ++scratch.path_queries;
-          if (-d - radius - slack >= cap) return cap;
-          push(-d + radius + slack, i, 0);
+        const double depth = -field.Value<false>(p.x(), p.y(), p.z());
+        if (depth > best) {
+          best = depth;
+          if (best >= cap) return cap;
+          threshold = best + tolerance + tolerance_fraction * best;
         }
-        continue;
-      }
-      for (int child = node.first_child; child < node.first_child + 2; ++child) {
-        if (!bound_path_node(child)) return cap;
       }
     }
     return best;
   };
 
   std::vector<Scratch> scratch(config_.num_threads);
-  for (Scratch& space : scratch) {
-    space.transforms.resize(max_instances);
-    space.stamp.assign(max_instances, 0u);
-  }
   internal::ParallelFor(
       static_cast<int>(poses.size()), config_.num_threads, kCellsPerChunk,
-      [&](int begin, int end, int worker) {
-        for (int n = begin; n < end; ++n) {
-          const PoseFrame frame(poses[n]);
-          for (size_t p = 0; p < prepared.paths.size(); ++p) {
-            const double depth =
-                penetration(prepared.paths[p], relevant[p], frame, scratch[worker]);
-            TermValues& term = result.terms[prepared.paths[p].term];
-            term.log_likelihood[n] = -0.5 * depth * depth / penetration_variance + log_normalizer;
-            term.residual_sigmas[n] = depth / penetration_sigma;
+      [&](int chunk_begin, int chunk_end, int worker) {
+        // (One thread gets the whole range as one chunk.)
+        for (int begin = chunk_begin; begin < chunk_end; begin += kCellsPerChunk) {
+          const int end = std::min(chunk_end, begin + kCellsPerChunk);
+          std::array<PoseFrame, kCellsPerChunk> frames;
+          for (int n = begin; n < end; ++n) frames[n - begin] = PoseFrame(poses[n]);
+          // Motion by motion over the cells, so that one tree stays in the cache.
+          for (const PreparedPath& path : prepared.paths) {
+            TermValues& term = result.terms[path.term];
+            for (int n = begin; n < end; ++n) {
+              const double depth = penetration(path, frames[n - begin], scratch[worker]);
+              term.log_likelihood[n] =
+                  -0.5 * depth * depth / penetration_variance + log_normalizer;
+              term.residual_sigmas[n] = depth / penetration_sigma;
+            }
           }
-          for (const PreparedContact& contact : prepared.contacts) {
-            const Eigen::Vector3d location = frame.Point(contact.location_world);
-            const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
-            Eigen::Vector3d gradient;
-            const double distance = std::abs(sdf_.DistanceAndGradient(location, &gradient));
-            const double gradient_norm = gradient.norm();
-            const double angle =
-                gradient_norm > 1e-12
-                    ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
-                    : 0.5 * kPi;
-            const double radius2 = location.x() * location.x() + location.y() * location.y();
-            const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
-                                             spread.position_variance_m2 +
-                                             radius2 * spread.rotation_variance_rad2;
-            const double normal_variance = contact.sigma_normal_rad * contact.sigma_normal_rad;
-            TermValues& term = result.terms[contact.term];
-            term.log_likelihood[n] =
-                LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance);
-            term.residual_sigmas[n] =
-                std::max(distance / std::sqrt(location_variance), angle / contact.sigma_normal_rad);
+          for (int n = begin; n < end; ++n) {
+            const PoseFrame& frame = frames[n - begin];
+            for (const PreparedContact& contact : prepared.contacts) {
+              const Eigen::Vector3d location = frame.Point(contact.location_world);
+              const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
+              Eigen::Vector3d gradient;
+              const double distance = std::abs(sdf_.DistanceAndGradient(location, &gradient));
+              const double gradient_norm = gradient.norm();
+              const double angle =
+                  gradient_norm > 1e-12
+                      ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
+                      : 0.5 * kPi;
+              const double radius2 = location.x() * location.x() + location.y() * location.y();
+              const double location_variance =
+                  contact.sigma_location_m * contact.sigma_location_m +
+                  spread.position_variance_m2 + radius2 * spread.rotation_variance_rad2;
+              const double normal_variance = contact.sigma_normal_rad * contact.sigma_normal_rad;
+              TermValues& term = result.terms[contact.term];
+              term.log_likelihood[n] =
+                  LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance);
+              term.residual_sigmas[n] = std::max(distance / std::sqrt(location_variance),
+                                                 angle / contact.sigma_normal_rad);
+            }
           }
         }
       });
@@ -762,28 +906,17 @@ ObservationLikelihood ObservationModel::Evaluate(const belief::PoseGrid& grid,
     spread.position_variance_m2 = (dx * dx + dy * dy) / 24.0;
     spread.rotation_variance_rad2 = dt * dt / 24.0;
   }
-  const Eigen::Vector2d centre(grid.centre().x_m, grid.centre().y_m);
-  const double reach =
-      std::hypot(grid.half_span(belief::Axis::kX), grid.half_span(belief::Axis::kY));
-  ObservationLikelihood result = EvaluateImpl(poses, spread, centre, reach, observation);
+  ObservationLikelihood result = EvaluateImpl(poses, spread, observation);
   result.cells.assign(cells.begin(), cells.end());
   return result;
 }
 
 ObservationLikelihood ObservationModel::EvaluatePoses(std::span<const geometry::TablePose> poses,
                                                       const Observation& observation) const {
-  Eigen::Vector2d low(std::numeric_limits<double>::infinity(),
-                      std::numeric_limits<double>::infinity());
-  Eigen::Vector2d high = -low;
   for (const geometry::TablePose& pose : poses) {
     if (!pose.IsFinite()) TACTEX_THROW("ObservationModel: a pose is not finite");
-    low = low.cwiseMin(Eigen::Vector2d(pose.x_m, pose.y_m));
-    high = high.cwiseMax(Eigen::Vector2d(pose.x_m, pose.y_m));
   }
-  const Eigen::Vector2d centre =
-      poses.empty() ? Eigen::Vector2d::Zero() : Eigen::Vector2d(0.5 * (low + high));
-  const double reach = poses.empty() ? 0.0 : 0.5 * (high - low).norm();
-  return EvaluateImpl(poses, CellSpread{}, centre, reach, observation);
+  return EvaluateImpl(poses, CellSpread{}, observation);
 }
 
 double ObservationModel::LogLikelihood(const geometry::TablePose& pose,

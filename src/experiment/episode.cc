@@ -9,6 +9,7 @@
 #include "tactex/belief/belief.h"
 #include "tactex/common/error.h"
 #include "tactex/io/json.h"
+#include "tactex/planning/info_policy.h"
 #include "tactex/planning/risk.h"
 
 namespace tactex::experiment {
@@ -20,18 +21,36 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+planning::LookaheadConfig Lookahead(const EpisodeConfig& config) {
+  planning::LookaheadConfig lookahead = config.lookahead;
+  lookahead.workspace = config.world.workspace;
+  return lookahead;
+}
+
+// `compiled` is needed by the RRG-Info strategies only.
 std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
-                                             const model::ObjectModel& object) {
+                                             const model::ObjectModel& object,
+                                             const estimation::Filter& filter,
+                                             const planning::CompiledModel* compiled) {
   const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions};
   switch (config.strategy) {
     case planning::Strategy::kOpenLoop:
       return std::make_unique<planning::OpenLoopPolicy>(object);
     case planning::Strategy::kRrgGoal:
       return std::make_unique<planning::RrgGoalPolicy>(object, rule);
-    default:
-      TACTEX_THROW("strategy '" << planning::StrategyName(config.strategy)
-                                << "' is not available yet; use open-loop or rrg-goal");
+    case planning::Strategy::kRrgInfo:
+      return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
+                                                       config.depth, Lookahead(config));
+    case planning::Strategy::kRrgInfoEntropy:
+      return std::make_unique<planning::RrgInfoEntropyPolicy>(object, filter, *compiled, rule,
+                                                              Lookahead(config));
   }
+  TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
+}
+
+bool UsesLookahead(planning::Strategy strategy) {
+  return strategy == planning::Strategy::kRrgInfo ||
+         strategy == planning::Strategy::kRrgInfoEntropy;
 }
 
 bool SamePose(const geometry::TablePose& a, const geometry::TablePose& b) {
@@ -52,7 +71,7 @@ Uncertainty Uncertainty::Parse(std::string_view text) {
     sigmas = geometry::ParseTablePose(text, "--uncertainty");
   } catch (const Error&) {
     TACTEX_THROW("--uncertainty: expected low, high or SX_CM,SY_CM,STHETA_DEG, got '" << text
-                                                                                     << "'");
+                                                                                      << "'");
   }
   if (!(sigmas.x_m > 0 && sigmas.y_m > 0 && sigmas.theta_rad > 0)) {
     TACTEX_THROW("--uncertainty: standard deviations must be > 0, got '" << text << "'");
@@ -85,13 +104,15 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const Uncertainty& u = config.uncertainty;
   const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
       config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
-  belief::Belief belief = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
-                                                       u.sigma_y_m, u.sigma_theta_rad, grid);
+  belief::Belief belief = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m, u.sigma_y_m,
+                                                       u.sigma_theta_rad, grid);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
   result.true_pose = belief.Sample(pose_rng);
 
   const estimation::Filter filter(hand_, object_, sdf_, config.filter);
-  const std::unique_ptr<planning::Policy> policy = MakePolicy(config, object_);
+  const planning::CompiledModel* compiled =
+      UsesLookahead(config.strategy) ? &Compiled(config) : nullptr;
+  const std::unique_ptr<planning::Policy> policy = MakePolicy(config, object_, filter, compiled);
   world::MujocoWorld world(object_, hand_, result.true_pose, DeriveSeed(config.seed, 2),
                            config.world);
 
@@ -102,6 +123,8 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
     const planning::Decision decision =
         policy->Decide(belief, result.actions, last ? &*last : nullptr);
     step.select_ms = MillisecondsSince(start);
+    step.candidates = decision.candidates;
+    step.nodes_expanded = decision.nodes_expanded;
     step.wrt = decision.wrt->name;
     step.at = decision.at;
     step.reason = decision.reason;
@@ -141,7 +164,8 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
 
     ++result.actions;
     start = Clock::now();
-    estimation::UpdateResult update = filter.Update(belief, *decision.wrt, decision.at, observation);
+    estimation::UpdateResult update =
+        filter.Update(belief, *decision.wrt, decision.at, observation);
     step.update_ms = MillisecondsSince(start);
     belief = std::move(update.belief);
     step.explained = update.explained;
@@ -156,17 +180,41 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   return result;
 }
 
+const planning::CompiledModel& EpisodeRunner::Compiled(const EpisodeConfig& config) const {
+  const Uncertainty& u = config.uncertainty;
+  planning::CompiledModelConfig compiled_config = planning::CompiledModelConfigFor(
+      {u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad}, config.belief, config.filter);
+  // The nominal observations start where the simulator's actions do.
+  compiled_config.world.start_position_m = config.world.start_position_m;
+  compiled_config.world.transit_height_m = config.world.transit_height_m;
+  const uint64_t key = planning::CompiledModelKey(hand_, object_, sdf_, compiled_config);
+  const std::lock_guard<std::mutex> lock(compiled_mutex_);
+  std::unique_ptr<planning::CompiledModel>& entry = compiled_[key];
+  if (!entry) {
+    entry = std::make_unique<planning::CompiledModel>(planning::LoadOrCompileModel(
+        hand_, object_, sdf_, compiled_config, geometry::DefaultCacheDir()));
+  }
+  return *entry;
+}
+
 geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
                                             bool* loaded_from_cache) {
   return geometry::SignedDistanceField::LoadOrBuild(object.mesh, geometry::SdfOptions{},
-                                                    geometry::DefaultCacheDir(),
-                                                    loaded_from_cache);
+                                                    geometry::DefaultCacheDir(), loaded_from_cache);
 }
 
 nlohmann::json ToJson(const EpisodeResult& result) {
   const EpisodeConfig& config = result.config;
   nlohmann::json steps = nlohmann::json::array();
   for (const EpisodeStep& step : result.steps) {
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const planning::CandidateScore& candidate : step.candidates) {
+      candidates.push_back({{"wrt", candidate.wrt},
+                            {"value", candidate.feasible ? nlohmann::json(candidate.value)
+                                                         : nlohmann::json(nullptr)},
+                            {"feasible", candidate.feasible},
+                            {"pruned", candidate.pruned}});
+    }
     steps.push_back({{"wrt", step.wrt},
                      {"at", io::ToJson(step.at)},
                      {"final_grasp", step.final_grasp},
@@ -179,6 +227,8 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"explained", step.explained},
                      {"recovery", step.recovery},
                      {"reason", step.reason},
+                     {"candidates", candidates},
+                     {"nodes_expanded", step.nodes_expanded},
                      {"select_ms", step.select_ms},
                      {"update_ms", step.update_ms},
                      {"simulate_ms", step.simulate_ms}});
@@ -193,7 +243,8 @@ nlohmann::json ToJson(const EpisodeResult& result) {
           {"prior",
            {{"mean", io::ToJson(config.prior_mean)},
             {"sigma",
-             {{"x", u.sigma_x_m}, {"y", u.sigma_y_m},
+             {{"x", u.sigma_x_m},
+              {"y", u.sigma_y_m},
               {"theta_deg", geometry::RadToDeg(u.sigma_theta_rad)}}}}},
           {"steps", steps},
           {"outcome",

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -304,6 +305,86 @@ Eigen::Vector3d MaxCorner(const std::vector<geometry::TriangleMesh>& parts) {
   return corner;
 }
 
+// How far `point` lies outside the convex polytope `part`: the largest signed distance to
+// the planes of its faces (negative inside). Outside, this is a lower bound of the true
+// distance and exact near a face, which is all a coverage check needs.
+double OutsideConvexPart(const Eigen::Vector3d& point, const geometry::TriangleMesh& part) {
+  double outside = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < static_cast<int>(part.triangles.size()); ++i) {
+    const Eigen::Vector3d normal = part.TriangleNormal(i);
+    if (normal.squaredNorm() < 0.5) continue;  // degenerate triangle: no plane
+    outside = std::max(outside, normal.dot(point - part.vertices[part.triangles[i][0]]));
+  }
+  return outside;
+}
+
+// Points on the mesh's surface no farther than `spacing_m` apart: each triangle's
+// vertices and a barycentric grid over it.
+std::vector<Eigen::Vector3d> SurfaceSamples(const geometry::TriangleMesh& mesh,
+                                            double spacing_m) {
+  std::vector<Eigen::Vector3d> samples;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    const Eigen::Vector3d& b = mesh.vertices[t[1]];
+    const Eigen::Vector3d& c = mesh.vertices[t[2]];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / spacing_m)));
+    for (int i = 0; i <= n; ++i) {
+      for (int j = 0; i + j <= n; ++j) {
+        samples.push_back(a + (static_cast<double>(i) / n) * (b - a) +
+                          (static_cast<double>(j) / n) * (c - a));
+      }
+    }
+  }
+  return samples;
+}
+
+// The points of the mesh's surface that lie farther than `slack_m` outside every convex
+// part, and the farthest of them. Sampling the faces, not only the vertices, finds a part
+// left out whose corners all touch its neighbours' (a sector of a cup's wall).
+struct Coverage {
+  size_t samples = 0;
+  size_t uncovered = 0;
+  Eigen::Vector3d worst = Eigen::Vector3d::Zero();
+  double worst_m = 0.0;
+};
+
+Coverage CheckCoverage(const geometry::TriangleMesh& mesh,
+                       const std::vector<geometry::TriangleMesh>& parts, double slack_m) {
+  std::vector<Eigen::Vector3d> part_min, part_max;
+  for (const auto& part : parts) {
+    part_min.push_back(part.min_corner());
+    part_max.push_back(part.max_corner());
+  }
+  Coverage coverage;
+  const std::vector<Eigen::Vector3d> samples = SurfaceSamples(mesh, 0.8 * slack_m);
+  coverage.samples = samples.size();
+  for (const Eigen::Vector3d& point : samples) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < parts.size() && nearest > slack_m; ++k) {
+      // Skip parts whose box is already farther than the slack.
+      const Eigen::Vector3d gap =
+          (part_min[k] - point).cwiseMax(point - part_max[k]).cwiseMax(0.0);
+      if (gap.norm() > slack_m) continue;
+      nearest = std::min(nearest, OutsideConvexPart(point, parts[k]));
+    }
+    if (nearest > slack_m) {
+      ++coverage.uncovered;
+      // A point no part's box comes near is at least the slack away.
+      const double how_far = std::isfinite(nearest) ? nearest : slack_m;
+      if (how_far >= coverage.worst_m) {
+        coverage.worst_m = how_far;
+        coverage.worst = point;
+      }
+    }
+  }
+  return coverage;
+}
+
+void Translate(geometry::TriangleMesh* mesh, const Eigen::Vector3d& offset) {
+  for (Eigen::Vector3d& vertex : mesh->vertices) vertex += offset;
+}
+
 // The folder's own name, also for "data/objects/can/".
 std::string FolderName(const std::filesystem::path& directory) {
   std::filesystem::path normal = directory.lexically_normal();
@@ -379,8 +460,8 @@ ObjectModel LoadObject(const std::filesystem::path& directory) {
   // the file's fault, so it is reported as bad input with its place.
   try {
     const MapReader top(source, root, "",
-                        {"name", "description", "mesh", "convex_parts", "mass_kg", "friction",
-                         "symmetric", "center_of_mass", "goal", "wrts"});
+                        {"name", "description", "mesh", "convex_parts", "mesh_offset_m",
+                         "mass_kg", "friction", "symmetric", "center_of_mass", "goal", "wrts"});
     ObjectModel object;
     object.directory = directory;
     object.name = ReadName(source, top.Required("name"), "name");
@@ -466,6 +547,25 @@ ObjectModel LoadObject(const std::filesystem::path& directory) {
     if (object.convex_parts.empty()) {
       source.Fail(top.Required("convex_parts"), "convex_parts: the file holds no parts");
     }
+    // A mesh made in another frame (a scan) is moved into the object frame as a whole.
+    if (top.Has("mesh_offset_m")) {
+      const Eigen::Vector3d offset =
+          ReadVector3(source, top.Required("mesh_offset_m"), "mesh_offset_m");
+      Translate(&object.mesh, offset);
+      for (auto& part : object.convex_parts) Translate(&part, offset);
+    }
+    // The object rests on the table at z = 0: a mesh reaching below it is in another frame
+    // (a scan's), or rests on another face than the one assumed. A scan's noise of a
+    // millimetre is tolerated.
+    constexpr double kBelowTableSlack_m = 0.001;
+    if (object.mesh.min_corner().z() < -kBelowTableSlack_m) {
+      const double low = object.mesh.min_corner().z();
+      source.Fail(top.Required("mesh"),
+                  "mesh: the object reaches z = " + FormatNumber(low) +
+                      " m, below the table (z = 0 is the table top, and the mesh may dip at "
+                      "most 1 mm under it); put its resting face on z = 0, or move it up with "
+                      "mesh_offset_m: [0, 0, " + FormatNumber(-low) + "]");
+    }
     // The simulator collides the parts and the estimator uses the mesh: they must be the same
     // object. Comparing bounds catches another object's parts or a different scale.
     constexpr double kBoundsSlack_m = 0.005;
@@ -480,6 +580,20 @@ ObjectModel LoadObject(const std::filesystem::path& directory) {
                       FormatVector(parts_max) + " m but the mesh spans " + FormatVector(mesh_min) +
                       " to " + FormatVector(mesh_max) +
                       " m; the parts must cover the same object in the same frame");
+    }
+    // Same bounds are not enough: a part left out inside them (a cup's wall sector, say)
+    // would give the simulator a hole the estimator does not know of.
+    const Coverage coverage = CheckCoverage(object.mesh, object.convex_parts, kBoundsSlack_m);
+    if (coverage.uncovered > 0) {
+      source.Fail(top.Required("convex_parts"),
+                  "convex_parts do not cover the mesh: " + std::to_string(coverage.uncovered) +
+                      " of " + std::to_string(coverage.samples) +
+                      " points sampled on its surface lie more than 5 mm outside every part "
+                      "(the farthest, " +
+                      FormatVector(coverage.worst) + " m, by " +
+                      FormatNumber(coverage.worst_m) +
+                      " m or more); each convex part is one `o` group of the file, and "
+                      "together they must cover the mesh");
     }
 
     if (top.Has("center_of_mass")) {

@@ -40,25 +40,34 @@ Decision DecideByLookahead(const model::ObjectModel& object, const TerminationRu
   const model::Wrt& goal = object.goal();
   const geometry::TablePose map = belief.Map();
   if (actions_taken >= rule.max_actions - 1) {
-    return {&goal, map, /*final_grasp=*/true, "action limit"};
+    return {.wrt = &goal, .at = map, .final_grasp = true, .reason = "action limit"};
   }
   std::string prefix;
   // Terminate only right after a goal WRT (the paper, III-C.2 step 4).
   if (last != nullptr && last->wrt == &goal) {
     const double risk = Risk(belief, object);
     if (risk < rule.risk_threshold) {
-      return {&goal, map, /*final_grasp=*/true, RiskReason(risk, rule.risk_threshold)};
+      return {.wrt = &goal,
+              .at = map,
+              .final_grasp = true,
+              .reason = RiskReason(risk, rule.risk_threshold)};
     }
     prefix = RiskReason(risk, rule.risk_threshold) + "; ";
   }
   SearchResult result = search.Search(belief);
-  const std::string description = DescribeSearch(result, search.config().depth);
-  const model::Wrt* chosen = result.best;
-  if (report != nullptr) *report = std::move(result);
-  if (chosen == nullptr) {
-    return {&goal, map, false, prefix + "no WRT is feasible at the MAP; goal WRT"};
+  Decision decision{
+      .wrt = &goal, .at = map, .reason = prefix + "no WRT is feasible at the MAP; goal WRT"};
+  if (result.best != nullptr) {
+    decision.wrt = result.best;
+    decision.reason = prefix + DescribeSearch(result, search.config().depth);
   }
-  return {chosen, map, false, prefix + description};
+  for (const CandidateValue& candidate : result.candidates) {
+    decision.candidates.push_back(
+        {candidate.wrt->name, candidate.value, candidate.feasible, candidate.pruned});
+  }
+  decision.nodes_expanded = result.nodes_expanded;
+  if (report != nullptr) *report = std::move(result);
+  return decision;
 }
 
 }  // namespace

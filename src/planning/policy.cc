@@ -13,8 +13,8 @@ constexpr std::string_view kStrategyNames[] = {"open-loop", "rrg-goal", "rrg-inf
 
 std::string RiskReason(double risk, double threshold) {
   char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk, risk < threshold ? "<" : ">=",
-                threshold);
+  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk,
+                risk < threshold ? "<" : ">=", threshold);
   return buffer;
 }
 
@@ -44,7 +44,10 @@ OpenLoopPolicy::OpenLoopPolicy(const model::ObjectModel& object) : object_(objec
 
 Decision OpenLoopPolicy::Decide(const belief::Belief& belief, int /*actions_taken*/,
                                 const Decision* /*last*/) const {
-  return {&object_.goal(), Aim(object_, belief), /*final_grasp=*/true, "open loop"};
+  return {.wrt = &object_.goal(),
+          .at = Aim(object_, belief),
+          .final_grasp = true,
+          .reason = "open loop"};
 }
 
 RrgGoalPolicy::RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule)
@@ -60,15 +63,22 @@ Decision RrgGoalPolicy::Decide(const belief::Belief& belief, int actions_taken,
   const model::Wrt& goal = object_.goal();
   const geometry::TablePose map = Aim(object_, belief);
   if (actions_taken >= rule_.max_actions - 1) {
-    return {&goal, map, /*final_grasp=*/true, "action limit"};
+    return {.wrt = &goal, .at = map, .final_grasp = true, .reason = "action limit"};
   }
   // Terminate only after a goal WRT has been executed (the paper, step 4).
   if (last != nullptr && last->wrt == &goal) {
     const double risk = RiskAt(belief, object_.goal_region, object_.symmetric, map);
-    if (risk < rule_.risk_threshold) return {&goal, map, /*final_grasp=*/true, RiskReason(risk, rule_.risk_threshold)};
-    return {&goal, map, false, RiskReason(risk, rule_.risk_threshold)};
+    if (risk < rule_.risk_threshold)
+      return {.wrt = &goal,
+              .at = map,
+              .final_grasp = true,
+              .reason = RiskReason(risk, rule_.risk_threshold)};
+    return {.wrt = &goal,
+            .at = map,
+            .final_grasp = false,
+            .reason = RiskReason(risk, rule_.risk_threshold)};
   }
-  return {&goal, map, false, "first touch"};
+  return {.wrt = &goal, .at = map, .final_grasp = false, .reason = "first touch"};
 }
 
 }  // namespace tactex::planning

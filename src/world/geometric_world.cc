@@ -125,8 +125,8 @@ PointTree BuildTree(std::vector<Eigen::Vector3d> points, std::vector<int> sensor
 // The surfaces the hand can meet: the object at one pose (its SDF) and the table.
 class Surroundings {
  public:
-  Surroundings(const geometry::SignedDistanceField& sdf, const TablePose& object_pose,
-               bool table, int* queries)
+  Surroundings(const geometry::SignedDistanceField& sdf, const TablePose& object_pose, bool table,
+               int* queries)
       : sdf_(sdf),
         world_in_object_(object_pose.ToIsometry().inverse()),
         object_in_world_(object_pose.ToIsometry()),
@@ -157,8 +157,8 @@ class Surroundings {
       return;
     }
     const double norm = gradient.norm();
-    const Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(gradient / norm)
-                                           : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d n =
+        norm > 1e-12 ? Eigen::Vector3d(gradient / norm) : Eigen::Vector3d::UnitZ();
     *location = object_in_world_ * (p - d * n);
     *normal = object_in_world_.linear() * n;
   }
@@ -260,8 +260,7 @@ void ValidateOptions(const GeometricWorldOptions& o) {
   };
   const auto non_negative = [](double value, const char* name) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
-      TACTEX_THROW("GeometricWorldOptions: " << name << " must be finite and >= 0, got "
-                                             << value);
+      TACTEX_THROW("GeometricWorldOptions: " << name << " must be finite and >= 0, got " << value);
     }
   };
   if (!o.start_position_m.allFinite()) {
@@ -388,8 +387,9 @@ GeometricSimulator::GeometricSimulator(const model::HandModel& hand,
       std::vector<Eigen::Vector3d> swept;
       for (int i = 0; i <= kSamplesPerInterval; ++i) {
         HandConfiguration c = open;
-        c.flex_rad[f] = std::min(hand.max_flex_rad(),
-                                 kFlexIntervalRad * (k + static_cast<double>(i) / kSamplesPerInterval));
+        c.flex_rad[f] =
+            std::min(hand.max_flex_rad(),
+                     kFlexIntervalRad * (k + static_cast<double>(i) / kSamplesPerInterval));
         const std::vector<Eigen::Isometry3d> poses = hand.LinkPoses(c);
         const Eigen::Isometry3d in_knuckle = poses[knuckle].inverse();
         for (int link : impl_->moving_links[f]) {
@@ -517,8 +517,7 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
   if (options_.include_transit) {
     Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
     start.translation() = options_.start_position_m;
-    start.linear() =
-        Eigen::AngleAxisd(geometry::kPi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    start.linear() = Eigen::AngleAxisd(geometry::kPi, Eigen::Vector3d::UnitY()).toRotationMatrix();
     path.push_back(start);
     Eigen::Isometry3d above = waypoints.front();
     above.translation().z() = std::max(above.translation().z(), options_.transit_height_m);
@@ -569,9 +568,8 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
           t_free = lo;
         }
         const Eigen::Isometry3d hit_pose = Interpolate(a, b, hit);
-        const std::vector<Touch> touches =
-            Touching(hand_tree, hit_pose, env, tolerance + options_.simultaneous_contact_m,
-                     arm_sensed_only);
+        const std::vector<Touch> touches = Touching(
+            hand_tree, hit_pose, env, tolerance + options_.simultaneous_contact_m, arm_sensed_only);
         const auto deepest = DeepestPerSensor(touches, hand_tree.sensors);
         stop_segment = static_cast<int>(seg);
         if (!deepest.empty()) {
@@ -580,9 +578,9 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
           stop_pose = hit_pose;
           for (const auto& [s, index] : deepest) {
             const int link = hand_.sensors()[s].link;
-            arm_readings.push_back(MakeReading(
-                hand_, s, hit_pose * data.link_in_hand[link],
-                hit_pose * hand_tree.points[touches[index].point], env, options_, rng));
+            arm_readings.push_back(MakeReading(hand_, s, hit_pose * data.link_in_hand[link],
+                                               hit_pose * hand_tree.points[touches[index].point],
+                                               env, options_, rng));
           }
         } else {
           // Only unsensed surfaces touch: the arm is blocked just short of them.
@@ -597,8 +595,8 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
       if (t >= 1.0 || speed <= 0.0) break;
       double step = std::max(clearances.object - tolerance, options_.min_step_m) / speed;
       if (vertical_speed > 0.0) {
-        step = std::min(step,
-                        std::max(clearances.table - tolerance, options_.min_step_m) / vertical_speed);
+        step = std::min(
+            step, std::max(clearances.table - tolerance, options_.min_step_m) / vertical_speed);
       }
       t = std::min(1.0, t + step);
     }
@@ -639,9 +637,8 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
   for (int f = 0; f < model::kNumFingers; ++f) {
     MotionObservation& motion = observation.motions[f + 1];
     const bool touching_already =
-        std::any_of(arm_readings.begin(), arm_readings.end(), [&](const ContactReading& r) {
-          return hand_.sensors()[r.sensor].finger == f;
-        });
+        std::any_of(arm_readings.begin(), arm_readings.end(),
+                    [&](const ContactReading& r) { return hand_.sensors()[r.sensor].finger == f; });
     const std::vector<int>& links = impl_->moving_links[f];
     const double speed = impl_->finger_speed_m_per_rad[f];
     const auto config_at = [&](double q) {
@@ -691,13 +688,13 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
             q_free = lo;
           }
           const std::vector<Eigen::Isometry3d> hit_poses = hand_.LinkPoses(config_at(hit));
-          std::vector<std::pair<int, std::pair<int, Eigen::Vector3d>>> deepest;  // sensor → (link, point)
+          std::vector<std::pair<int, std::pair<int, Eigen::Vector3d>>>
+              deepest;  // sensor → (link, point)
           std::vector<double> depth;
           for (int link : links) {
             const PointTree& tree = impl_->link_trees[link];
-            const std::vector<Touch> touches =
-                Touching(tree, hit_poses[link], env,
-                         tolerance + options_.simultaneous_contact_m, false);
+            const std::vector<Touch> touches = Touching(
+                tree, hit_poses[link], env, tolerance + options_.simultaneous_contact_m, false);
             for (const auto& [s, index] : DeepestPerSensor(touches, tree.sensors)) {
               if (hand_.sensors()[s].finger != f) continue;
               const Eigen::Vector3d p = hit_poses[link] * tree.points[touches[index].point];
@@ -740,9 +737,10 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
     }
     motion.stop = config_at(q_stop);
     if (options_.record_swept_paths) {
-      const int steps =
-          std::max(1, static_cast<int>(std::ceil((q_stop - q0) / options_.finger_sample_spacing_rad)));
-      for (int i = 0; i <= steps; ++i) motion.swept_path.push_back(config_at(q0 + (q_stop - q0) * i / steps));
+      const int steps = std::max(
+          1, static_cast<int>(std::ceil((q_stop - q0) / options_.finger_sample_spacing_rad)));
+      for (int i = 0; i <= steps; ++i)
+        motion.swept_path.push_back(config_at(q0 + (q_stop - q0) * i / steps));
       motion.swept_path.push_back(motion.stop);
     }
   }
@@ -751,9 +749,8 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
 }
 
 GeometricWorld::GeometricWorld(const model::ObjectModel& object, const model::HandModel& hand,
-                               const geometry::SignedDistanceField& sdf,
-                               const TablePose& true_pose, uint64_t seed,
-                               GeometricWorldOptions options)
+                               const geometry::SignedDistanceField& sdf, const TablePose& true_pose,
+                               uint64_t seed, GeometricWorldOptions options)
     : object_(object), simulator_(hand, object, sdf, options), true_pose_(true_pose), rng_(seed) {
   if (!true_pose.IsFinite()) TACTEX_THROW("true pose must be finite, got " << true_pose.ToString());
 }
@@ -774,8 +771,8 @@ Observation GeometricWorld::Execute(const model::Wrt& wrt, const TablePose& at) 
         observation.motions[m].motion = static_cast<Motion>(m);
       }
       observation.feasible = false;
-      observation.infeasible_reason = "WRT '" + wrt.name + "' at " + at.ToString() +
-                                      " leaves the workspace: " + *reason;
+      observation.infeasible_reason =
+          "WRT '" + wrt.name + "' at " + at.ToString() + " leaves the workspace: " + *reason;
       return observation;
     }
   }
@@ -803,7 +800,8 @@ GraspOutcome GeometricWorld::GraspAndLift(const model::Wrt& wrt, const TablePose
     return outcome;
   }
   outcome.in_goal = object_.goal_region.Contains(before, at, object_.symmetric);
-  outcome.lifted = *outcome.in_goal && FingersInContact(outcome.observation, simulator_.hand()) >= 2;
+  outcome.lifted =
+      *outcome.in_goal && FingersInContact(outcome.observation, simulator_.hand()) >= 2;
   return outcome;
 }
 

@@ -65,7 +65,7 @@ else
 fi
 
 # --- bad input ---
-expect_error "unknown object" "valid: box, can" -- simulate --object teapot --wrt grasp --true-pose 0,0,0
+expect_error "unknown object" "valid: bottle, box, can" -- simulate --object teapot --wrt grasp --true-pose 0,0,0
 expect_error "unknown WRT" "valid:" -- simulate --object can --wrt wiggle --true-pose 0,0,0
 expect_error "NaN pose" "--true-pose" -- simulate --object can --wrt grasp --true-pose nan,0,0
 expect_error "infinite pose" "--at" -- simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,inf,0

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <vector>
 
 #include "estimation/test_scenes.h"
 #include "tactex/belief/pose_grid.h"
 #include "tactex/common/error.h"
+#include "tactex/model/object_model.h"
 
 namespace tactex::estimation {
 namespace {
@@ -274,6 +276,167 @@ TEST(ObservationModelTest, GridEvaluationWithoutInflationEqualsExactPoses) {
   const std::vector<double> inflated = Model().Evaluate(grid, cells, o).terms[1].residual_sigmas;
   const std::vector<double> plain = model.Evaluate(grid, cells, o).terms[1].residual_sigmas;
   for (size_t n = 0; n < cells.size(); ++n) EXPECT_LE(inflated[n], plain[n]);
+}
+
+// The brute-force d* of the tree search: every sample of the moving part at every
+// configuration of `path`, with the SDF's interpolant, capped. For a path whose
+// consecutive configurations are exactly one path spacing apart (1 cm, 0.1 rad) these are
+// the model's checked configurations, so the two see the same points. The moving part: the
+// whole hand (finger < 0) or that finger's links that move along the path.
+double BruteForceSweptDepth(const geometry::SignedDistanceField& sdf,
+                            const std::vector<HandConfiguration>& path, int finger,
+                            const TablePose& pose, double cap) {
+  const std::vector<Eigen::Isometry3d> first = Hand().LinkPoses(path.front());
+  const std::vector<Eigen::Isometry3d> last = Hand().LinkPoses(path.back());
+  std::vector<bool> moving(Hand().links().size(), finger < 0);
+  for (size_t l = 0; l < moving.size() && finger >= 0; ++l) {
+    moving[l] = Hand().links()[l].finger == finger &&
+                !first[l].isApprox(last[l], 1e-9);  // closing moves every link it moves
+  }
+  const Eigen::Isometry3d world_to_object = pose.ToIsometry().inverse();
+  double deepest = 0.0;
+  for (const HandConfiguration& config : path) {
+    const std::vector<Eigen::Isometry3d> links = Hand().LinkPoses(config);
+    for (const model::SurfaceSample& sample : Hand().surface_samples()) {
+      if (!moving[sample.link]) continue;
+      const Eigen::Vector3d p = world_to_object * (links[sample.link] * sample.point_in_link);
+      deepest = std::max(deepest, -sdf.Distance(p));
+    }
+  }
+  return std::min(deepest, cap);
+}
+
+// A straight move of the hand from `start` by `steps` steps of exactly `step` (world), so
+// that no configuration is interpolated or thinned.
+std::vector<HandConfiguration> ExactSteps(const HandConfiguration& start,
+                                          const Eigen::Vector3d& step, int steps) {
+  std::vector<HandConfiguration> path;
+  for (int k = 0; k <= steps; ++k) {
+    HandConfiguration config = start;
+    config.hand_in_world.translation() += static_cast<double>(k) * step;
+    path.push_back(config);
+  }
+  return path;
+}
+
+// Finger `finger` closing from `start` in steps of exactly 0.1 rad to the hand's limit.
+std::vector<HandConfiguration> ExactClosing(const HandConfiguration& start, int finger) {
+  std::vector<HandConfiguration> path = {start};
+  for (int k = 1; 0.1 * k < Hand().max_flex_rad(); ++k) {
+    path.push_back(start);
+    path.back().flex_rad[finger] = 0.1 * k;
+  }
+  path.push_back(start);
+  path.back().flex_rad[finger] = Hand().max_flex_rad();
+  return path;
+}
+
+// Checks every swept-path factor of `o` at `cells` of `grid` against the brute force: never
+// deeper (the search reports a sample it found), never shallower by more than the tolerance;
+// exact with no tolerance and sphere bounds only. Returns how many (cell, motion) pairs
+// penetrate by more than 5 mm.
+int ExpectSearchMatchesBruteForce(const ObservationModel& model, const belief::PoseGrid& grid,
+                                  const std::vector<int>& cells, const Observation& o) {
+  const ObservationModelConfig& config = model.config();
+  EXPECT_FALSE(config.inflate_for_cell_size);  // σ is σp and the cap 6 σp
+  const bool exact = config.penetration_tolerance_m == 0.0 &&
+                     config.penetration_tolerance_fraction == 0.0 && !config.oriented_bounds;
+  const double cap = config.max_penetration_sigmas * config.sigma_penetration_m;
+  const ObservationLikelihood likelihood = model.Evaluate(grid, cells, o);
+  int penetrating = 0;
+  for (const TermValues& term : likelihood.terms) {
+    if (term.kind != TermKind::kSweptPath) continue;
+    const int m = static_cast<int>(term.motion);
+    for (size_t n = 0; n < cells.size(); ++n) {
+      const TablePose pose = grid.CanonicalPose(cells[n]);
+      const double found = term.residual_sigmas[n] * config.sigma_penetration_m;
+      const double oracle =
+          BruteForceSweptDepth(model.sdf(), o.motions[m].swept_path, m - 1, pose, cap);
+      const double tolerance =
+          config.penetration_tolerance_m + config.penetration_tolerance_fraction * oracle;
+      EXPECT_LE(found, oracle + 1e-9) << MotionName(term.motion) << " " << pose.ToString();
+      EXPECT_GE(found, oracle - (exact ? 0.0 : tolerance) - 1e-9)
+          << MotionName(term.motion) << " " << pose.ToString();
+      if (oracle > 0.005) ++penetrating;
+    }
+  }
+  return penetrating;
+}
+
+TEST(ObservationModelTest, TreeSearchMatchesABruteForceOnTheBox) {
+  ObservationModelConfig config;
+  config.inflate_for_cell_size = false;
+  const ObservationModel model = Model(config);
+  // Fingertips first along +x, 15 steps of 1 cm, ending 2 cm past the box's −x face; then
+  // finger 3 closes.
+  HandConfiguration end = HandAt({0, 0, kPalmZ}, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+  end.hand_in_world.translation().x() += -0.5 * kSx + 0.02 - Reach(end, Eigen::Vector3d::UnitX());
+  HandConfiguration start = end;
+  start.hand_in_world.translation().x() -= 0.15;
+  Observation o = ArmObservation(ExactSteps(start, Eigen::Vector3d(0.01, 0, 0), 15));
+  o.motions[3].swept_path = ExactClosing(o.motions[0].swept_path.back(), 2);
+  const belief::PoseGrid grid = belief::PoseGrid::ForPrior({0, 0, 0}, 0.03, 0.03, 0.3);
+  std::vector<int> cells;
+  for (int cell = 0; cell < grid.num_cells(); cell += 211) cells.push_back(cell);
+  EXPECT_GT(ExpectSearchMatchesBruteForce(model, grid, cells, o), 20);
+  config.penetration_tolerance_m = 0.0;
+  config.penetration_tolerance_fraction = 0.0;
+  config.oriented_bounds = false;
+  EXPECT_GT(ExpectSearchMatchesBruteForce(Model(config), grid, cells, o), 20);
+}
+
+// The power drill: concave (its handle meets its battery pack), where the tangent-plane
+// bound is not exact.
+struct DrillScene {
+  model::ObjectModel drill =
+      model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "power_drill");
+  geometry::SignedDistanceField sdf = testing::Sdf(drill.mesh, 0.005);
+};
+
+const DrillScene& Drill() {
+  static const DrillScene* scene = new DrillScene;
+  return *scene;
+}
+
+TEST(ObservationModelTest, TreeSearchMatchesABruteForceOnTheDrill) {
+  ObservationModelConfig config;
+  config.inflate_for_cell_size = false;
+  const ObservationModel model(Hand(), Drill().drill, Drill().sdf, config);
+  // Palm down (finger 3 toward +x) beside the drill's barrel: 30 steps of 1 cm down to
+  // 10 cm above the table, then fingers 1 and 3 close.
+  HandConfiguration top =
+      HandAt({-0.09, 0.0, 0.40}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX());
+  Observation o = ArmObservation(ExactSteps(top, Eigen::Vector3d(0, 0, -0.01), 30));
+  o.motions[1].swept_path = ExactClosing(o.motions[0].swept_path.back(), 0);
+  o.motions[3].swept_path = ExactClosing(o.motions[0].swept_path.back(), 2);
+  // The high-uncertainty grid: σ 5 cm, 5 cm, 30°.
+  const belief::PoseGrid grid =
+      belief::PoseGrid::ForPrior({0, 0, 0}, 0.05, 0.05, geometry::DegToRad(30));
+  std::vector<int> cells;
+  for (int cell = 0; cell < grid.num_cells(); cell += 401) cells.push_back(cell);
+  EXPECT_GT(ExpectSearchMatchesBruteForce(model, grid, cells, o), 20);
+  config.penetration_tolerance_m = 0.0;
+  config.penetration_tolerance_fraction = 0.0;
+  config.oriented_bounds = false;
+  const ObservationModel exact(Hand(), Drill().drill, Drill().sdf, config);
+  EXPECT_GT(ExpectSearchMatchesBruteForce(exact, grid, cells, o), 20);
+}
+
+TEST(ObservationModelTest, EachCellsValueDependsOnlyOnTheCell) {
+  // The swept points' trees depend on the observation alone, not on the cells evaluated.
+  const ObservationModel model = Model();
+  const belief::PoseGrid grid = belief::PoseGrid::ForPrior({0, 0, 0}, 0.03, 0.03, 0.3);
+  std::vector<int> cells;
+  for (int cell = 0; cell < grid.num_cells(); cell += 7) cells.push_back(cell);
+  const Observation o = ArmObservation(PokeAlongX(0.02));
+  const ObservationLikelihood all = model.Evaluate(grid, cells, o);
+  for (size_t n = 0; n < cells.size(); n += 97) {
+    const ObservationLikelihood one = model.Evaluate(grid, std::vector<int>{cells[n]}, o);
+    ASSERT_EQ(one.terms.size(), all.terms.size());
+    for (size_t t = 0; t < all.terms.size(); ++t) {
+      EXPECT_EQ(one.terms[t].residual_sigmas[0], all.terms[t].residual_sigmas[n]);
+    }
+  }
 }
 
 TEST(ObservationModelTest, AnEmptyObservationHasNoFactors) {

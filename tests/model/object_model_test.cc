@@ -103,6 +103,21 @@ bool IsClosedAndConsistent(const geometry::TriangleMesh& mesh) {
   return true;
 }
 
+// Whether every directed edge is matched by as many edges the other way: a union of closed,
+// consistently wound shells, also when the loader joined the vertices where two shells
+// touch (a bottle's body and shoulder share a ring), which makes an edge appear twice.
+bool IsUnionOfClosedShells(const geometry::TriangleMesh& mesh) {
+  std::map<std::pair<int, int>, int> count;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) ++count[{t[k], t[(k + 1) % 3]}];
+  }
+  for (const auto& [edge, n] : count) {
+    const auto reverse = count.find({edge.second, edge.first});
+    if (reverse == count.end() || reverse->second != n) return false;
+  }
+  return true;
+}
+
 // Whether no vertex lies in front of any face's plane.
 bool IsConvex(const geometry::TriangleMesh& mesh) {
   for (int i = 0; i < static_cast<int>(mesh.triangles.size()); ++i) {
@@ -212,8 +227,13 @@ std::string LoadErrorAt(const std::string& yaml, const std::string& needle) {
 // ---------------------------------------------------------------------------------------
 // The shipped objects
 
+// The ten shipped objects, sorted by name.
+const std::vector<std::string> kShipped = {"bottle",      "box",         "can",     "cooler",
+                                           "cup",         "giant_teacup", "pitcher", "power_drill",
+                                           "soap_bottle", "tea_box"};
+
 TEST(ObjectLibraryTest, ListsTheShippedObjectsSorted) {
-  const std::vector<std::string> expected = {"box", "can", "power_drill"};
+  const std::vector<std::string>& expected = kShipped;
   EXPECT_EQ(ObjectLibrary({kObjectsDir}).names(), expected);
   EXPECT_EQ(ObjectLibrary::Default().names(), expected);
 }
@@ -251,7 +271,7 @@ TEST_P(ShippedObjectTest, LoadsWithItsFolderNameAndAGoalWrtOfKindGoal) {
 
 TEST_P(ShippedObjectTest, MeshIsClosedOutwardAndRestsOnTheTableAroundTheOrigin) {
   const ObjectModel& o = object();
-  EXPECT_TRUE(IsClosedAndConsistent(o.mesh));
+  EXPECT_TRUE(IsUnionOfClosedShells(o.mesh));
   EXPECT_GT(SignedVolume(o.mesh), 0.0);
   EXPECT_NEAR(o.mesh.min_corner().z(), 0.0, 1e-6);
   // The origin is the footprint's centre: the lowest vertices surround it.
@@ -312,8 +332,7 @@ TEST_P(ShippedObjectTest, GoalRegionIsPositiveAndSymmetryIgnoresTheta) {
   EXPECT_TRUE(o.goal_region.Contains(pose, pose, o.symmetric));
 }
 
-INSTANTIATE_TEST_SUITE_P(Shipped, ShippedObjectTest,
-                         ::testing::Values("box", "can", "power_drill"));
+INSTANTIATE_TEST_SUITE_P(Shipped, ShippedObjectTest, ::testing::ValuesIn(kShipped));
 
 TEST(ShippedObjectsTest, DimensionsMassesAndWrtSetsAreAsDocumented) {
   const ObjectLibrary library({kObjectsDir});
@@ -363,6 +382,67 @@ TEST(ShippedObjectsTest, GoalWrtInstantiatedAtATurnedPoseLandsWhereExpected) {
   EXPECT_LT((stop.translation() - Eigen::Vector3d(0.13, 0.2 - 0.0519615, 0.055)).norm(), 1e-6);
   EXPECT_LT((stop.linear().col(2) - Eigen::Vector3d(-0.5, 0.8660254, 0)).norm(), 1e-6);
   EXPECT_LT((stop.linear().col(1) - Eigen::Vector3d(0.8660254, 0.5, 0)).norm(), 1e-6);
+}
+
+TEST(ShippedObjectsTest, TheSevenNewObjectsHaveTheirDocumentedSizesMassesAndWrts) {
+  const ObjectLibrary library({kObjectsDir});
+  struct Expected {
+    std::string name;
+    double mass_kg;
+    bool symmetric;
+    Eigen::Vector3d extent_m;  // of the mesh's bounds
+    std::vector<std::string> wrts;
+  };
+  const std::vector<Expected> objects = {
+      {"tea_box", 0.11, false, {0.135, 0.063, 0.072}, {"grasp", "end_touch", "sweep"}},
+      {"cup", 0.25, false, {0.066, 0.096, 0.10},
+       {"grasp", "poke_handle", "poke_inside", "sweep", "reorient"}},
+      {"giant_teacup", 0.45, false, {0.203, 0.15, 0.09},
+       {"grasp", "wall_poke", "handle_poke", "sweep", "reorient"}},
+      {"pitcher", 0.6, false, {0.24, 0.066, 0.25},
+       {"grasp", "body_poke", "end_touch", "sweep", "reorient"}},
+      {"cooler", 1.6, false, {0.32, 0.22, 0.401}, {"grasp", "face_poke", "post_poke", "sweep"}},
+      {"bottle", 0.9, true, {0.074, 0.074, 0.32}, {"grasp", "poke_top", "body_poke", "sweep"}},
+      {"soap_bottle", 0.4, false, {0.045, 0.09, 0.225},
+       {"grasp", "end_poke", "end_touch", "sweep", "reorient"}},
+  };
+  for (const Expected& e : objects) {
+    SCOPED_TRACE(e.name);
+    const ObjectModel o = library.Load(e.name);
+    EXPECT_NEAR(o.mass_kg, e.mass_kg, 1e-12);
+    EXPECT_EQ(o.symmetric, e.symmetric);
+    // Faceted cylinders are inscribed in their nominal circle: 1 mm of slack.
+    EXPECT_LT((o.mesh.max_corner() - o.mesh.min_corner() - e.extent_m).cwiseAbs().maxCoeff(),
+              1e-3);
+    std::vector<std::string> names;
+    for (const Wrt& wrt : o.wrts) names.push_back(wrt.name);
+    EXPECT_EQ(names, e.wrts);
+  }
+  // Concave objects collide as several convex parts, so that their openings stay open.
+  EXPECT_EQ(library.Load("cup").convex_parts.size(), 20u);           // bottom, 16 wall, handle
+  EXPECT_EQ(library.Load("giant_teacup").convex_parts.size(), 28u);  // bottom, 24 wall, handle
+  EXPECT_EQ(library.Load("pitcher").convex_parts.size(), 4u);        // body and a handle loop
+}
+
+TEST(ShippedObjectsTest, EveryGoalFromTheSideOfAnAsymmetricObjectHasAReorientation) {
+  // A goal that approaches horizontally is out of the arm's reach when the object is turned
+  // round; unless the object is symmetric (the planner then aims at theta 0), a
+  // re-orientation must bring it back. A goal from above is always in reach.
+  for (const std::string& name : kShipped) {
+    SCOPED_TRACE(name);
+    const ObjectModel o = ObjectLibrary({kObjectsDir}).Load(name);
+    const bool from_the_side = std::abs(o.goal().waypoints.back().linear().col(2).z()) < 0.5;
+    const bool has_reorient = std::any_of(o.wrts.begin(), o.wrts.end(), [](const Wrt& wrt) {
+      return wrt.kind == WrtKind::kReorient;
+    });
+    if (from_the_side && !o.symmetric) {
+      EXPECT_TRUE(has_reorient);
+    }
+    for (const Wrt& wrt : o.wrts) {
+      if (wrt.kind != WrtKind::kReorient) continue;
+      EXPECT_NEAR(std::abs(wrt.reorient_rad), geometry::kPi, 1e-9) << wrt.name;
+    }
+  }
 }
 
 TEST(ShippedObjectsTest, UnknownWrtNameListsTheValidOnes) {
@@ -444,8 +524,8 @@ TEST(LoadObjectTest, UnknownTopLevelFieldIsRejectedWithTheValidOnes) {
   const std::string message = LoadErrorAt(yaml, "frition");
   EXPECT_CONTAINS(message,
                   "unknown field 'frition'; valid: name, description, mesh, "
-                  "convex_parts, mass_kg, friction, symmetric, center_of_mass, goal, "
-                  "wrts");
+                  "convex_parts, mesh_offset_m, mass_kg, friction, symmetric, center_of_mass, "
+                  "goal, wrts");
 }
 
 TEST(LoadObjectTest, UnknownWrtFieldIsRejectedWithTheValidOnes) {
@@ -496,6 +576,108 @@ TEST(LoadObjectTest, ConvexPartsOfAnotherObjectAreRejected) {
                 fs::copy_options::overwrite_existing);
   EXPECT_CONTAINS(ErrorMessage([&] { LoadObject(dir); }),
                   "the parts must cover the same object in the same frame");
+}
+
+// Writes `<root>/<folder>/` with `yaml` and the given mesh and parts (written as OBJ).
+fs::path MakeObjectWithMeshes(const fs::path& root, const std::string& yaml,
+                              const geometry::TriangleMesh& mesh,
+                              const std::vector<geometry::TriangleMesh>& parts,
+                              const std::string& folder = "can") {
+  const fs::path dir = root / folder;
+  fs::create_directories(dir);
+  geometry::WriteObj({mesh}, dir / "mesh.obj");
+  geometry::WriteObj(parts, dir / "convex_parts.obj");
+  WriteFile(dir / "object.yaml", yaml);
+  return dir;
+}
+
+geometry::TriangleMesh Shifted(geometry::TriangleMesh mesh, const Eigen::Vector3d& offset) {
+  for (Eigen::Vector3d& v : mesh.vertices) v += offset;
+  return mesh;
+}
+
+TEST(LoadObjectTest, ConvexPartsLeavingAHoleInsideTheBoundsAreRejected) {
+  // The cup without one of its wall's 16 sectors: the parts still span the mesh's bounds,
+  // but the simulator would have a hole in the wall that the estimator's mesh has not.
+  TempDir temp;
+  const fs::path cup = kObjectsDir / "cup";
+  std::vector<geometry::TriangleMesh> parts = geometry::LoadMeshParts(cup / "convex_parts.obj");
+  ASSERT_EQ(parts.size(), 20u);
+  parts.erase(parts.begin() + 6);  // part_6 is wall sector 5, at 112 to 135 deg
+  const std::string yaml = Replace(kValidYaml, "name: can", "name: cup");
+  const fs::path dir = MakeObjectWithMeshes(temp.path(), yaml, geometry::LoadMesh(cup / "mesh.obj"),
+                                            parts, "cup");
+  const std::string message = ErrorMessage([&] { LoadObject(dir); });
+  EXPECT_CONTAINS(message, (dir / "object.yaml").string() + ":" +
+                               std::to_string(LineOf(yaml, "convex_parts:")) +
+                               ": convex_parts do not cover the mesh: ");
+  EXPECT_CONTAINS(message, "lie more than 5 mm outside every part");
+}
+
+TEST(LoadObjectTest, MeshBelowTheTableIsRejectedWithTheOffsetThatFixesIt) {
+  TempDir temp;
+  const Eigen::Vector3d down(0, 0, -0.005);
+  const fs::path dir = MakeObjectWithMeshes(
+      temp.path(), kValidYaml, Shifted(geometry::LoadMesh(kObjectsDir / "can" / "mesh.obj"), down),
+      {Shifted(geometry::LoadMesh(kObjectsDir / "can" / "convex_parts.obj"), down)});
+  const std::string message = ErrorMessage([&] { LoadObject(dir); });
+  EXPECT_CONTAINS(message, (dir / "object.yaml").string() + ":" +
+                               std::to_string(LineOf(kValidYaml, "mesh: mesh.obj")) +
+                               ": mesh: the object reaches z = -0.005 m, below the table");
+  EXPECT_CONTAINS(message, "mesh_offset_m: [0, 0, 0.005]");
+}
+
+TEST(LoadObjectTest, MeshDippingLessThanAMillimetreIsAccepted) {
+  // Scans are not perfectly flat underneath (docs/objects.md): 1 mm is tolerated.
+  TempDir temp;
+  const Eigen::Vector3d down(0, 0, -0.0008);
+  const fs::path dir = MakeObjectWithMeshes(
+      temp.path(), kValidYaml, Shifted(geometry::LoadMesh(kObjectsDir / "can" / "mesh.obj"), down),
+      {Shifted(geometry::LoadMesh(kObjectsDir / "can" / "convex_parts.obj"), down)});
+  EXPECT_NEAR(LoadObject(dir).mesh.min_corner().z(), -0.0008, 1e-6);
+}
+
+TEST(LoadObjectTest, MeshOffsetMovesTheMeshAndThePartsIntoTheObjectFrame) {
+  // A can modelled 2 cm under the table and 1 cm off in x, put back by mesh_offset_m.
+  TempDir temp;
+  const Eigen::Vector3d wrong(0.01, 0, -0.02);
+  const std::string yaml =
+      Replace(kValidYaml, "mass_kg: 0.35\n", "mesh_offset_m: [-0.01, 0, 0.02]\nmass_kg: 0.35\n");
+  const fs::path dir = MakeObjectWithMeshes(
+      temp.path(), yaml, Shifted(geometry::LoadMesh(kObjectsDir / "can" / "mesh.obj"), wrong),
+      {Shifted(geometry::LoadMesh(kObjectsDir / "can" / "convex_parts.obj"), wrong)});
+  const ObjectModel o = LoadObject(dir);
+  EXPECT_LT((o.mesh.min_corner() - Eigen::Vector3d(-0.034, -0.034, 0)).norm(), 1e-6);
+  EXPECT_LT((o.convex_parts[0].max_corner() - Eigen::Vector3d(0.034, 0.034, 0.10)).norm(), 1e-6);
+  // The centre of mass follows the mesh.
+  EXPECT_LT((o.center_of_mass - Eigen::Vector3d(0, 0, 0.05)).norm(), 1e-6);
+}
+
+TEST(LoadObjectTest, MeshOffsetMustBeThreeNumbers) {
+  const std::string yaml =
+      Replace(kValidYaml, "mass_kg: 0.35\n", "mesh_offset_m: [0, 0.02]\nmass_kg: 0.35\n");
+  EXPECT_CONTAINS(LoadErrorAt(yaml, "mesh_offset_m"),
+                  "mesh_offset_m must be a list of three numbers [x, y, z], got 2 items");
+}
+
+TEST(LoadObjectTest, AbsoluteMeshPathsAreReadInPlace) {
+  // A user with only a mesh file may name it where it lies (docs/objects.md).
+  TempDir temp;
+  const fs::path can = kObjectsDir / "can";
+  std::string yaml = Replace(kValidYaml, "mesh: mesh.obj", "mesh: " + (can / "mesh.obj").string());
+  yaml = Replace(yaml, "convex_parts: convex_parts.obj",
+                 "convex_parts: " + (can / "convex_parts.obj").string());
+  const fs::path dir = temp.path() / "can";
+  fs::create_directories(dir);
+  WriteFile(dir / "object.yaml", yaml);
+  EXPECT_FALSE(fs::exists(dir / "mesh.obj"));
+  const ObjectModel o = LoadObject(dir);
+  EXPECT_NEAR(o.mesh.max_corner().z(), 0.10, 1e-6);
+  // A missing absolute path is named as it was written.
+  const std::string missing = Replace(yaml, (can / "mesh.obj").string(), "/nonexistent/mesh.obj");
+  WriteFile(dir / "object.yaml", missing);
+  EXPECT_CONTAINS(ErrorMessage([&] { LoadObject(dir); }),
+                  "mesh: file '/nonexistent/mesh.obj' not found (looked for /nonexistent/mesh.obj)");
 }
 
 TEST(LoadObjectTest, NegativeToleranceIsRejectedWithItsValue) {
@@ -645,7 +827,8 @@ TEST(LoadObjectTest, EmptyOrMissingFileIsNamed) {
 
 TEST(ObjectLibraryTest, UnknownObjectNameListsTheValidOnes) {
   EXPECT_EQ(ErrorMessage([] { ObjectLibrary({kObjectsDir}).Load("foo"); }),
-            "unknown object 'foo'; valid: box, can, power_drill");
+            "unknown object 'foo'; valid: bottle, box, can, cooler, cup, giant_teacup, pitcher, "
+            "power_drill, soap_bottle, tea_box");
 }
 
 TEST(ObjectLibraryTest, LaterRootsShadowEarlierOnesAndFoldersWithoutYamlAreSkipped) {
@@ -653,7 +836,7 @@ TEST(ObjectLibraryTest, LaterRootsShadowEarlierOnesAndFoldersWithoutYamlAreSkipp
   MakeObject(temp.path(), Replace(kValidYaml, "mass_kg: 0.35", "mass_kg: 0.5"));
   fs::create_directories(temp.path() / "not_an_object");
   const ObjectLibrary library({kObjectsDir, temp.path()});
-  EXPECT_EQ(library.names(), (std::vector<std::string>{"box", "can", "power_drill"}));
+  EXPECT_EQ(library.names(), kShipped);
   EXPECT_EQ(library.Load("can").mass_kg, 0.5);
   EXPECT_EQ(ObjectLibrary({temp.path(), kObjectsDir}).Load("can").mass_kg, 0.35);
 }

@@ -64,8 +64,8 @@ std::vector<ContactReading> AllReadings(const Observation& observation) {
 
 TEST(GeometricWorldTest, TopDownMoveStopsWhenTheFingertipsMeetTheTopFace) {
   const Scene& scene = BoxScene();
-  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1},
-                                              {0, 1, 0});
+  const model::Wrt wrt =
+      testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1}, {0, 1, 0});
   const TablePose pose{0.03, -0.02, 0.3};
   GeometricWorld world(scene.object, Hand(), scene.sdf, pose, 1, NoTransit());
   const Observation observation = world.Execute(wrt, pose);
@@ -91,8 +91,8 @@ TEST(GeometricWorldTest, AnUnsensedSurfaceStopsTheArmWithoutAReadingUnlessIgnore
   const Scene& scene = BoxScene();
   // The hand slides along +x into the box's -x face (x = -0.06) at mid-height with the
   // palm facing away (approach -x): the palm's unsensed back (0.075 behind its face) leads.
-  const model::Wrt wrt = testing::StraightWrt("slide", {-0.30, 0, 0.10}, {0.0, 0, 0.10},
-                                              {-1, 0, 0}, {0, 1, 0});
+  const model::Wrt wrt =
+      testing::StraightWrt("slide", {-0.30, 0, 0.10}, {0.0, 0, 0.10}, {-1, 0, 0}, {0, 1, 0});
   const TablePose pose{0, 0, 0};
   GeometricWorld stopping(scene.object, Hand(), scene.sdf, pose, 1, NoTransit());
   const Observation blocked = stopping.Execute(wrt, pose);
@@ -185,8 +185,8 @@ TEST(GeometricWorldTest, MovingTheObjectAndTheWrtTogetherMovesTheObservationRigi
 TEST(GeometricWorldTest, WithNothingInTheWayTheArmCompletesAndEveryFingerClosesFully) {
   const Scene& scene = BoxScene();
   GeometricWorld world(scene.object, Hand(), scene.sdf, {0.5, 0.5, 0.0});
-  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1},
-                                              {0, 1, 0});
+  const model::Wrt wrt =
+      testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1}, {0, 1, 0});
   const Observation observation = world.Execute(wrt, {0, 0, 0});
   EXPECT_EQ(observation.num_contacts(), 0);
   EXPECT_NEAR(observation.motions[0].stop.hand_in_world.translation().z(), 0.25, 1e-9);
@@ -203,8 +203,8 @@ TEST(GeometricWorldTest, WithNothingInTheWayTheArmCompletesAndEveryFingerClosesF
 TEST(GeometricWorldTest, AWrtOutsideTheWorkspaceMovesNothing) {
   const Scene& scene = BoxScene();
   GeometricWorld world(scene.object, Hand(), scene.sdf, {2.0, 0.0, 0.0});
-  const model::Wrt wrt = testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1},
-                                              {0, 1, 0});
+  const model::Wrt wrt =
+      testing::StraightWrt("down", {0, 0, 0.50}, {0, 0, 0.25}, {0, 0, -1}, {0, 1, 0});
   const Observation observation = world.Execute(wrt, {2.0, 0.0, 0.0});
   EXPECT_FALSE(observation.feasible);
   EXPECT_NE(observation.infeasible_reason.find("workspace"), std::string::npos);

@@ -17,26 +17,25 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured in MuJoCo (docs/objects.md, "The shipped objects"): the fingertip pinch lifts
-  # for errors up to 7 cm along the length, but across the narrow side the open fingers
-  # leave only 7 mm on either side of the 6 cm box, and the pinch slips once the fingers
-  # meet the faces unevenly: 3 mm and 3 deg is where it held in every trial (160 of 160),
-  # 4 mm and 4 deg in 78 of 80.
+  # Measured (docs/objects.md, "How the goal regions were measured"): 160 of 160 lifted
+  # inside; at 5 mm and 5 deg, 56 of 60. Along the length the pinch holds to 7 cm, but
+  # across the narrow side the open fingers leave only 7 mm on either side of the 6 cm box.
   tolerance: {x: 0.05, y: 0.003, theta_deg: 3}
 wrts:
   - name: grasp
     kind: goal
     description: >-
-      Top-down fingertip pinch of the middle across the narrow side. The hand comes straight
-      down (approach -z) with fingers 1 and 2 on the box's -y side and finger 3 on its +y
-      side, and stops with the palm at z = 0.19, the fingertips 3 cm above the table and
-      the distal links along the box's lower half; the fingers then close across y and the
-      fingertips pinch the side faces. The box (0.10 tall) is lower than the fingers are
-      long, so the medial links cannot reach it. The spread of 12 deg turns fingers 1 and 2
-      slightly, so that their fingertips meet the face at a corner first; with spread 0 the
-      flat pinch slipped in the simulator. The palm is 1 mm toward -y of the middle, which
-      centres the range of y errors that lift (fingers 1 and 2 turned by the spread reach 2 mm
-      further in than finger 3).
+      Top-down fingertip pinch of the middle across the narrow side. The hand comes
+      straight down (approach -z) with fingers 1 and 2 on the box's -y side and finger 3
+      on its +y side, and stops with the palm at z = 0.19, the fingertips 3 cm above the
+      table and the distal links along the box's lower half; the fingers then close across
+      y and the fingertips pinch the side faces. The box (0.10 tall) is lower than the
+      fingers are long, so the medial links cannot reach it. The spread of 12 deg turns
+      fingers 1 and 2 slightly, so that their fingertips meet the face at a corner first;
+      with spread 0 the flat pinch held less often (25 of 30 against 18 of 30 across the
+      same small errors). The palm is 1 mm toward -y of the middle, which centres the
+      range of y errors that lift (fingers 1 and 2 turned by the spread reach 2 mm further
+      in than finger 3).
     cost: 1.0
     spread_deg: 12
     preshape_flex_deg: 0

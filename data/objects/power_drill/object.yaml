@@ -25,12 +25,11 @@ symmetric: false
 # volume centroid, (0.0233, 0, 0.127).
 goal:
   wrt: grasp
-  # Measured in MuJoCo (docs/objects.md, "The shipped objects"): inside 8 mm and 10 deg the
-  # handle was lifted with finger 2's medial pad pressing the trigger's front face (the
-  # force within 30 deg of -x) in 100 of 100 trials; at 1 cm and 12 deg in 98 of 100.
-  # Beyond ~1 cm toward finger 1 and 2's side the trigger meets their fingertips at the
-  # mouth of the hand; beyond ~15 deg the finger no longer presses the trigger from the
-  # front.
+  # Measured (docs/objects.md, "How the goal regions were measured"): inside 8 mm and
+  # 10 deg the handle was lifted every time and finger 2's medial pad pressed the trigger's
+  # front face (the force within 30 deg of -x) in 199 of 200; at 1 cm and 14 deg, 56 of 60.
+  # Beyond ~1 cm toward fingers 1 and 2 the trigger meets their fingertips at the mouth of
+  # the hand; beyond ~15 deg the finger no longer presses the trigger from the front.
   tolerance: {x: 0.008, y: 0.008, theta_deg: 10}
 wrts:
   - name: grasp
@@ -60,19 +59,20 @@ wrts:
     kind: info
     description: >-
       Informs all three axes (the paper's information WRT 1), theta least. The hand comes
-      from the -y side at barrel height (approach +y, palm centre x = 0.175, z = 0.22) with
-      finger 3 toward +x and the fingers spread 90 deg: finger 3 passes in front of the
-      chuck's front face (x = 0.18; its pad 3 cm beyond) and fingers 1 and 2 pass above and
-      below the chuck (z = 0.295 and 0.145). The move stops with the palm 0.12 from the
-      chuck's axis, so the chuck lies between the distal links. Closing, finger 3 meets the
-      chuck's front face (x), fingers 1 and 2 meet the chuck's top and bottom where its axis
-      is (y), and the front face's normal gives theta. The stop is far enough out that the
-      simulator's retreat (8 cm back, then up) clears the chuck with finger 2, which lies
-      under it. Measured: all three fingers touch the chuck for x errors of +/-1 cm, y errors of
-      +/-2 cm and theta errors of +/-10 deg; aimed 2 cm or more beyond the chuck (+x),
-      fingers 1 and 2 pass in front of its face and close on nothing, and only finger 3
-      meets the face. Aimed 4 cm or more too far toward +y, the chuck sits near the knuckles and
-      the closing fingers shove the drill by 5 to 20 mm. info2 funnels it.
+      from the -y side at barrel height (approach +y, palm centre x = 0.175, z = 0.22)
+      with finger 3 toward +x and the fingers spread 90 deg: finger 3 passes in front of
+      the chuck's front face (x = 0.18; its pad 3 cm beyond) and fingers 1 and 2 pass
+      above and below the chuck (z = 0.295 and 0.145). The move stops with the palm 0.12
+      from the chuck's axis, so the chuck lies between the distal links. Closing, finger 3
+      meets the chuck's front face (x), fingers 1 and 2 meet the chuck's top and bottom
+      where its axis is (y), and the front face's normal gives theta. Stopping there keeps
+      the unsensed knuckles 8 cm from the chuck, so y errors of several centimetres toward
+      the robot are met by the padded fingers first. Measured: all three fingers touch the
+      chuck for x errors of +/-1 cm, y errors of +/-2 cm and theta errors of +/-10 deg;
+      aimed 2 cm or more beyond the chuck (+x), fingers 1 and 2 pass in front of its face
+      and close on nothing, and only finger 3 meets the face. Aimed 4 cm or more too far
+      toward +y, the chuck sits near the knuckles and the closing fingers shove the drill
+      by 5 to 20 mm. info2 funnels it.
     cost: 1.0
     spread_deg: 90
     preshape_flex_deg: 0
@@ -123,8 +123,9 @@ wrts:
       just above the barrel's top (z = 0.25); the fingers close around the barrel and their
       tips meet the handle below it, which keeps the drill from swinging. Then the hand
       lifts 3 cm, turns 180 deg about the vertical through the centre of mass, lowers and
-      lets go. Measured: the drill ends within 4 deg of the half turn but up to ~8 cm from
-      the nominal place (it rolls in the hand while carried and rocks when let go).
+      lets go. Measured at six handle-away poses: the drill ends within 6 deg of the half
+      turn, up to ~8 cm from the nominal place (it rolls in the hand while carried), and the
+      goal then lifted it each time.
     cost: 2.0
     spread_deg: 12
     preshape_flex_deg: 0

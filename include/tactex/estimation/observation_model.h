@@ -47,19 +47,20 @@ struct ObservationModelConfig {
   /// Hand surface samples used for penetration are thinned to one per cube of this edge (in
   /// each link's frame); 0 uses every sample of model::HandModel::surface_samples().
   double penetration_sample_spacing_m = 0.0;
-  /// Each link's samples form a binary tree of bounding spheres; a leaf holds at most 8
-  /// samples or has at most this radius.
+  /// Each motion's swept points (every sample of its moving part at every checked
+  /// configuration) form one binary tree of boxes in the world; a leaf holds at most 24
+  /// points or a box of at most this half-diagonal.
   double leaf_radius_m = 0.005;
   /// d* is found to within penetration_tolerance_m + penetration_tolerance_fraction · d*:
-  /// the search stops when no unexplored sphere can beat the deepest sample found by more.
+  /// the search stops when no unexplored node can beat the deepest sample found by more.
   /// Many samples tie near the deepest (a finger sliding through an object is as deep at
   /// every height); the tolerance spares checking every one of them.
   double penetration_tolerance_m = 0.001;
   double penetration_tolerance_fraction = 0.05;
-  /// Also bound a sphere of samples by the SDF's tangent plane at its centre, over the
-  /// samples' principal-axis box (plus a curvature allowance for 2 cm radii). Exact for a
-  /// convex object, whose depth −SDF is concave; approximate near concave features, where
-  /// it may miss a deeper sample by up to the sphere's radius.
+  /// Also bound a node of samples by the SDF's tangent plane at its centre, over the
+  /// node's box (plus a curvature allowance for 2 cm radii). Exact for a convex object,
+  /// whose depth −SDF is concave; approximate near concave features, where it may miss a
+  /// deeper sample by up to the node's radius.
   bool oriented_bounds = true;
   /// Slack added to every bound for the interpolated SDF's departures from 1-Lipschitz,
   /// in voxels of the SDF.
@@ -102,8 +103,9 @@ struct ObservationLikelihood {
   int num_poses = 0;
   std::vector<TermValues> terms;
   double evaluate_ms = 0.0;  ///< Wall time of the evaluation.
-  /// SDF queries the penetration search made: at spheres over configurations, at spheres
-  /// over samples, and at samples (diagnostics for tuning).
+  /// SDF queries the penetration search made: at tree nodes whose points span several
+  /// checked configurations, at nodes within one configuration, and at samples
+  /// (diagnostics for tuning).
   long path_queries = 0;
   long node_queries = 0;
   long sample_queries = 0;
@@ -125,11 +127,13 @@ struct ObservationLikelihood {
 ///   the SDF's gradient at l (π/2 where the gradient vanishes), σl, σn from the sensor
 ///   (model::SensorInfo).
 /// Points are taken into each pose's object frame, p_obj = w⁻¹ p. Penetration is found by a
-/// best-first branch and bound over bounding spheres: per moving link, a tree over its
-/// checked configurations along the path, then at one configuration a tree over its samples.
-/// A sphere's deepest point is bounded by the SDF at its centre plus its radius (assuming the
-/// interpolated SDF 1-Lipschitz, up to a slack) and, optionally, by the tangent-plane bound
-/// (ObservationModelConfig::oriented_bounds); the search stops within a tolerance of d*.
+/// best-first branch and bound over one tree per motion, built once per evaluation over
+/// the motion's swept points in the world (all checked configurations together, so that
+/// nearby points of different configurations share nodes). A node's deepest point is
+/// bounded by the SDF at its centre plus its radius (assuming the interpolated SDF
+/// 1-Lipschitz, up to a slack) and, optionally, by the tangent-plane bound
+/// (ObservationModelConfig::oriented_bounds); the search stops within a tolerance of d*. The
+/// tree depends only on the observation, so each pose's value depends only on the pose.
 ///
 /// Holds references: the hand, object and SDF must outlive the model. Immutable; Evaluate
 /// may be called from several threads.
@@ -169,42 +173,29 @@ class ObservationModel {
   int num_penetration_samples() const;
 
  private:
-  // A bounding sphere of the samples [begin, end) of LinkGeometry::points_in_link; an inner
-  // node has two children (first_child, first_child + 1), a leaf none (first_child < 0).
-  struct SphereNode {
-    Eigen::Vector3d centre_in_link = Eigen::Vector3d::Zero();
-    double radius_m = 0.0;
-    int first_child = -1;
-    int begin = 0;
-    int end = 0;
-    // A box around the same samples along their principal axes (columns), for the
-    // node's extent along a direction.
-    Eigen::Vector3d box_centre_in_link = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d box_axes_in_link = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d box_half_extents_m = Eigen::Vector3d::Zero();
-  };
-  // One hand link's penetration samples under a tree of spheres (node 0 the root).
-  struct LinkGeometry {
-    std::vector<Eigen::Vector3d> points_in_link;
-    std::vector<SphereNode> nodes;
-  };
   struct Prepared;
   struct CellSpread {
     double position_variance_m2 = 0.0;    ///< (Δx² + Δy²) / 24.
     double rotation_variance_rad2 = 0.0;  ///< Δθ² / 24.
   };
+  // The observation's factors, with each motion's swept points in a tree (see the .cc).
   Prepared Prepare(const Observation& observation) const;
   ObservationLikelihood EvaluateImpl(std::span<const geometry::TablePose> poses,
-                                     const CellSpread& spread, const Eigen::Vector2d& reach_centre,
-                                     double reach_radius_m, const Observation& observation) const;
+                                     const CellSpread& spread,
+                                     const Observation& observation) const;
+
+  // interior_low_ and interior_high_, from the SDF.
+  void BuildInterior();
 
   const model::HandModel& hand_;
   const model::ObjectModel& object_;
   const geometry::SignedDistanceField& sdf_;
   ObservationModelConfig config_;
-  std::vector<LinkGeometry> links_;
-  Eigen::Vector3d object_centre_ = Eigen::Vector3d::Zero();  ///< Bounding sphere, object frame.
-  double object_radius_m_ = 0.0;
+  std::vector<std::vector<Eigen::Vector3d>> link_points_;  ///< Penetration samples per link.
+  /// The box (object frame) of the SDF's cells with a negative corner: outside it the
+  /// interpolant is not negative, so no point there penetrates.
+  Eigen::Vector3d interior_low_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d interior_high_ = Eigen::Vector3d::Zero();
   double object_horizontal_radius_m_ = 0.0;
 };
 

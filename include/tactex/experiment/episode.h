@@ -1,6 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -12,6 +15,8 @@
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
+#include "tactex/planning/compiled_model.h"
+#include "tactex/planning/lookahead.h"
 #include "tactex/planning/policy.h"
 #include "tactex/world/mujoco_world.h"
 
@@ -33,7 +38,7 @@ struct Uncertainty {
 /// bit for bit on one machine.
 struct EpisodeConfig {
   planning::Strategy strategy = planning::Strategy::kRrgGoal;
-  int depth = 1;  ///< Lookahead depth (RRG-Info only).
+  int depth = 1;  ///< Lookahead depth (RRG-Info only; RRG-Info-Entropy always searches 1).
   Uncertainty uncertainty;
   geometry::TablePose prior_mean;  ///< Where the prior believes the object is.
   double target_success = 0.9;     ///< δ = 1 − target_success.
@@ -42,6 +47,9 @@ struct EpisodeConfig {
   belief::BeliefConfig belief;
   estimation::FilterConfig filter;
   world::MujocoWorldOptions world;
+  /// The search of RRG-Info and RRG-Info-Entropy; its depth, leaves, threshold and
+  /// workspace are set from the fields above (depth, strategy, target_success, world).
+  planning::LookaheadConfig lookahead;
 };
 
 /// One action of an episode and the belief after it.
@@ -56,8 +64,10 @@ struct EpisodeStep {
   double risk = 0.0;        ///< ρ0 after the update.
   double entropy = 0.0;     ///< Nats, after the update.
   bool explained = true;
-  std::string recovery;     ///< How an unexplained observation was handled ("none", ...).
-  std::string reason;       ///< Why the policy chose this action.
+  std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
+  std::string reason;    ///< Why the policy chose this action.
+  std::vector<planning::CandidateScore> candidates;  ///< The search's values (RRG-Info).
+  int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
   double select_ms = 0.0;
   double update_ms = 0.0;
   double simulate_ms = 0.0;
@@ -88,10 +98,17 @@ class EpisodeRunner {
   /// @throws tactex::Error for a bad config (target success outside (0, 1), depth < 1, ...).
   EpisodeResult Run(const EpisodeConfig& config) const;
 
+  /// The planner's compiled model for the config's prior, grid and filter (RRG-Info
+  /// strategies): read from geometry::DefaultCacheDir(), or compiled there on first use
+  /// (about a minute per object on 2 cores), then kept in memory. Thread-safe.
+  const planning::CompiledModel& Compiled(const EpisodeConfig& config) const;
+
  private:
   const model::ObjectModel& object_;
   const model::HandModel& hand_;
   const geometry::SignedDistanceField& sdf_;
+  mutable std::mutex compiled_mutex_;
+  mutable std::map<uint64_t, std::unique_ptr<planning::CompiledModel>> compiled_;
 };
 
 /// The estimator's SDF of an object (2.5 mm), from the on-disk cache when it is there.

@@ -19,6 +19,14 @@ std::string_view StrategyName(Strategy strategy);
 /// @throws tactex::Error listing the valid names.
 Strategy ParseStrategy(std::string_view name);
 
+/// A WRT's value in the search behind a decision (the RRG-Info strategies).
+struct CandidateScore {
+  std::string wrt;
+  double value = 0.0;  ///< Expected cost to go; a lower bound when `pruned`.
+  bool feasible = true;
+  bool pruned = false;
+};
+
 /// What a policy decided for the current belief: execute `wrt` at `at` and update, or make
 /// the final grasp (the goal WRT at `at`, then lift).
 struct Decision {
@@ -26,6 +34,9 @@ struct Decision {
   geometry::TablePose at;
   bool final_grasp = false;
   std::string reason;  ///< Why, in a few words ("risk 0.04 < 0.10", "action limit").
+  /// The search's values, in the object's WRT order; empty when no search was made.
+  std::vector<CandidateScore> candidates;
+  int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
 };
 
 /// When the episode must end, shared by every policy (the paper, section V): at most

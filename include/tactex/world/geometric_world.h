@@ -80,7 +80,7 @@ struct GeometricTrace {
   std::array<bool, model::kNumFingers> finger_contact{};
   std::array<bool, model::kNumFingers> finger_blocked{};
   std::array<bool, model::kNumFingers> finger_closed{};
-  int distance_queries = 0;  ///< Signed-distance evaluations of the object...
+  int distance_queries = 0;      ///< Signed-distance evaluations of the object...
   int arm_distance_queries = 0;  ///< ... of which during the arm's motion.
 };
 
