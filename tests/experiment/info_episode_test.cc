@@ -1,0 +1,56 @@
+// RRG-Info against RRG-Goal on the power drill at high uncertainty, in MuJoCo: the drill's
+// goal grasp alone cannot narrow θ and x enough (docs/planning.md, "Diagnostics"), so the
+// lookahead's information WRTs must make the difference. The first run compiles the
+// drill's planner tables into the on-disk cache (about a minute on 2 cores).
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "tactex/experiment/episode.h"
+
+namespace tactex::experiment {
+namespace {
+
+EpisodeConfig HighUncertainty(planning::Strategy strategy, int depth, uint64_t seed) {
+  EpisodeConfig config;
+  config.strategy = strategy;
+  config.depth = depth;
+  config.uncertainty = Uncertainty::High();
+  config.seed = seed;
+  return config;
+}
+
+TEST(InfoEpisodeTest, RrgInfoDepthTwoOnTheDrillEndsInTheGoalRegionFarMoreOftenThanRrgGoal) {
+  const model::ObjectModel drill =
+      model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "power_drill");
+  const model::HandModel hand = model::HandModel::LoadDefault();
+  const geometry::SignedDistanceField sdf = LoadObjectSdf(drill);
+  const EpisodeRunner runner(drill, hand, sdf);
+  constexpr int kEpisodes = 20;
+  int info_in_goal = 0;
+  int goal_in_goal = 0;
+  for (uint64_t seed = 1; seed <= kEpisodes; ++seed) {
+    const EpisodeResult info = runner.Run(HighUncertainty(planning::Strategy::kRrgInfo, 2, seed));
+    const EpisodeResult goal = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 1, seed));
+    ASSERT_EQ(info.true_pose.x_m, goal.true_pose.x_m) << "the same seed draws the same pose";
+    EXPECT_LE(info.actions, 10);
+    ASSERT_FALSE(info.steps.empty());
+    // The search's values are reported for every searched step.
+    EXPECT_FALSE(info.steps.front().candidates.empty());
+    EXPECT_GT(info.steps.front().nodes_expanded, 0);
+    std::printf("seed %2llu: rrg-info %s in %d actions, rrg-goal %s in %d\n",
+                static_cast<unsigned long long>(seed), info.in_goal ? "inside " : "outside",
+                info.actions, goal.in_goal ? "inside " : "outside", goal.actions);
+    info_in_goal += info.in_goal;
+    goal_in_goal += goal.in_goal;
+  }
+  std::printf("in the goal region: RRG-Info depth 2 %d/%d, RRG-Goal %d/%d\n", info_in_goal,
+              kEpisodes, goal_in_goal, kEpisodes);
+  EXPECT_GE(info_in_goal, 18);
+  EXPECT_LE(goal_in_goal, info_in_goal - 5);
+}
+
+}  // namespace
+}  // namespace tactex::experiment
