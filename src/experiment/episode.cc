@@ -95,7 +95,9 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   if (!(config.target_success > 0.0 && config.target_success < 1.0)) {
     TACTEX_THROW("target success must be in (0, 1), got " << config.target_success);
   }
-  if (config.depth < 1) TACTEX_THROW("depth must be >= 1, got " << config.depth);
+  if (config.depth < 1 || config.depth > kMaxEpisodeDepth) {
+    TACTEX_THROW("depth must be 1 to " << kMaxEpisodeDepth << ", got " << config.depth);
+  }
   if (!config.prior_mean.IsFinite()) TACTEX_THROW("prior mean must be finite");
 
   EpisodeResult result;

@@ -64,6 +64,28 @@ else
   fail "episode --json: $(cat "$work/err")"
 fi
 
+# The planner: RRG-Info's values per step, and the box's diagnosis (the paper, III-D).
+if "$TACTEX" episode --object power_drill --strategy rrg-info --depth 1 --seed 3 --json - >"$work/info.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["strategy"] == "rrg-info" and d["depth"] == 1; s=d["steps"][0]; assert s["nodes_expanded"] >= 1; c=s["candidates"]; assert [x["wrt"] for x in c] == ["grasp","info1","info2","sweep","reorient"], c; assert s["wrt"] == min((x for x in c if x["feasible"] and not x["pruned"]), key=lambda x: x["value"])["wrt"]' "$work/info.json"; then
+  pass
+else
+  fail "episode --strategy rrg-info: $(cat "$work/err")"
+fi
+if "$TACTEX" diagnose --object box >"$work/diag.txt" 2>"$work/err" &&
+   grep -q "Goal WRT 'grasp' alone: NOT sufficient" "$work/diag.txt" &&
+   grep -q "x: uninformative" "$work/diag.txt" &&
+   grep -q "The whole set {grasp, end_touch, sweep}: sufficient" "$work/diag.txt"; then
+  pass
+else
+  fail "diagnose --object box: $(cat "$work/diag.txt" "$work/err")"
+fi
+if "$TACTEX" diagnose --object box --json - >"$work/diag.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert not d["goal"]["sufficient"]; assert d["set"]["sufficient"]; x=d["goal"]["axes"][0]; assert x["axis"] == "x" and not x["informative"]; assert {w["name"] for w in d["wrts"]} == {"grasp","end_touch","sweep"}' "$work/diag.json"; then
+  pass
+else
+  fail "diagnose --json: $(cat "$work/err")"
+fi
+
 # --- bad input ---
 expect_error "unknown object" "valid: bottle, box, can" -- simulate --object teapot --wrt grasp --true-pose 0,0,0
 expect_error "unknown WRT" "valid:" -- simulate --object can --wrt wiggle --true-pose 0,0,0
@@ -76,6 +98,9 @@ expect_error "unknown strategy" "valid: open-loop" -- episode --object can --str
 expect_error "bad uncertainty" "--uncertainty" -- episode --object can --uncertainty medium
 expect_error "target success out of range" "target success" -- episode --object can --target-success 1.5
 expect_error "unknown episode object" "valid:" -- episode --object teapot
+expect_error "lookahead too deep" "depth must be 1 to 3" -- episode --object can --strategy rrg-info --depth 4
+expect_error "lookahead depth zero" "depth must be 1 to 3" -- episode --object can --strategy rrg-info --depth 0
+expect_error "unknown diagnose object" "valid:" -- diagnose --object teapot
 
 make_object "$work/tab"
 printf 'mass_kg: 0.3\n\tbroken: [\n' >>"$work/tab/mycan/object.yaml"

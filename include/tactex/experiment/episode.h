@@ -34,6 +34,9 @@ struct Uncertainty {
   static Uncertainty Parse(std::string_view text);
 };
 
+/// The deepest lookahead an episode accepts (the paper's deepest; each layer costs ~10×).
+inline constexpr int kMaxEpisodeDepth = 3;
+
 /// Everything that determines an episode; with the same config the same episode follows,
 /// bit for bit on one machine.
 struct EpisodeConfig {
