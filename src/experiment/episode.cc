@@ -112,8 +112,10 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   result.true_pose = belief.Sample(pose_rng);
 
   const estimation::Filter filter(hand_, object_, sdf_, config.filter);
+  const auto compile_start = Clock::now();
   const planning::CompiledModel* compiled =
       UsesLookahead(config.strategy) ? &Compiled(config) : nullptr;
+  result.compile_ms = MillisecondsSince(compile_start);
   const std::unique_ptr<planning::Policy> policy = MakePolicy(config, object_, filter, compiled);
   world::MujocoWorld world(object_, hand_, result.true_pose, DeriveSeed(config.seed, 2),
                            config.world);
@@ -254,6 +256,7 @@ nlohmann::json ToJson(const EpisodeResult& result) {
             {"lifted", result.lifted},
             {"success", result.success},
             {"actions", result.actions}}},
+          {"compile_ms", result.compile_ms},
           {"wall_ms", result.wall_ms}};
 }
 

@@ -74,6 +74,7 @@ TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
   // Timings aside, byte for byte.
   for (nlohmann::json* j : {&ja, &jb}) {
     j->erase("wall_ms");
+    j->erase("compile_ms");
     for (auto& step : j->at("steps")) {
       for (const char* key : {"select_ms", "update_ms", "simulate_ms"}) step.erase(key);
     }

@@ -87,7 +87,10 @@ struct EpisodeResult {
   bool lifted = false;
   bool success = false;
   int actions = 0;  ///< Actions counted as the paper counts them (see RrgGoalPolicy).
-  double wall_ms = 0.0;
+  /// Getting the planner's compiled model (RRG-Info strategies): compiling it on first use,
+  /// reading it from the disk cache, or ~0 when the runner already holds it.
+  double compile_ms = 0.0;
+  double wall_ms = 0.0;  ///< The whole episode, compile_ms included.
 };
 
 /// Runs episodes of one object: draws a true pose from the prior, lets the policy act in a
@@ -120,7 +123,7 @@ geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
 
 /// The episode JSON of DESIGN.md: object, strategy, depth, seed, target_success, true_pose,
 /// prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}; timings
-/// only in the steps' *_ms fields and wall_ms.
+/// only in the steps' *_ms fields, compile_ms and wall_ms.
 nlohmann::json ToJson(const EpisodeResult& result);
 
 /// A 64-bit seed derived from a seed and a stream tag (SplitMix64), so one episode seed
