@@ -15,9 +15,12 @@
 #include <vector>
 
 #include "tactex/common/error.h"
+#include "testing/temp_dir.h"
 
 namespace tactex::model {
 namespace {
+
+using tactex::testing::TempDir;
 
 namespace fs = std::filesystem;
 using geometry::DegToRad;
@@ -129,29 +132,6 @@ bool IsConvex(const geometry::TriangleMesh& mesh) {
   }
   return true;
 }
-
-// A fresh folder under the system's temporary directory, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("tactex_object_model_test_" + std::string(info->test_suite_name()) + "_" +
-             info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream out(path);

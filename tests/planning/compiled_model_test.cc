@@ -7,6 +7,7 @@
 #include <random>
 
 #include "tactex/common/error.h"
+#include "testing/temp_dir.h"
 
 namespace tactex::planning {
 namespace {
@@ -35,25 +36,6 @@ CompiledModelConfig Coarse() {
   config.belief.counts = {7, 7, 5};
   return config;
 }
-
-// A fresh folder under the system's temporary directory, removed at the end of the test.
-class TemporaryDirectory {
- public:
-  TemporaryDirectory() {
-    std::random_device seed;
-    path_ = std::filesystem::temp_directory_path() /
-            ("tactex-compiled-test-" + std::to_string(seed()) + std::to_string(seed()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TemporaryDirectory() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 void ExpectSameModel(const CompiledModel& a, const CompiledModel& b) {
   EXPECT_EQ(a.key, b.key);
@@ -85,7 +67,7 @@ void ExpectSameModel(const CompiledModel& a, const CompiledModel& b) {
 
 TEST(CompiledModelTest, TheCacheIsWrittenOnceAndReadsBackTheSameModel) {
   const Scene& s = LongBox();
-  const TemporaryDirectory cache;
+  const testing::TempDir cache;
   const CompiledModel first = LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
   EXPECT_FALSE(first.loaded_from_cache);
   EXPECT_GT(first.compile_ms, 0.0);
@@ -105,7 +87,7 @@ TEST(CompiledModelTest, TheCacheIsWrittenOnceAndReadsBackTheSameModel) {
 
 TEST(CompiledModelTest, ACorruptCacheFileIsRecompiledNotTrusted) {
   const Scene& s = LongBox();
-  const TemporaryDirectory cache;
+  const testing::TempDir cache;
   const CompiledModel compiled =
       LoadOrCompileModel(s.hand, s.object, s.sdf, Coarse(), cache.path());
   const std::filesystem::path file = CompiledModelPath(cache.path(), "box", compiled.key);

@@ -19,9 +19,12 @@
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/world/mujoco_world.h"
+#include "testing/temp_dir.h"
 
 namespace tactex::world {
 namespace {
+
+using tactex::testing::TempDir;
 
 namespace fs = std::filesystem;
 using geometry::TablePose;
@@ -32,27 +35,6 @@ const model::HandModel& Hand() {
   static const model::HandModel hand = model::HandModel::LoadDefault();
   return hand;
 }
-
-// A fresh folder under the system's temporary directory, removed with everything in it.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    path_ = fs::temp_directory_path() /
-            ("tactex_ycb_objects_test_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // Writes <root>/<name>/object.yaml for the scan <id> with one goal WRT (`goal_yaml`, the
 // lines of a WRT's fields) and returns the folder.
