@@ -19,6 +19,8 @@ find_package(yaml-cpp REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+# Boost.Math (header-only here): the binomial and Student-t intervals of `tactex report`.
+find_package(Boost 1.74 REQUIRED CONFIG COMPONENTS headers)
 
 # Warnings for our own targets only.
 add_library(tactex_warnings INTERFACE)
@@ -67,6 +69,9 @@ set(TACTEX_SOURCES
   src/io/json.cc
   # experiment
   src/experiment/episode.cc
+  src/experiment/statistics.cc
+  src/experiment/report.cc
+  src/experiment/figures.cc
 )
 
 add_library(tactex ${TACTEX_SOURCES})
@@ -77,8 +82,12 @@ target_include_directories(tactex
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactex
   PUBLIC Eigen3::Eigen mujoco::mujoco nlohmann_json::nlohmann_json
-  PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp
+  PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp Boost::headers
           Threads::Threads)
+# CGAL's target adds -frounding-math to every source; under it GCC 12 builds Boost.Math's
+# ibeta_inv so that it returns NaN or loses seven digits (checked by statistics_test.cc).
+# The statistics use no CGAL, so they are built with the default rounding assumption.
+set_source_files_properties(src/experiment/statistics.cc PROPERTIES COMPILE_OPTIONS -fno-rounding-math)
 # Where the shipped data (hands, objects) lives when running from the build tree.
 target_compile_definitions(tactex PRIVATE TACTEX_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

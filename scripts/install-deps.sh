@@ -15,6 +15,7 @@ packages=(
   libboost-dev libboost-math-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
 )
 
 missing=()

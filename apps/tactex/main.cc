@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "report_command.h"
 #include "tactex/common/error.h"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
+      "  tactex report results/\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
@@ -82,6 +84,19 @@ int main(int argc, char** argv) {
   diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
   diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
 
+  cli::ReportOptions report;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report",
+      "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
+      "90% Clopper-Pearson bounds, mean actions with 90% Student-t intervals, timing and\n"
+      "goal-calibration tables) and the paper-style figures fig4/fig5/fig6.png (gnuplot)");
+  report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
+      ->required();
+  report_cmd->add_option("--out", report.out_dir,
+                         "Where to write report.md and the figures (default: DIR/report)");
+  report_cmd->add_flag("--no-figures", report.no_figures,
+                       "Do not run gnuplot; write report.md and the figures' scripts and data");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -102,6 +117,7 @@ int main(int argc, char** argv) {
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
+    if (*report_cmd) return cli::RunReport(report);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

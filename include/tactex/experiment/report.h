@@ -1,0 +1,158 @@
+#pragma once
+
+#include <compare>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tactex/experiment/statistics.h"
+
+namespace tactex::experiment {
+
+/// The experiment suites of `tactex experiment` (issue 6): the paper's Figs. 4, 5, 6, the
+/// timing claims, and the calibration of the goal regions.
+enum class Suite { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
+
+/// "fig4", "fig5", "fig6", "timing", "goal-calibration".
+std::string_view SuiteName(Suite suite);
+/// @throws tactex::Error for any other name, listing the valid ones.
+Suite ParseSuite(std::string_view name);
+/// fig4, fig5 and fig6 lines are whole episodes.
+bool IsEpisodeSuite(Suite suite);
+
+/// Where a results line came from, for messages: "results/fig4.jsonl:17".
+struct SourceLine {
+  std::filesystem::path file;
+  int line = 0;
+  std::string ToString() const;
+};
+
+/// One finished trial: one line of a results `.jsonl` file, reduced to what the report
+/// uses. Every line has "suite", "version" and "trial" {"id", "index", "object", "strategy",
+/// "depth", "uncertainty", "target_success"}; what else it must have depends on the suite.
+struct TrialRecord {
+  Suite suite = Suite::kFig4;
+  std::string version;  ///< The line's "version", as compact JSON (a number or a string).
+  std::string id;       ///< trial.id: unique within a suite.
+  int64_t index = 0;
+  std::string object;
+  std::string strategy;  ///< "open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy".
+  int depth = 0;
+  std::string uncertainty;  ///< "low" or "high".
+  double target_success = 0.0;
+  SourceLine source;
+
+  // Episode suites (fig4, fig5, fig6): the episode's "outcome".
+  bool success = false;
+  bool in_goal = false;
+  bool lifted = false;
+  int actions = 0;
+
+  // goal-calibration: whether the aim error was drawn inside the goal region; "lifted"
+  // and "in_goal" above are the grasp's outcome.
+  bool inside = false;
+
+  // timing: "measure" ("select", "update_contact", "update_no_contact", ...), the search
+  // depth it was measured at, and the time.
+  std::string measure;
+  double ms = 0.0;
+
+  /// The line's JSON with every timing ("ms" and "*_ms" keys) removed, compact: two lines
+  /// for the same trial must agree on it.
+  std::string fingerprint;
+};
+
+/// Parses one results line. Extra fields are ignored.
+/// @throws tactex::Error naming `source` when the line is not a JSON object, lacks a field
+/// its suite needs, or holds a field of the wrong type or an unknown suite.
+TrialRecord ParseResultLine(std::string_view line, const SourceLine& source);
+
+/// Every trial of some results folders, merged.
+struct ResultSet {
+  std::vector<TrialRecord> records;          ///< Sorted by suite, then trial index, then id.
+  std::vector<std::filesystem::path> files;  ///< The `.jsonl` files read, in order.
+  int duplicates = 0;                        ///< Identical repeated lines dropped.
+  std::vector<std::string> warnings;         ///< One line each: torn last lines, mixed versions.
+};
+
+/// Reads every `*.jsonl` directly inside each folder (files in name order, folders in the
+/// order given) and merges them. A trial is identified by (suite, trial.id): a repeat that
+/// agrees with the first up to timings is dropped and counted; a repeat that disagrees is
+/// an error naming both places. A last line without a trailing newline that does not parse
+/// (a run killed mid-write) is skipped with a warning; any other bad line is an error.
+/// Blank lines are skipped. `manifest.json` and other files are not read.
+/// @throws tactex::Error for a missing folder, a folder without `.jsonl` files, a bad
+/// line (with file:line) or a conflicting duplicate.
+ResultSet ReadResults(std::span<const std::filesystem::path> folders);
+
+/// The fields trials are grouped by.
+struct GroupKey {
+  Suite suite = Suite::kFig4;
+  std::string object;
+  std::string strategy;
+  int depth = 0;
+  std::string uncertainty;
+  double target_success = 0.0;
+  auto operator<=>(const GroupKey&) const = default;
+};
+
+/// Orders strategies as the paper does: open-loop, rrg-goal, rrg-info, rrg-info-entropy,
+/// then any other name alphabetically.
+int StrategyRank(std::string_view strategy);
+/// The paper's name: "Open-loop", "RRG-Goal", "RRG-Info D=2", "RRG-Info-Entropy".
+std::string StrategyLabel(std::string_view strategy, int depth);
+
+/// One bar of Fig. 4 or 5, or one point of Fig. 6: the episodes of one group.
+struct EpisodeGroup {
+  GroupKey key;
+  ProportionInterval success;  ///< outcome.success, Clopper–Pearson.
+  int in_goal = 0;
+  int lifted = 0;
+  MeanInterval actions;  ///< outcome.actions, Student-t.
+};
+
+/// The episodes of `suite`, grouped by object, strategy, depth, uncertainty and target
+/// success, in object name order, then StrategyRank, depth, uncertainty, target.
+std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, Suite suite);
+
+/// One row of the goal-calibration table.
+struct CalibrationRow {
+  std::string object;
+  std::optional<ProportionInterval> inside_lifted;   ///< Absent without inside trials.
+  std::optional<ProportionInterval> outside_lifted;  ///< Absent without outside trials.
+};
+/// The goal-calibration trials per object (name order).
+std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results);
+
+/// One row of the timing table.
+struct TimingRow {
+  std::string object;
+  std::string measure;
+  int depth = 0;
+  int count = 0;
+  double median_ms = 0.0;
+  double p90_ms = 0.0;  ///< Quantile 0.9 (type 7).
+};
+/// The timing trials grouped by object, measure and depth, in that order.
+std::vector<TimingRow> SummarizeTiming(const ResultSet& results);
+
+/// The suites that have at least one trial in `results`, in enum order.
+std::vector<Suite> SuitesPresent(const ResultSet& results);
+
+/// What the report's figures came to, for the Markdown's figure section.
+struct FigureFile {
+  Suite suite = Suite::kFig4;
+  std::string file;  ///< Relative to the report folder: "fig4.png".
+};
+
+/// The Markdown summary: one section per suite present with its table (Fig. 4/5: object ×
+/// strategy; Fig. 6: strategy × target; timing; goal-calibration), the figures in
+/// `figures`, and `figures_note` (why figures are missing, when they are).
+std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
+                           std::string_view figures_note);
+
+}  // namespace tactex::experiment

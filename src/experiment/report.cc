@@ -1,0 +1,603 @@
+#include "tactex/experiment/report.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <tuple>
+#include <utility>
+
+#include "tactex/common/error.h"
+
+namespace tactex::experiment {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::pair<Suite, std::string_view> kSuiteNames[] = {
+    {Suite::kFig4, "fig4"},
+    {Suite::kFig5, "fig5"},
+    {Suite::kFig6, "fig6"},
+    {Suite::kTiming, "timing"},
+    {Suite::kGoalCalibration, "goal-calibration"},
+};
+
+// The field at a dotted path ("trial.depth"), or nullptr when any part is absent or null.
+const json* Find(const json& root, std::string_view path) {
+  const json* node = &root;
+  while (!path.empty()) {
+    const size_t dot = path.find('.');
+    const std::string key(path.substr(0, dot));
+    if (!node->is_object()) return nullptr;
+    const auto it = node->find(key);
+    if (it == node->end() || it->is_null()) return nullptr;
+    node = &*it;
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  return node;
+}
+
+std::string Shown(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+class LineReader {
+ public:
+  LineReader(const json& root, const SourceLine& source) : root_(root), source_(source) {}
+
+  const json& Require(std::string_view path) const {
+    const json* node = Find(root_, path);
+    if (node == nullptr) TACTEX_THROW(source_.ToString() << ": missing field " << path);
+    return *node;
+  }
+  bool Has(std::string_view path) const { return Find(root_, path) != nullptr; }
+
+  std::string String(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_string() || value.get<std::string>().empty())
+      Wrong(path, "a non-empty string", value);
+    return value.get<std::string>();
+  }
+  int64_t Integer(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_number_integer()) Wrong(path, "an integer", value);
+    return value.get<int64_t>();
+  }
+  double Number(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_number() || !std::isfinite(value.get<double>())) {
+      Wrong(path, "a finite number", value);
+    }
+    return value.get<double>();
+  }
+  bool Bool(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_boolean()) Wrong(path, "true or false", value);
+    return value.get<bool>();
+  }
+
+ private:
+  [[noreturn]] void Wrong(std::string_view path, std::string_view expected,
+                          const json& value) const {
+    TACTEX_THROW(source_.ToString()
+                 << ": " << path << " must be " << expected << ", got " << Shown(value));
+  }
+
+  const json& root_;
+  const SourceLine& source_;
+};
+
+// Timings differ between two runs of the same trial; outcomes must not.
+void DropTimings(json& node) {
+  if (node.is_object()) {
+    for (auto it = node.begin(); it != node.end();) {
+      const std::string& key = it.key();
+      const bool timing = key == "ms" || (key.size() > 3 && key.ends_with("_ms"));
+      if (timing) {
+        it = node.erase(it);
+      } else {
+        DropTimings(*it);
+        ++it;
+      }
+    }
+  } else if (node.is_array()) {
+    for (json& element : node) DropTimings(element);
+  }
+}
+
+std::string Percent(double fraction) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * fraction);
+  return text;
+}
+
+std::string Fixed(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.*f", digits, value);
+  return text;
+}
+
+std::string Interval(const ProportionInterval& p) {
+  return Percent(p.lower) + " – " + Percent(p.upper);
+}
+
+std::string MeanWithInterval(const MeanInterval& m) {
+  if (!m.has_interval()) return Fixed(m.mean, 2) + " (one trial)";
+  return Fixed(m.mean, 2) + " ± " + Fixed(m.half_width, 2);
+}
+
+std::string Target(double target_success) { return Fixed(100.0 * target_success, 0) + "%"; }
+
+std::string_view SuiteTitle(Suite suite) {
+  switch (suite) {
+    case Suite::kFig4:
+      return "Fig. 4 — success per object and strategy, low uncertainty";
+    case Suite::kFig5:
+      return "Fig. 5 — success per object and strategy, high uncertainty";
+    case Suite::kFig6:
+      return "Fig. 6 — actions against success as the target success varies";
+    case Suite::kTiming:
+      return "Timing — action selection and belief updates";
+    case Suite::kGoalCalibration:
+      return "Goal calibration — do the goal regions separate grasps that hold?";
+  }
+  return "";
+}
+
+template <typename T, typename F>
+bool Varies(const std::vector<T>& rows, F field) {
+  for (const T& row : rows) {
+    if (field(row) != field(rows.front())) return true;
+  }
+  return false;
+}
+
+void AppendFigure(std::ostringstream& out, Suite suite, std::span<const FigureFile> figures) {
+  for (const FigureFile& figure : figures) {
+    if (figure.suite == suite) out << "\n![" << SuiteName(suite) << "](" << figure.file << ")\n";
+  }
+}
+
+// Figs. 4 and 5 as the figure shows them: one row per object, one column per strategy.
+void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& groups,
+                  bool by_uncertainty, bool by_target) {
+  using Column = std::tuple<int, std::string, int, std::string, double>;
+  std::vector<Column> columns;
+  std::vector<std::string> objects;
+  std::map<std::pair<std::string, Column>, const EpisodeGroup*> cells;
+  for (const EpisodeGroup& g : groups) {
+    const GroupKey& k = g.key;
+    const Column column{StrategyRank(k.strategy), k.strategy, k.depth, k.uncertainty,
+                        k.target_success};
+    if (std::find(columns.begin(), columns.end(), column) == columns.end()) {
+      columns.push_back(column);
+    }
+    if (std::find(objects.begin(), objects.end(), k.object) == objects.end()) {
+      objects.push_back(k.object);
+    }
+    cells[{k.object, column}] = &g;
+  }
+  std::sort(columns.begin(), columns.end());
+  out << "Success rate (90% CI) at a glance:\n\n| object |";
+  for (const Column& c : columns) {
+    out << " " << StrategyLabel(std::get<1>(c), std::get<2>(c));
+    if (by_uncertainty) out << ", " << std::get<3>(c);
+    if (by_target) out << ", target " << Target(std::get<4>(c));
+    out << " |";
+  }
+  out << "\n|---|";
+  for (size_t i = 0; i < columns.size(); ++i) out << "---:|";
+  out << "\n";
+  for (const std::string& object : objects) {
+    out << "| " << object << " |";
+    for (const Column& c : columns) {
+      const auto it = cells.find({object, c});
+      if (it == cells.end()) {
+        out << " — |";
+        continue;
+      }
+      const ProportionInterval& p = it->second->success;
+      out << " " << Percent(p.rate) << " (" << Fixed(100 * p.lower, 1) << "–"
+          << Fixed(100 * p.upper, 1) << ") |";
+    }
+    out << "\n";
+  }
+  out << "\n";
+}
+
+void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite suite,
+                        std::span<const FigureFile> figures) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
+  int trials = 0;
+  for (const EpisodeGroup& g : groups) trials += g.success.trials;
+  const bool by_object =
+      suite != Suite::kFig6 || Varies(groups, [](const EpisodeGroup& g) { return g.key.object; });
+  const bool by_uncertainty =
+      Varies(groups, [](const EpisodeGroup& g) { return g.key.uncertainty; });
+  const bool by_target = suite == Suite::kFig6 ||
+                         Varies(groups, [](const EpisodeGroup& g) { return g.key.target_success; });
+
+  out << trials << " episodes";
+  if (!by_object) out << " of " << groups.front().key.object;
+  if (!by_uncertainty) out << ", uncertainty " << groups.front().key.uncertainty;
+  if (!by_target) out << ", target success " << Target(groups.front().key.target_success);
+  out << ". Success is the paper's criterion (the final grasp ended in the goal region); "
+         "lifted is reported beside it.\n\n";
+
+  if (suite != Suite::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
+
+  out << "|";
+  if (by_object) out << " object |";
+  out << " strategy |";
+  if (by_uncertainty) out << " uncertainty |";
+  if (by_target) out << " target |";
+  out << " successes | rate | 90% CI | lifted | mean actions ± 90% CI |\n|";
+  if (by_object) out << "---|";
+  out << "---|";
+  if (by_uncertainty) out << "---|";
+  if (by_target) out << "---:|";
+  out << "---:|---:|---|---:|---|\n";
+  for (const EpisodeGroup& g : groups) {
+    out << "|";
+    if (by_object) out << " " << g.key.object << " |";
+    out << " " << StrategyLabel(g.key.strategy, g.key.depth) << " |";
+    if (by_uncertainty) out << " " << g.key.uncertainty << " |";
+    if (by_target) out << " " << Target(g.key.target_success) << " |";
+    out << " " << g.success.successes << "/" << g.success.trials << " | " << Percent(g.success.rate)
+        << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
+        << MeanWithInterval(g.actions) << " |\n";
+  }
+  AppendFigure(out, suite, figures);
+}
+
+void RenderTiming(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<TimingRow> rows = SummarizeTiming(results);
+  out << "Milliseconds per measurement (median and 90th percentile, linear interpolation "
+         "between order statistics); the last column is the median over the median of the "
+         "same measure at depth 1 (the paper: ×10 at depth 2, ×60 at depth 3).\n\n";
+  out << "| object | measure | depth | n | median ms | p90 ms | median vs depth 1 |\n"
+         "|---|---|---:|---:|---:|---:|---:|\n";
+  for (const TimingRow& row : rows) {
+    std::string ratio = "";
+    for (const TimingRow& base : rows) {
+      if (base.object == row.object && base.measure == row.measure && base.depth == 1 &&
+          base.median_ms > 0.0) {
+        ratio = "×" + Fixed(row.median_ms / base.median_ms, 1);
+      }
+    }
+    out << "| " << row.object << " | " << row.measure << " | " << row.depth << " | " << row.count
+        << " | " << Fixed(row.median_ms, 2) << " | " << Fixed(row.p90_ms, 2) << " | " << ratio
+        << " |\n";
+  }
+}
+
+void RenderCalibration(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<CalibrationRow> rows = SummarizeCalibration(results);
+  out << "Final grasps aimed with a pose error drawn inside or outside each object's goal "
+         "region, then lifted in physics. A goal region is right when grasps inside it hold "
+         "(target: at least 95% lifted) and grasps outside it mostly do not.\n\n";
+  out << "| object | inside: lifted | rate | 90% CI | outside: lifted | rate | 90% CI |"
+         " inside ≥ 95% |\n"
+         "|---|---:|---:|---|---:|---:|---|---|\n";
+  const auto cells = [](const std::optional<ProportionInterval>& p) {
+    if (!p) return std::string("— | — | —");
+    return std::to_string(p->successes) + "/" + std::to_string(p->trials) + " | " +
+           Percent(p->rate) + " | " + Interval(*p);
+  };
+  for (const CalibrationRow& row : rows) {
+    const std::string meets =
+        !row.inside_lifted ? "—" : (row.inside_lifted->rate >= 0.95 ? "yes" : "**no**");
+    out << "| " << row.object << " | " << cells(row.inside_lifted) << " | "
+        << cells(row.outside_lifted) << " | " << meets << " |\n";
+  }
+}
+
+}  // namespace
+
+std::string_view SuiteName(Suite suite) {
+  for (const auto& [value, name] : kSuiteNames) {
+    if (value == suite) return name;
+  }
+  return "unknown";
+}
+
+Suite ParseSuite(std::string_view name) {
+  for (const auto& [value, known] : kSuiteNames) {
+    if (known == name) return value;
+  }
+  TACTEX_THROW("unknown suite \"" << name
+                                  << "\" (valid: fig4, fig5, fig6, timing, goal-calibration)");
+}
+
+bool IsEpisodeSuite(Suite suite) {
+  return suite == Suite::kFig4 || suite == Suite::kFig5 || suite == Suite::kFig6;
+}
+
+std::string SourceLine::ToString() const { return file.string() + ":" + std::to_string(line); }
+
+TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
+  const json root = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (root.is_discarded()) TACTEX_THROW(source.ToString() << ": not valid JSON");
+  if (!root.is_object()) TACTEX_THROW(source.ToString() << ": not a JSON object");
+  const LineReader reader(root, source);
+
+  TrialRecord record;
+  record.source = source;
+  const std::string suite = reader.String("suite");
+  try {
+    record.suite = ParseSuite(suite);
+  } catch (const Error& e) {
+    TACTEX_THROW(source.ToString() << ": " << e.what());
+  }
+  record.version = reader.Require("version").dump();
+  record.id = reader.String("trial.id");
+  record.index = reader.Integer("trial.index");
+  record.object = reader.String("trial.object");
+
+  // Episodes are grouped by all of these; the other suites carry them when they apply.
+  const bool episode = IsEpisodeSuite(record.suite);
+  if (episode || reader.Has("trial.strategy")) record.strategy = reader.String("trial.strategy");
+  if (episode || reader.Has("trial.depth"))
+    record.depth = static_cast<int>(reader.Integer("trial.depth"));
+  if (episode || reader.Has("trial.uncertainty")) {
+    record.uncertainty = reader.String("trial.uncertainty");
+  }
+  if (episode || reader.Has("trial.target_success")) {
+    record.target_success = reader.Number("trial.target_success");
+  }
+
+  switch (record.suite) {
+    case Suite::kFig4:
+    case Suite::kFig5:
+    case Suite::kFig6: {
+      record.success = reader.Bool("outcome.success");
+      record.in_goal = reader.Bool("outcome.in_goal");
+      record.lifted = reader.Bool("outcome.lifted");
+      const int64_t actions = reader.Integer("outcome.actions");
+      if (actions < 0)
+        TACTEX_THROW(source.ToString() << ": outcome.actions must be >= 0, got " << actions);
+      record.actions = static_cast<int>(actions);
+      break;
+    }
+    case Suite::kGoalCalibration:
+      record.inside = reader.Bool("inside");
+      // The grasp's outcome at the top level, or in an episode-style "outcome".
+      record.lifted = reader.Has("lifted") ? reader.Bool("lifted") : reader.Bool("outcome.lifted");
+      if (reader.Has("in_goal"))
+        record.in_goal = reader.Bool("in_goal");
+      else if (reader.Has("outcome.in_goal"))
+        record.in_goal = reader.Bool("outcome.in_goal");
+      break;
+    case Suite::kTiming: {
+      record.measure = reader.String("measure");
+      record.depth = static_cast<int>(reader.Has("depth") ? reader.Integer("depth")
+                                                          : reader.Integer("trial.depth"));
+      record.ms = reader.Number("ms");
+      if (record.ms < 0.0)
+        TACTEX_THROW(source.ToString() << ": ms must be >= 0, got " << record.ms);
+      break;
+    }
+  }
+
+  json stripped = root;
+  DropTimings(stripped);
+  record.fingerprint = stripped.dump();
+  return record;
+}
+
+ResultSet ReadResults(std::span<const std::filesystem::path> folders) {
+  namespace fs = std::filesystem;
+  if (folders.empty()) TACTEX_THROW("no results folders given");
+  ResultSet results;
+  std::map<std::pair<Suite, std::string>, size_t> seen;
+  for (const fs::path& folder : folders) {
+    std::error_code error;
+    if (!fs::is_directory(folder, error)) {
+      TACTEX_THROW(folder.string() << ": not a results folder (no such directory)");
+    }
+    std::vector<fs::path> files;
+    for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".jsonl") {
+        files.push_back(entry.path());
+      }
+    }
+    if (files.empty()) TACTEX_THROW(folder.string() << ": no *.jsonl results files in it");
+    std::sort(files.begin(), files.end());
+
+    for (const fs::path& file : files) {
+      std::ifstream in(file, std::ios::binary);
+      if (!in) TACTEX_THROW(file.string() << ": cannot be read");
+      std::stringstream buffer;
+      buffer << in.rdbuf();
+      const std::string text = buffer.str();
+      results.files.push_back(file);
+
+      size_t start = 0;
+      int line_number = 0;
+      while (start < text.size()) {
+        ++line_number;
+        const size_t end = text.find('\n', start);
+        const bool terminated = end != std::string::npos;
+        std::string_view line(text.data() + start, (terminated ? end : text.size()) - start);
+        start = terminated ? end + 1 : text.size();
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+        const SourceLine source{file, line_number};
+        // A run killed mid-write leaves a last line without its newline.
+        if (!terminated && json::parse(line, nullptr, false).is_discarded()) {
+          results.warnings.push_back(source.ToString() +
+                                     ": ignoring a torn last line (no newline, not valid JSON)");
+          continue;
+        }
+        TrialRecord record = ParseResultLine(line, source);
+        const auto key = std::make_pair(record.suite, record.id);
+        const auto it = seen.find(key);
+        if (it == seen.end()) {
+          seen.emplace(key, results.records.size());
+          results.records.push_back(std::move(record));
+          continue;
+        }
+        const TrialRecord& first = results.records[it->second];
+        if (first.fingerprint != record.fingerprint) {
+          TACTEX_THROW("conflicting duplicate of trial "
+                       << record.id << " of suite " << SuiteName(record.suite) << ": "
+                       << first.source.ToString() << " and " << source.ToString() << " disagree");
+        }
+        ++results.duplicates;
+      }
+    }
+  }
+
+  std::map<Suite, std::set<std::string>> versions;
+  for (const TrialRecord& record : results.records) versions[record.suite].insert(record.version);
+  for (const auto& [suite, names] : versions) {
+    if (names.size() < 2) continue;
+    std::string list;
+    for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
+    results.warnings.push_back("suite " + std::string(SuiteName(suite)) +
+                               " mixes results versions " + list);
+  }
+
+  std::sort(results.records.begin(), results.records.end(),
+            [](const TrialRecord& a, const TrialRecord& b) {
+              return std::tie(a.suite, a.index, a.id) < std::tie(b.suite, b.index, b.id);
+            });
+  return results;
+}
+
+int StrategyRank(std::string_view strategy) {
+  constexpr std::string_view kOrder[] = {"open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"};
+  for (int i = 0; i < 4; ++i) {
+    if (kOrder[i] == strategy) return i;
+  }
+  return 4;
+}
+
+std::string StrategyLabel(std::string_view strategy, int depth) {
+  if (strategy == "open-loop") return "Open-loop";
+  if (strategy == "rrg-goal") return "RRG-Goal";
+  if (strategy == "rrg-info") return "RRG-Info D=" + std::to_string(depth);
+  if (strategy == "rrg-info-entropy") return "RRG-Info-Entropy";
+  return std::string(strategy);
+}
+
+std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, Suite suite) {
+  std::map<GroupKey, std::vector<const TrialRecord*>> members;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != suite) continue;
+    members[GroupKey{record.suite, record.object, record.strategy, record.depth, record.uncertainty,
+                     record.target_success}]
+        .push_back(&record);
+  }
+  std::vector<EpisodeGroup> groups;
+  for (const auto& [key, records] : members) {
+    EpisodeGroup group;
+    group.key = key;
+    int successes = 0;
+    std::vector<double> actions;
+    for (const TrialRecord* record : records) {
+      successes += record->success ? 1 : 0;
+      group.in_goal += record->in_goal ? 1 : 0;
+      group.lifted += record->lifted ? 1 : 0;
+      actions.push_back(record->actions);
+    }
+    group.success = ClopperPearson(successes, static_cast<int>(records.size()));
+    group.actions = StudentTMean(actions);
+    groups.push_back(std::move(group));
+  }
+  std::sort(groups.begin(), groups.end(), [](const EpisodeGroup& a, const EpisodeGroup& b) {
+    const GroupKey& x = a.key;
+    const GroupKey& y = b.key;
+    return std::make_tuple(x.object, StrategyRank(x.strategy), x.strategy, x.depth, x.uncertainty,
+                           x.target_success) < std::make_tuple(y.object, StrategyRank(y.strategy),
+                                                               y.strategy, y.depth, y.uncertainty,
+                                                               y.target_success);
+  });
+  return groups;
+}
+
+std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results) {
+  // Per object: {inside, outside} × {lifted, trials}.
+  std::map<std::string, std::array<std::array<int, 2>, 2>> counts;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != Suite::kGoalCalibration) continue;
+    auto& cell = counts[record.object][record.inside ? 0 : 1];
+    cell[0] += record.lifted ? 1 : 0;
+    cell[1] += 1;
+  }
+  std::vector<CalibrationRow> rows;
+  for (const auto& [object, count] : counts) {
+    CalibrationRow row;
+    row.object = object;
+    if (count[0][1] > 0) row.inside_lifted = ClopperPearson(count[0][0], count[0][1]);
+    if (count[1][1] > 0) row.outside_lifted = ClopperPearson(count[1][0], count[1][1]);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<TimingRow> SummarizeTiming(const ResultSet& results) {
+  std::map<std::tuple<std::string, std::string, int>, std::vector<double>> samples;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != Suite::kTiming) continue;
+    samples[{record.object, record.measure, record.depth}].push_back(record.ms);
+  }
+  std::vector<TimingRow> rows;
+  for (const auto& [key, ms] : samples) {
+    rows.push_back(TimingRow{.object = std::get<0>(key),
+                             .measure = std::get<1>(key),
+                             .depth = std::get<2>(key),
+                             .count = static_cast<int>(ms.size()),
+                             .median_ms = Quantile(ms, 0.5),
+                             .p90_ms = Quantile(ms, 0.9)});
+  }
+  return rows;
+}
+
+std::vector<Suite> SuitesPresent(const ResultSet& results) {
+  std::set<Suite> present;
+  for (const TrialRecord& record : results.records) present.insert(record.suite);
+  return {present.begin(), present.end()};
+}
+
+std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
+                           std::string_view figures_note) {
+  std::ostringstream out;
+  out << "# tactex experiment report\n\n"
+      << results.records.size() << " trials from " << results.files.size() << " results files";
+  if (results.duplicates > 0) out << " (" << results.duplicates << " repeated lines dropped)";
+  out << ". Every interval is two-sided at 90%: success rates with the exact Clopper–Pearson "
+         "binomial interval, mean actions with the Student-t interval (both from Boost.Math). "
+         "See docs/report.md for how to read each table.\n";
+  if (!figures_note.empty()) out << "\nFigures: " << figures_note << "\n";
+  for (const std::string& warning : results.warnings) out << "\nWarning: " << warning << "\n";
+
+  for (Suite suite : SuitesPresent(results)) {
+    out << "\n## " << SuiteTitle(suite) << "\n\n";
+    switch (suite) {
+      case Suite::kFig4:
+      case Suite::kFig5:
+      case Suite::kFig6:
+        RenderEpisodeSuite(out, results, suite, figures);
+        break;
+      case Suite::kTiming:
+        RenderTiming(out, results);
+        break;
+      case Suite::kGoalCalibration:
+        RenderCalibration(out, results);
+        break;
+    }
+  }
+  out << "\n## Sources\n\n";
+  for (const std::filesystem::path& file : results.files) out << "- `" << file.string() << "`\n";
+  return out.str();
+}
+
+}  // namespace tactex::experiment

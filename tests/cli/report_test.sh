@@ -1,0 +1,179 @@
+#!/usr/bin/env bash
+# End-to-end checks of `tactex report` on synthetic results folders: report.md has the
+# expected table rows, the figures are drawn when gnuplot is installed, and bad results give
+# one line on stderr and exit 2. Run by ctest with TACTEX pointing at the binary.
+set -u
+TACTEX=${TACTEX:?set TACTEX to the tactex binary}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+passed=0
+failed=0
+skipped=0
+
+pass() { passed=$((passed + 1)); }
+fail() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# expect_error "what" "stderr substring" -- args...
+expect_error() {
+  local what=$1 needle=$2
+  shift 3
+  "$TACTEX" "$@" >"$work/out" 2>"$work/err"
+  local code=$?
+  local lines
+  lines=$(wc -l <"$work/err")
+  if [ "$code" -ne 2 ]; then fail "$what: exit $code, expected 2: $(cat "$work/err")"; return; fi
+  if [ "$lines" -ne 1 ]; then fail "$what: $lines lines on stderr: $(cat "$work/err")"; return; fi
+  if ! grep -qF -- "$needle" "$work/err"; then fail "$what: stderr lacks '$needle': $(cat "$work/err")"; return; fi
+  pass
+}
+
+# expect_row "what" FILE "row"
+expect_row() {
+  if grep -qF -- "$3" "$2"; then pass; else fail "$1: $2 lacks the row '$3'"; fi
+}
+
+# Synthetic results of every suite, in the format `tactex experiment` writes.
+make_results() {  # make_results DIR
+  mkdir -p "$1"
+  python3 - "$1" <<'EOF'
+import json, sys, os
+out = sys.argv[1]
+def trial(i, tid, obj, strategy, depth, unc, target):
+    return {"id": tid, "index": i, "object": obj, "strategy": strategy, "depth": depth,
+            "uncertainty": unc, "target_success": target}
+def episode(suite, i, tid, obj, strategy, depth, unc, target, success, actions):
+    return {"suite": suite, "version": 1, "trial": trial(i, tid, obj, strategy, depth, unc, target),
+            "object": obj, "strategy": strategy, "steps": [{"wrt": "grasp", "select_ms": 1.5, "update_ms": 2.0}],
+            "outcome": {"in_goal": success, "lifted": success, "success": success, "actions": actions},
+            "wall_ms": 10.0}
+lines = {"fig4": [], "fig5": [], "fig6": [], "timing": [], "goal-calibration": []}
+i = 0
+for suite, unc in (("fig4", "low"), ("fig5", "high")):
+    for obj in ("can", "power_drill", "box"):
+        for s, strategy in enumerate(("open-loop", "rrg-goal", "rrg-info")):
+            # successes out of 20: open-loop 10 (fig4) / 4 (fig5), rrg-goal 18, rrg-info 20
+            k = {"open-loop": 10 if suite == "fig4" else 4, "rrg-goal": 18, "rrg-info": 20}[strategy]
+            for t in range(20):
+                i += 1
+                lines[suite].append(episode(suite, i, f"{obj}/{strategy}/{t}", obj, strategy, 2, unc, 0.9,
+                                            t < k, 1 if strategy == "open-loop" else 2 + s + t % 2))
+for strategy, depth in (("rrg-goal", 1), ("rrg-info", 1), ("rrg-info", 2), ("rrg-info-entropy", 1)):
+    for target in (0.1, 0.5, 0.9):
+        k = int(round(20 * target * (0.8 if strategy == "rrg-goal" else 1.0)))
+        for t in range(20):
+            i += 1
+            lines["fig6"].append(episode("fig6", i, f"{strategy}{depth}/{target}/{t}", "power_drill", strategy,
+                                         depth, "high", target, t < k, 1 + int(8 * target) + (depth == 1) + t % 2))
+for depth, base in ((1, 40.0), (2, 400.0), (3, 2400.0)):
+    for t in range(10):
+        i += 1
+        lines["timing"].append({"suite": "timing", "version": 1,
+                                "trial": trial(i, f"select/{depth}/{t}", "power_drill", "rrg-info", depth, "high", 0.9),
+                                "measure": "select", "depth": depth, "ms": base + t})
+for obj in ("can", "box"):
+    for t in range(20):
+        i += 1
+        inside = t < 15
+        lines["goal-calibration"].append({"suite": "goal-calibration", "version": 1,
+            "trial": trial(i, f"{obj}/{t}", obj, "open-loop", 0, "high", 0.9),
+            "inside": inside, "lifted": (t != 0) if inside else (t == 19), "in_goal": inside})
+for suite, rows in lines.items():
+    with open(os.path.join(out, suite + ".jsonl"), "w") as f:
+        for row in rows:
+            f.write(json.dumps(row) + "\n")
+with open(os.path.join(out, "manifest.json"), "w") as f:
+    json.dump({"suites": list(lines)}, f)
+EOF
+}
+
+# --- a whole report ---
+make_results "$work/r1"
+if "$TACTEX" report "$work/r1" >"$work/out" 2>"$work/err"; then
+  pass
+else
+  fail "report: exit $?: $(cat "$work/err")"
+fi
+md="$work/r1/report/report.md"
+if [ -s "$md" ]; then pass; else fail "report: no $md"; fi
+# 10/20 → Clopper–Pearson 90% [30.2%, 69.8%]; 18/20 → [71.7%, 98.2%]; 20/20 → [86.1%, 100%].
+expect_row "fig4 open-loop" "$md" "| can | Open-loop | 10/20 | 50.0% | 30.2% – 69.8% | 10/20 | 1.00 ± 0.00 |"
+expect_row "fig4 rrg-goal" "$md" "| box | RRG-Goal | 18/20 | 90.0% | 71.7% – 98.2% | 18/20 | 3.50 ± 0.20 |"
+expect_row "fig5 rrg-info" "$md" "| power_drill | RRG-Info D=2 | 20/20 | 100.0% | 86.1% – 100.0% | 20/20 | 4.50 ± 0.20 |"
+expect_row "fig5 open-loop" "$md" "| can | Open-loop | 4/20 | 20.0% | 7.1% – 40.1% | 4/20 | 1.00 ± 0.00 |"
+expect_row "fig6" "$md" "| RRG-Info D=2 | 50% | 10/20 | 50.0% | 30.2% – 69.8% | 10/20 | 5.50 ± 0.20 |"
+expect_row "timing" "$md" "| power_drill | select | 2 | 10 | 404.50 | 408.10 | ×9.1 |"
+expect_row "calibration" "$md" "| can | 14/15 | 93.3% | 72.1% – 99.7% | 1/5 | 20.0% | 1.0% – 65.7% | **no** |"
+if grep -qF "report: 670 trials from 5 files" "$work/out"; then pass; else fail "report: summary line: $(cat "$work/out")"; fi
+
+if command -v gnuplot >/dev/null 2>&1; then
+  for f in fig4 fig5 fig6; do
+    if [ -s "$work/r1/report/$f.png" ] && head -c 4 "$work/r1/report/$f.png" | grep -q PNG; then
+      pass
+    elif [ -s "$work/r1/report/$f.svg" ]; then
+      pass
+    else
+      fail "report: no $f.png or $f.svg although gnuplot is installed"
+    fi
+    expect_row "$f in report.md" "$md" "![$f]($f."
+  done
+else
+  echo "SKIP: gnuplot is not installed; figures not checked"
+  skipped=$((skipped + 1))
+fi
+
+# --- merging two folders into --out, a repeated trial dropped, a torn last line skipped ---
+mkdir -p "$work/r2"
+head -n 3 "$work/r1/fig4.jsonl" >"$work/r2/fig4.jsonl"
+line=$(sed -n 4p "$work/r1/fig4.jsonl")
+printf '%s' "${line:0:40}" >>"$work/r2/fig4.jsonl"
+if "$TACTEX" report "$work/r1" "$work/r2" --out "$work/merged" --no-figures >"$work/out" 2>"$work/err" &&
+   grep -qF "(3 repeats dropped)" "$work/out" && grep -qF "torn last line" "$work/err" &&
+   [ -s "$work/merged/report.md" ] && [ ! -e "$work/merged/fig4.png" ] && [ -s "$work/merged/fig4.gp" ]; then
+  pass
+else
+  fail "report --out --no-figures: $(cat "$work/out" "$work/err")"
+fi
+expect_row "--no-figures note" "$work/merged/report.md" "Figures: not drawn (--no-figures)"
+
+# --- without gnuplot: report.md is written, the missing figures are an error ---
+make_results "$work/r3"
+# A PATH that holds nothing, so no gnuplot.
+env -i PATH=/nonexistent "$TACTEX" report "$work/r3" >"$work/out" 2>"$work/err"
+code=$?
+if [ "$code" -eq 2 ] && [ "$(wc -l <"$work/err")" -eq 1 ] && grep -qF "gnuplot not found" "$work/err" &&
+   grep -qF "Figures: skipped: gnuplot was not found" "$work/r3/report/report.md"; then
+  pass
+else
+  fail "no gnuplot on PATH: exit $code: $(cat "$work/err")"
+fi
+if env -i PATH=/nonexistent "$TACTEX" report "$work/r3" --no-figures >/dev/null 2>"$work/err"; then
+  pass
+else
+  fail "no gnuplot, --no-figures: $(cat "$work/err")"
+fi
+
+# --- bad results ---
+expect_error "missing folder" "no such directory" -- report "$work/nowhere"
+mkdir -p "$work/empty"
+expect_error "no jsonl" "no *.jsonl results files" -- report "$work/empty"
+# A usage error exits with CLI11's own non-zero status, as for every verb.
+"$TACTEX" report >/dev/null 2>"$work/err"
+code=$?
+if [ "$code" -ne 0 ] && [ "$code" -lt 128 ] && [ "$(wc -l <"$work/err")" -eq 1 ] && grep -qF "DIR is required" "$work/err"; then
+  pass
+else
+  fail "no folder: exit $code: $(cat "$work/err")"
+fi
+mkdir -p "$work/conflict"
+sed -n 1p "$work/r1/fig4.jsonl" | sed 's/"success": true/"success": false/' >"$work/conflict/fig4.jsonl"
+expect_error "conflicting duplicate" "conflicting duplicate of trial can/open-loop/0" -- report "$work/r1" "$work/conflict"
+mkdir -p "$work/missing"
+sed -n 1,2p "$work/r1/fig4.jsonl" >"$work/missing/fig4.jsonl"
+sed -n 3p "$work/r1/fig4.jsonl" | sed 's/"actions": [0-9]*//; s/, }/}/' >>"$work/missing/fig4.jsonl"
+expect_error "missing field" "fig4.jsonl:3: missing field outcome.actions" -- report "$work/missing"
+mkdir -p "$work/garbage"
+printf 'not json\n' >"$work/garbage/x.jsonl"
+expect_error "garbage line" "x.jsonl:1: not valid JSON" -- report "$work/garbage"
+
+echo "$passed passed, $failed failed, $skipped skipped"
+[ "$failed" -eq 0 ]

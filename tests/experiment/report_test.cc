@@ -1,0 +1,354 @@
+#include "tactex/experiment/report.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "experiment/results_fixture.h"
+#include "tactex/common/error.h"
+
+namespace tactex::experiment {
+namespace {
+
+using nlohmann::json;
+using testing::AppendLines;
+using testing::CalibrationLine;
+using testing::EpisodeLine;
+using testing::TempFolder;
+using testing::TimingLine;
+using testing::WriteText;
+
+// 10 open-loop trials of the can (9 successes, 1 action each), 10 RRG-Goal trials of the
+// can (all succeed; 2, 3, 2, 3, ... actions), 4 RRG-Info D=2 trials of the box (1 success).
+std::vector<json> Fig4Lines() {
+  std::vector<json> lines;
+  for (int i = 0; i < 10; ++i) {
+    lines.push_back(EpisodeLine("fig4", "can/open-loop/" + std::to_string(i), i, "can", "open-loop",
+                                2, i != 3, 1));
+  }
+  for (int i = 0; i < 10; ++i) {
+    lines.push_back(EpisodeLine("fig4", "can/rrg-goal/" + std::to_string(i), 10 + i, "can",
+                                "rrg-goal", 2, true, 2 + i % 2));
+  }
+  for (int i = 0; i < 4; ++i) {
+    lines.push_back(EpisodeLine("fig4", "box/rrg-info/" + std::to_string(i), 20 + i, "box",
+                                "rrg-info", 2, i == 0, 4));
+  }
+  return lines;
+}
+
+std::string ErrorOf(const std::vector<std::filesystem::path>& folders) {
+  try {
+    ReadResults(folders);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ReportTest, GroupsEpisodesByObjectAndStrategyInThePapersOrder) {
+  TempFolder tmp;
+  AppendLines(tmp.path() / "fig4.jsonl", Fig4Lines());
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  ASSERT_EQ(results.records.size(), 24u);
+  EXPECT_TRUE(results.warnings.empty());
+
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, Suite::kFig4);
+  ASSERT_EQ(groups.size(), 3u);
+  EXPECT_EQ(groups[0].key.object, "box");
+  EXPECT_EQ(groups[0].key.strategy, "rrg-info");
+  EXPECT_EQ(groups[0].success.successes, 1);
+  EXPECT_EQ(groups[0].success.trials, 4);
+  EXPECT_EQ(groups[1].key.object, "can");
+  EXPECT_EQ(groups[1].key.strategy, "open-loop");
+  EXPECT_EQ(groups[1].success.successes, 9);
+  EXPECT_EQ(groups[1].success.trials, 10);
+  EXPECT_NEAR(groups[1].success.lower, 0.605836697563, 1e-9);
+  EXPECT_EQ(groups[1].lifted, 9);
+  EXPECT_DOUBLE_EQ(groups[1].actions.mean, 1.0);
+  EXPECT_EQ(groups[2].key.strategy, "rrg-goal");
+  EXPECT_DOUBLE_EQ(groups[2].actions.mean, 2.5);
+  EXPECT_TRUE(SummarizeEpisodes(results, Suite::kFig5).empty());
+}
+
+TEST(ReportTest, SplitsGroupsByDepthAndTargetSuccess) {
+  TempFolder tmp;
+  std::vector<json> lines;
+  for (int i = 0; i < 6; ++i) {
+    const int depth = 1 + i % 2;
+    const double target = i < 4 ? 0.5 : 0.9;
+    lines.push_back(EpisodeLine("fig6", "t" + std::to_string(i), i, "power_drill", "rrg-info",
+                                depth, true, 3, 1.0, "high", target));
+  }
+  AppendLines(tmp.path() / "fig6.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(ReadResults(folders), Suite::kFig6);
+  ASSERT_EQ(groups.size(), 4u);
+  EXPECT_EQ(groups[0].key.depth, 1);
+  EXPECT_DOUBLE_EQ(groups[0].key.target_success, 0.5);
+  EXPECT_EQ(groups[0].success.trials, 2);
+  EXPECT_EQ(groups[1].key.depth, 1);
+  EXPECT_DOUBLE_EQ(groups[1].key.target_success, 0.9);
+  EXPECT_EQ(groups[1].success.trials, 1);
+  EXPECT_EQ(groups[2].key.depth, 2);
+}
+
+TEST(ReportTest, MergesFoldersAndDropsRepeatsThatDifferOnlyInTimings) {
+  TempFolder tmp;
+  const std::vector<json> lines = Fig4Lines();
+  AppendLines(tmp.Sub("shard1") / "fig4.jsonl", {lines.begin(), lines.begin() + 12});
+  std::vector<json> second(lines.begin() + 10, lines.end());
+  second[0]["wall_ms"] = 99.0;  // A rerun of trial 10: slower, same outcome.
+  second[0]["steps"][0]["select_ms"] = 42.0;
+  AppendLines(tmp.Sub("shard2") / "fig4.jsonl", second);
+  const std::vector<std::filesystem::path> folders = {tmp.path() / "shard1", tmp.path() / "shard2"};
+  const ResultSet results = ReadResults(folders);
+  EXPECT_EQ(results.records.size(), 24u);
+  EXPECT_EQ(results.duplicates, 2);
+  EXPECT_EQ(results.files.size(), 2u);
+}
+
+TEST(ReportTest, TheSameTrialIdInTwoSuitesIsTwoTrials) {
+  TempFolder tmp;
+  AppendLines(tmp.path() / "a.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1),
+               EpisodeLine("fig5", "can/0", 0, "can", "rrg-goal", 2, false, 3)});
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  EXPECT_EQ(results.records.size(), 2u);
+  EXPECT_EQ(results.duplicates, 0);
+}
+
+TEST(ReportTest, AConflictingDuplicateIsAnErrorNamingBothPlaces) {
+  TempFolder tmp;
+  AppendLines(tmp.Sub("a") / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1)});
+  AppendLines(tmp.Sub("b") / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1),
+               EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, false, 1)});
+  const std::string message = ErrorOf({tmp.path() / "a", tmp.path() / "b"});
+  EXPECT_NE(message.find("conflicting duplicate of trial can/0"), std::string::npos) << message;
+  EXPECT_NE(message.find((tmp.path() / "a" / "fig4.jsonl").string() + ":1"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find((tmp.path() / "b" / "fig4.jsonl").string() + ":2"), std::string::npos)
+      << message;
+}
+
+TEST(ReportTest, ATornLastLineIsSkippedWithAWarning) {
+  TempFolder tmp;
+  const std::string whole = EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1).dump();
+  const std::string torn = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1).dump();
+  WriteText(tmp.path() / "fig4.jsonl", whole + "\n" + torn.substr(0, torn.size() / 2));
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  ASSERT_EQ(results.records.size(), 1u);
+  EXPECT_EQ(results.records[0].id, "can/0");
+  ASSERT_EQ(results.warnings.size(), 1u);
+  EXPECT_NE(results.warnings[0].find("fig4.jsonl:2: ignoring a torn last line"), std::string::npos)
+      << results.warnings[0];
+}
+
+TEST(ReportTest, AWholeLastLineWithoutNewlineIsRead) {
+  TempFolder tmp;
+  WriteText(tmp.path() / "fig4.jsonl",
+            EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1).dump());
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  EXPECT_EQ(results.records.size(), 1u);
+  EXPECT_TRUE(results.warnings.empty());
+}
+
+TEST(ReportTest, AnUnparseableLineBeforeTheLastIsAnErrorWithFileAndLine) {
+  TempFolder tmp;
+  const std::string line = EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1).dump();
+  WriteText(tmp.path() / "fig4.jsonl", line + "\n{\"suite\": \"fig4\", \n" + line + "\n");
+  const std::string message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:2: not valid JSON"), std::string::npos) << message;
+  // A torn line that does end with a newline was not torn by a kill: also an error.
+  WriteText(tmp.path() / "fig4.jsonl", line + "\n{\"suite\": \"fig4\", \n");
+  EXPECT_NE(ErrorOf({tmp.path()}).find("fig4.jsonl:2: not valid JSON"), std::string::npos);
+}
+
+TEST(ReportTest, AMissingFieldIsAnErrorNamingTheFieldFileAndLine) {
+  TempFolder tmp;
+  json bad = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1);
+  bad["trial"].erase("depth");
+  AppendLines(tmp.path() / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1), bad});
+  const std::string message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:2: missing field trial.depth"), std::string::npos) << message;
+
+  json no_outcome = EpisodeLine("fig5", "can/0", 0, "can", "rrg-goal", 2, true, 1);
+  no_outcome["outcome"].erase("actions");
+  WriteText(tmp.path() / "fig4.jsonl", no_outcome.dump() + "\n");
+  EXPECT_NE(ErrorOf({tmp.path()}).find("fig4.jsonl:1: missing field outcome.actions"),
+            std::string::npos);
+
+  json no_inside = CalibrationLine("c0", 0, "can", true, true);
+  no_inside.erase("inside");
+  WriteText(tmp.path() / "fig4.jsonl", no_inside.dump() + "\n");
+  EXPECT_NE(ErrorOf({tmp.path()}).find("fig4.jsonl:1: missing field inside"), std::string::npos);
+}
+
+TEST(ReportTest, AFieldOfTheWrongTypeOrAnUnknownSuiteIsAnError) {
+  TempFolder tmp;
+  json bad = EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1);
+  bad["outcome"]["success"] = "yes";
+  WriteText(tmp.path() / "fig4.jsonl", bad.dump() + "\n");
+  std::string message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:1: outcome.success must be true or false, got \"yes\""),
+            std::string::npos)
+      << message;
+
+  json unknown = EpisodeLine("fig7", "can/0", 0, "can", "rrg-goal", 2, true, 1);
+  WriteText(tmp.path() / "fig4.jsonl", unknown.dump() + "\n");
+  message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:1: unknown suite \"fig7\""), std::string::npos) << message;
+
+  WriteText(tmp.path() / "fig4.jsonl", "[1, 2]\n");
+  EXPECT_NE(ErrorOf({tmp.path()}).find("fig4.jsonl:1: not a JSON object"), std::string::npos);
+}
+
+TEST(ReportTest, AFolderThatIsMissingOrHoldsNoResultsIsAnError) {
+  TempFolder tmp;
+  EXPECT_NE(ErrorOf({tmp.path() / "nowhere"}).find("no such directory"), std::string::npos);
+  WriteText(tmp.path() / "manifest.json", "{}\n");
+  EXPECT_NE(ErrorOf({tmp.path()}).find("no *.jsonl results files"), std::string::npos);
+}
+
+TEST(ReportTest, MixedVersionsInOneSuiteGiveAWarning) {
+  TempFolder tmp;
+  json newer = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1);
+  newer["version"] = 2;
+  AppendLines(tmp.path() / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1), newer});
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  ASSERT_EQ(results.warnings.size(), 1u);
+  EXPECT_EQ(results.warnings[0], "suite fig4 mixes results versions 1, 2");
+}
+
+TEST(ReportTest, CalibrationCountsLiftedGraspsInsideAndOutsideTheGoalRegion) {
+  TempFolder tmp;
+  std::vector<json> lines;
+  // can: inside 19 of 20 lifted, outside 2 of 5; box: inside only, 3 of 3.
+  for (int i = 0; i < 20; ++i)
+    lines.push_back(CalibrationLine("can/in/" + std::to_string(i), i, "can", true, i != 0));
+  for (int i = 0; i < 5; ++i)
+    lines.push_back(CalibrationLine("can/out/" + std::to_string(i), 20 + i, "can", false, i < 2));
+  for (int i = 0; i < 3; ++i)
+    lines.push_back(CalibrationLine("box/in/" + std::to_string(i), 30 + i, "box", true, true));
+  AppendLines(tmp.path() / "goal-calibration.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const std::vector<CalibrationRow> rows = SummarizeCalibration(ReadResults(folders));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].object, "box");
+  ASSERT_TRUE(rows[0].inside_lifted.has_value());
+  EXPECT_EQ(rows[0].inside_lifted->successes, 3);
+  EXPECT_FALSE(rows[0].outside_lifted.has_value());
+  EXPECT_EQ(rows[1].object, "can");
+  EXPECT_EQ(rows[1].inside_lifted->successes, 19);
+  EXPECT_EQ(rows[1].inside_lifted->trials, 20);
+  EXPECT_EQ(rows[1].outside_lifted->successes, 2);
+  EXPECT_EQ(rows[1].outside_lifted->trials, 5);
+}
+
+TEST(ReportTest, TimingGivesMedianAndP90PerMeasureAndDepth) {
+  TempFolder tmp;
+  std::vector<json> lines;
+  const double depth1[] = {10, 20, 30, 40};
+  const double depth2[] = {100, 300};
+  const auto add = [&lines](const std::string& measure, int depth, double ms) {
+    const int index = static_cast<int>(lines.size());
+    lines.push_back(TimingLine(measure + "/" + std::to_string(index), index, measure, depth, ms));
+  };
+  for (double ms : depth1) add("select", 1, ms);
+  for (double ms : depth2) add("select", 2, ms);
+  add("update_contact", 1, 5);
+  AppendLines(tmp.path() / "timing.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  const std::vector<TimingRow> rows = SummarizeTiming(results);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].measure, "select");
+  EXPECT_EQ(rows[0].depth, 1);
+  EXPECT_EQ(rows[0].count, 4);
+  EXPECT_DOUBLE_EQ(rows[0].median_ms, 25.0);
+  EXPECT_DOUBLE_EQ(rows[0].p90_ms, 37.0);
+  EXPECT_EQ(rows[1].depth, 2);
+  EXPECT_DOUBLE_EQ(rows[1].median_ms, 200.0);
+  EXPECT_EQ(rows[2].measure, "update_contact");
+
+  const std::string markdown = RenderMarkdown(results, {}, "");
+  EXPECT_NE(markdown.find("| power_drill | select | 2 | 2 | 200.00 | 280.00 | ×8.0 |"),
+            std::string::npos)
+      << markdown;
+}
+
+TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
+  TempFolder tmp;
+  AppendLines(tmp.path() / "fig4.jsonl", Fig4Lines());
+  std::vector<json> fig6;
+  for (int i = 0; i < 10; ++i) {
+    fig6.push_back(EpisodeLine("fig6", "d/" + std::to_string(i), i, "power_drill", "rrg-goal", 1,
+                               i < 5, 1 + i % 3, 1.0, "high", 0.5));
+  }
+  AppendLines(tmp.path() / "fig6.jsonl", fig6);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  const FigureFile figures[] = {{Suite::kFig4, "fig4.png"}};
+  const std::string markdown = RenderMarkdown(results, figures, "");
+
+  // Fig. 4: 9/10 → Clopper–Pearson 60.6% – 99.5%; constant actions → ± 0.00.
+  EXPECT_NE(
+      markdown.find("| can | Open-loop | 9/10 | 90.0% | 60.6% – 99.5% | 9/10 | 1.00 ± 0.00 |"),
+      std::string::npos)
+      << markdown;
+  // 1/4 at 90%: [0.0127, 0.7514] (the same bisection as statistics_test.cc).
+  EXPECT_NE(
+      markdown.find("| box | RRG-Info D=2 | 1/4 | 25.0% | 1.3% – 75.1% | 1/4 | 4.00 ± 0.00 |"),
+      std::string::npos)
+      << markdown;
+  // Actions 2, 3, 2, 3, ...: mean 2.5, s = 0.527, t(0.95, 9) = 1.833 → ± 0.31.
+  EXPECT_NE(
+      markdown.find("| can | RRG-Goal | 10/10 | 100.0% | 74.1% – 100.0% | 10/10 | 2.50 ± 0.31 |"),
+      std::string::npos)
+      << markdown;
+  // The glance table: one row per object, a column per strategy, "—" where none ran.
+  EXPECT_NE(markdown.find("| object | Open-loop | RRG-Goal | RRG-Info D=2 |\n"), std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("| box | — | — | 25.0% (1.3–75.1) |\n"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("| can | 90.0% (60.6–99.5) | 100.0% (74.1–100.0) | — |\n"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("![fig4](fig4.png)"), std::string::npos);
+  EXPECT_EQ(markdown.find("![fig6]"), std::string::npos);
+  // Fig. 6: one object, so no object column; the target is a column.
+  EXPECT_NE(markdown.find("10 episodes of power_drill, uncertainty high."), std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("| RRG-Goal | 50% | 5/10 | 50.0% | 22.2% – 77.8% | 5/10 |"),
+            std::string::npos)
+      << markdown;
+  EXPECT_EQ(markdown.find("## Timing"), std::string::npos);
+}
+
+TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent) {
+  TempFolder tmp;
+  std::vector<json> lines;
+  for (int i = 0; i < 10; ++i)
+    lines.push_back(CalibrationLine("cup/in/" + std::to_string(i), i, "cup", true, i < 9));
+  lines.push_back(CalibrationLine("cup/out/0", 10, "cup", false, false));
+  AppendLines(tmp.path() / "cal.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const std::string markdown = RenderMarkdown(ReadResults(folders), {}, "skipped: test");
+  EXPECT_NE(
+      markdown.find("| cup | 9/10 | 90.0% | 60.6% – 99.5% | 0/1 | 0.0% | 0.0% – 95.0% | **no** |"),
+      std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("Figures: skipped: test"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tactex::experiment

@@ -1,0 +1,106 @@
+#pragma once
+
+// Synthetic results folders for the report tests: lines in the format `tactex experiment`
+// writes (one JSON object per line, "suite", "version", "trial", and the suite's fields).
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace tactex::experiment::testing {
+
+/// A fresh, empty folder under the system's temporary directory, removed with the object.
+class TempFolder {
+ public:
+  TempFolder() {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            ("tactex_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+             std::to_string(::getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path Sub(const std::string& name) const {
+    std::filesystem::create_directories(path_ / name);
+    return path_ / name;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline nlohmann::json Trial(const std::string& id, int index, const std::string& object,
+                            const std::string& strategy, int depth, const std::string& uncertainty,
+                            double target_success) {
+  return {{"id", id},
+          {"index", index},
+          {"object", object},
+          {"strategy", strategy},
+          {"depth", depth},
+          {"uncertainty", uncertainty},
+          {"target_success", target_success}};
+}
+
+/// One episode line as `experiment::ToJson(EpisodeResult)` plus "suite" and "trial".
+inline nlohmann::json EpisodeLine(const std::string& suite, const std::string& id, int index,
+                                  const std::string& object, const std::string& strategy, int depth,
+                                  bool success, int actions, double wall_ms = 12.5,
+                                  const std::string& uncertainty = "low",
+                                  double target_success = 0.9) {
+  return {{"suite", suite},
+          {"version", 1},
+          {"trial", Trial(id, index, object, strategy, depth, uncertainty, target_success)},
+          {"object", object},
+          {"strategy", strategy},
+          {"depth", depth},
+          {"seed", 1000 + index},
+          {"steps", {{{"wrt", "grasp"}, {"select_ms", wall_ms / 2}, {"update_ms", 1.0}}}},
+          {"outcome",
+           {{"in_goal", success}, {"lifted", success}, {"success", success}, {"actions", actions}}},
+          {"wall_ms", wall_ms}};
+}
+
+inline nlohmann::json CalibrationLine(const std::string& id, int index, const std::string& object,
+                                      bool inside, bool lifted) {
+  return {{"suite", "goal-calibration"},
+          {"version", 1},
+          {"trial", Trial(id, index, object, "open-loop", 0, "high", 0.9)},
+          {"inside", inside},
+          {"lifted", lifted},
+          {"in_goal", inside}};
+}
+
+inline nlohmann::json TimingLine(const std::string& id, int index, const std::string& measure,
+                                 int depth, double ms) {
+  return {{"suite", "timing"},
+          {"version", 1},
+          {"trial", Trial(id, index, "power_drill", "rrg-info", depth, "high", 0.9)},
+          {"measure", measure},
+          {"depth", depth},
+          {"ms", ms}};
+}
+
+/// Writes `text` to `path` as it is (the caller chooses the newlines).
+inline void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+/// Appends each line with its newline.
+inline void AppendLines(const std::filesystem::path& path,
+                        const std::vector<nlohmann::json>& lines) {
+  std::ofstream out(path, std::ios::binary | std::ios::app);
+  for (const nlohmann::json& line : lines) out << line.dump() << "\n";
+}
+
+}  // namespace tactex::experiment::testing
