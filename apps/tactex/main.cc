@@ -93,9 +93,17 @@ int main(int argc, char** argv) {
   report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
       ->required();
   report_cmd->add_option("--out", report.out_dir,
-                         "Where to write report.md and the figures (default: DIR/report)");
+                         "Where to write report.md and the figures (default: the first DIR's "
+                         "report/)");
   report_cmd->add_flag("--no-figures", report.no_figures,
                        "Do not run gnuplot; write report.md and the figures' scripts and data");
+  report_cmd->footer(
+      "\nA trial read twice (a resumed run, overlapping shards) counts once. Without gnuplot\n"
+      "report.md is still written, and the exit status is 2 unless --no-figures is given.\n"
+      "See docs/report.md for how to read the tables and figures.\n\n"
+      "Examples:\n"
+      "  tactex report results/\n"
+      "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
 
   try {
     app.parse(argc, argv);

@@ -43,7 +43,7 @@ int RunReport(const ReportOptions& options) {
   const fs::path out_dir = options.out_dir.value_or(options.folders.front() / "report");
   std::error_code error;
   fs::create_directories(out_dir, error);
-  if (error || !fs::is_directory(out_dir)) {
+  if (error || !fs::is_directory(out_dir, error)) {
     TACTEX_THROW("--out " << out_dir.string() << ": cannot create the folder"
                           << (error ? " (" + error.message() + ")" : ""));
   }

@@ -264,7 +264,10 @@ std::optional<fs::path> FindGnuplot() {
   while (std::getline(entries, entry, ':')) {
     if (entry.empty()) continue;
     const fs::path candidate = fs::path(entry) / "gnuplot";
-    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate)) return candidate;
+    std::error_code error;
+    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate, error)) {
+      return candidate;
+    }
   }
   return std::nullopt;
 }
@@ -310,7 +313,9 @@ std::vector<FigureFile> RunGnuplot(const fs::path& gnuplot,
     bool drawn = false;
     for (const char* extension : {".png", ".svg"}) {
       const std::string file = figure.stem + extension;
-      if (fs::is_regular_file(out_dir / file) && fs::file_size(out_dir / file) > 0) {
+      std::error_code error;
+      if (fs::is_regular_file(out_dir / file, error) && fs::file_size(out_dir / file, error) > 0 &&
+          !error) {
         figures.push_back(FigureFile{figure.suite, file});
         drawn = true;
         break;

@@ -112,6 +112,16 @@ void DropTimings(json& node) {
   }
 }
 
+// A name in a Markdown table cell: a '|' would end the cell.
+std::string Cell(std::string_view text) {
+  std::string cell;
+  for (char c : text) {
+    if (c == '|') cell += '\\';
+    cell += c;
+  }
+  return cell;
+}
+
 std::string Percent(double fraction) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * fraction);
@@ -187,7 +197,7 @@ void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& grou
   std::sort(columns.begin(), columns.end());
   out << "Success rate (90% CI) at a glance:\n\n| object |";
   for (const Column& c : columns) {
-    out << " " << StrategyLabel(std::get<1>(c), std::get<2>(c));
+    out << " " << Cell(StrategyLabel(std::get<1>(c), std::get<2>(c)));
     if (by_uncertainty) out << ", " << std::get<3>(c);
     if (by_target) out << ", target " << Target(std::get<4>(c));
     out << " |";
@@ -196,7 +206,7 @@ void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& grou
   for (size_t i = 0; i < columns.size(); ++i) out << "---:|";
   out << "\n";
   for (const std::string& object : objects) {
-    out << "| " << object << " |";
+    out << "| " << Cell(object) << " |";
     for (const Column& c : columns) {
       const auto it = cells.find({object, c});
       if (it == cells.end()) {
@@ -229,7 +239,19 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
   if (!by_uncertainty) out << ", uncertainty " << groups.front().key.uncertainty;
   if (!by_target) out << ", target success " << Target(groups.front().key.target_success);
   out << ". Success is the paper's criterion (the final grasp ended in the goal region); "
-         "lifted is reported beside it.\n\n";
+         "lifted is reported beside it.";
+  double wall_ms = 0.0;
+  int timed = 0;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != suite || !record.wall_ms) continue;
+    wall_ms += *record.wall_ms;
+    ++timed;
+  }
+  if (timed > 0) {
+    out << " An episode took " << Fixed(wall_ms / timed / 1000.0, 2) << " s on average, "
+        << Fixed(wall_ms / 3.6e6, 2) << " h of worker time in all.";
+  }
+  out << "\n\n";
 
   if (suite != Suite::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
 
@@ -246,9 +268,9 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
   out << "---:|---:|---|---:|---|\n";
   for (const EpisodeGroup& g : groups) {
     out << "|";
-    if (by_object) out << " " << g.key.object << " |";
-    out << " " << StrategyLabel(g.key.strategy, g.key.depth) << " |";
-    if (by_uncertainty) out << " " << g.key.uncertainty << " |";
+    if (by_object) out << " " << Cell(g.key.object) << " |";
+    out << " " << Cell(StrategyLabel(g.key.strategy, g.key.depth)) << " |";
+    if (by_uncertainty) out << " " << Cell(g.key.uncertainty) << " |";
     if (by_target) out << " " << Target(g.key.target_success) << " |";
     out << " " << g.success.successes << "/" << g.success.trials << " | " << Percent(g.success.rate)
         << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
@@ -272,9 +294,9 @@ void RenderTiming(std::ostringstream& out, const ResultSet& results) {
         ratio = "×" + Fixed(row.median_ms / base.median_ms, 1);
       }
     }
-    out << "| " << row.object << " | " << row.measure << " | " << row.depth << " | " << row.count
-        << " | " << Fixed(row.median_ms, 2) << " | " << Fixed(row.p90_ms, 2) << " | " << ratio
-        << " |\n";
+    out << "| " << Cell(row.object) << " | " << Cell(row.measure) << " | "
+        << (row.depth > 0 ? std::to_string(row.depth) : "—") << " | " << row.count << " | "
+        << Fixed(row.median_ms, 2) << " | " << Fixed(row.p90_ms, 2) << " | " << ratio << " |\n";
   }
 }
 
@@ -294,9 +316,32 @@ void RenderCalibration(std::ostringstream& out, const ResultSet& results) {
   for (const CalibrationRow& row : rows) {
     const std::string meets =
         !row.inside_lifted ? "—" : (row.inside_lifted->rate >= 0.95 ? "yes" : "**no**");
-    out << "| " << row.object << " | " << cells(row.inside_lifted) << " | "
+    out << "| " << Cell(row.object) << " | " << cells(row.inside_lifted) << " | "
         << cells(row.outside_lifted) << " | " << meets << " |\n";
   }
+}
+
+// A folder's manifest.json, shown in the report's sources; its schema is the runner's, so
+// only its top-level strings, numbers and booleans are taken, and a bad one is a warning.
+void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
+  const std::filesystem::path path = folder / "manifest.json";
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return;
+  std::ifstream in(path, std::ios::binary);
+  const json manifest = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!manifest.is_object()) {
+    results.warnings.push_back(path.string() + ": not a JSON object; not shown");
+    return;
+  }
+  Manifest shown{path, {}};
+  for (const auto& [key, value] : manifest.items()) {
+    if (value.is_string()) {
+      shown.fields.emplace_back(key, value.get<std::string>());
+    } else if (value.is_number() || value.is_boolean()) {
+      shown.fields.emplace_back(key, value.dump());
+    }
+  }
+  results.manifests.push_back(std::move(shown));
 }
 
 }  // namespace
@@ -364,6 +409,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
       if (actions < 0)
         TACTEX_THROW(source.ToString() << ": outcome.actions must be >= 0, got " << actions);
       record.actions = static_cast<int>(actions);
+      if (reader.Has("wall_ms")) record.wall_ms = reader.Number("wall_ms");
       break;
     }
     case Suite::kGoalCalibration:
@@ -377,8 +423,8 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
       break;
     case Suite::kTiming: {
       record.measure = reader.String("measure");
-      record.depth = static_cast<int>(reader.Has("depth") ? reader.Integer("depth")
-                                                          : reader.Integer("trial.depth"));
+      // Per-update measures need no depth; a missing one is shown as "—".
+      if (reader.Has("depth")) record.depth = static_cast<int>(reader.Integer("depth"));
       record.ms = reader.Number("ms");
       if (record.ms < 0.0)
         TACTEX_THROW(source.ToString() << ": ms must be >= 0, got " << record.ms);
@@ -403,11 +449,14 @@ ResultSet ReadResults(std::span<const std::filesystem::path> folders) {
       TACTEX_THROW(folder.string() << ": not a results folder (no such directory)");
     }
     std::vector<fs::path> files;
-    for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".jsonl") {
+    fs::directory_iterator entries(folder, error);
+    if (error) TACTEX_THROW(folder.string() << ": cannot be listed (" << error.message() << ")");
+    for (const fs::directory_entry& entry : entries) {
+      if (entry.path().extension() == ".jsonl" && entry.is_regular_file(error)) {
         files.push_back(entry.path());
       }
     }
+    ReadManifest(folder, results);
     if (files.empty()) TACTEX_THROW(folder.string() << ": no *.jsonl results files in it");
     std::sort(files.begin(), files.end());
 
@@ -597,6 +646,14 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
   }
   out << "\n## Sources\n\n";
   for (const std::filesystem::path& file : results.files) out << "- `" << file.string() << "`\n";
+  for (const Manifest& manifest : results.manifests) {
+    out << "- `" << manifest.path.string() << "`";
+    for (size_t i = 0; i < manifest.fields.size(); ++i) {
+      out << (i == 0 ? ": " : ", ") << manifest.fields[i].first << " = `"
+          << manifest.fields[i].second << "`";
+    }
+    out << "\n";
+  }
   return out.str();
 }
 

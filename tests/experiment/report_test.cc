@@ -267,11 +267,15 @@ TEST(ReportTest, TimingGivesMedianAndP90PerMeasureAndDepth) {
   for (double ms : depth1) add("select", 1, ms);
   for (double ms : depth2) add("select", 2, ms);
   add("update_contact", 1, 5);
+  json no_depth = TimingLine("u/none", 99, "update_no_contact", 1, 3);
+  no_depth.erase("depth");
+  no_depth["trial"].erase("depth");
+  lines.push_back(no_depth);
   AppendLines(tmp.path() / "timing.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
   const ResultSet results = ReadResults(folders);
   const std::vector<TimingRow> rows = SummarizeTiming(results);
-  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].measure, "select");
   EXPECT_EQ(rows[0].depth, 1);
   EXPECT_EQ(rows[0].count, 4);
@@ -280,9 +284,14 @@ TEST(ReportTest, TimingGivesMedianAndP90PerMeasureAndDepth) {
   EXPECT_EQ(rows[1].depth, 2);
   EXPECT_DOUBLE_EQ(rows[1].median_ms, 200.0);
   EXPECT_EQ(rows[2].measure, "update_contact");
+  EXPECT_EQ(rows[3].measure, "update_no_contact");
+  EXPECT_EQ(rows[3].depth, 0);
 
   const std::string markdown = RenderMarkdown(results, {}, "");
   EXPECT_NE(markdown.find("| power_drill | select | 2 | 2 | 200.00 | 280.00 | ×8.0 |"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("| power_drill | update_no_contact | — | 1 | 3.00 | 3.00 |  |"),
             std::string::npos)
       << markdown;
 }
@@ -296,6 +305,8 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
                                i < 5, 1 + i % 3, 1.0, "high", 0.5));
   }
   AppendLines(tmp.path() / "fig6.jsonl", fig6);
+  WriteText(tmp.path() / "manifest.json",
+            R"({"command": "tactex experiment --suite fig4", "trials": 10, "objects": ["can"]})");
   const std::vector<std::filesystem::path> folders = {tmp.path()};
   const ResultSet results = ReadResults(folders);
   const FigureFile figures[] = {{Suite::kFig4, "fig4.png"}};
@@ -332,6 +343,25 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
             std::string::npos)
       << markdown;
   EXPECT_EQ(markdown.find("## Timing"), std::string::npos);
+  // 24 episodes of 12.5 ms each.
+  EXPECT_NE(markdown.find("An episode took 0.01 s on average"), std::string::npos) << markdown;
+  // The manifest's scalars are shown with the sources, its lists are not.
+  EXPECT_NE(markdown.find("manifest.json`: command = `tactex experiment --suite fig4`, trials = "
+                          "`10`\n"),
+            std::string::npos)
+      << markdown;
+}
+
+TEST(ReportTest, AMalformedManifestIsAWarningNotAnError) {
+  TempFolder tmp;
+  AppendLines(tmp.path() / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1)});
+  WriteText(tmp.path() / "manifest.json", "{\"command\": ");
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResults(folders);
+  EXPECT_EQ(results.records.size(), 1u);
+  ASSERT_EQ(results.warnings.size(), 1u);
+  EXPECT_NE(results.warnings[0].find("manifest.json: not a JSON object"), std::string::npos);
 }
 
 TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent) {

@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tactex/experiment/statistics.h"
@@ -51,13 +52,14 @@ struct TrialRecord {
   bool in_goal = false;
   bool lifted = false;
   int actions = 0;
+  std::optional<double> wall_ms;  ///< The episode's "wall_ms", when it has one.
 
   // goal-calibration: whether the aim error was drawn inside the goal region; "lifted"
   // and "in_goal" above are the grasp's outcome.
   bool inside = false;
 
   // timing: "measure" ("select", "update_contact", "update_no_contact", ...), the search
-  // depth it was measured at, and the time.
+  // depth it was measured at (top-level "depth", else trial.depth, else 0), and the time.
   std::string measure;
   double ms = 0.0;
 
@@ -71,12 +73,20 @@ struct TrialRecord {
 /// its suite needs, or holds a field of the wrong type or an unknown suite.
 TrialRecord ParseResultLine(std::string_view line, const SourceLine& source);
 
+/// A results folder's manifest.json, as far as the report shows it: its top-level
+/// strings, numbers and booleans (the runner's command, seed, machine, ...).
+struct Manifest {
+  std::filesystem::path path;
+  std::vector<std::pair<std::string, std::string>> fields;
+};
+
 /// Every trial of some results folders, merged.
 struct ResultSet {
   std::vector<TrialRecord> records;          ///< Sorted by suite, then trial index, then id.
   std::vector<std::filesystem::path> files;  ///< The `.jsonl` files read, in order.
   int duplicates = 0;                        ///< Identical repeated lines dropped.
   std::vector<std::string> warnings;         ///< One line each: torn last lines, mixed versions.
+  std::vector<Manifest> manifests;           ///< The folders' manifest.json files, when present.
 };
 
 /// Reads every `*.jsonl` directly inside each folder (files in name order, folders in the
@@ -84,7 +94,8 @@ struct ResultSet {
 /// agrees with the first up to timings is dropped and counted; a repeat that disagrees is
 /// an error naming both places. A last line without a trailing newline that does not parse
 /// (a run killed mid-write) is skipped with a warning; any other bad line is an error.
-/// Blank lines are skipped. `manifest.json` and other files are not read.
+/// Blank lines are skipped. A folder's `manifest.json` is read for the report's sources
+/// (a malformed one is a warning); other files are not read.
 /// @throws tactex::Error for a missing folder, a folder without `.jsonl` files, a bad
 /// line (with file:line) or a conflicting duplicate.
 ResultSet ReadResults(std::span<const std::filesystem::path> folders);
