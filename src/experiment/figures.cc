@@ -210,7 +210,7 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
     plot << "\"fig6.dat\" index " << index << " using 2:5:3:4:6:7 with xyerrorlines title "
          << Quoted(title) << " lc rgb \""
          << kColours[std::min<size_t>(static_cast<size_t>(index) + 1, std::size(kColours) - 1)]
-         << "\" lw 2 pt " << 5 + 2 * (index % 4) << " ps 1.2";
+         << "\" lw 2 pt " << 5 + 2 * (index % 5) << " ps 1.2";
     ++index;
   }
 
@@ -219,7 +219,7 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
   std::ostringstream script;
   script << "# Written by `tactex report`: the paper's Fig. 6. Rerun with `gnuplot fig6.gp` "
             "inside this folder.\n"
-         << TerminalPreamble("fig6", 900, 620) << "set title "
+         << TerminalPreamble("fig6", 1000, 620) << "set title "
          << Quoted("Fig. 6: actions against success as the target success varies (" + subject +
                    "), 90% bounds")
          << "\n"
@@ -229,7 +229,7 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
          << "set xtics 0,10,100\n"
          << "set yrange [0:*]\n"
          << "set grid lc rgb \"#dddddd\"\n"
-         << "set key top left\n"
+         << "set key outside right top vertical\n"
          << "set bars 0.5\n"
          << "plot " << plot.str() << "\n";
 
