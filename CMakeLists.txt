@@ -68,10 +68,10 @@ set(TACTEX_SOURCES
   # io
   src/io/json.cc
   # experiment
-  src/experiment/episode.cc
   src/experiment/statistics.cc
   src/experiment/report.cc
   src/experiment/figures.cc
+  src/experiment/episode.cc
 )
 
 add_library(tactex ${TACTEX_SOURCES})

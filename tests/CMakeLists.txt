@@ -43,10 +43,10 @@ tactex_add_test_binary(tactex_planning_tests
   planning/diagnostics_test.cc
 )
 tactex_add_test_binary(tactex_experiment_tests
-  experiment/episode_test.cc
   experiment/statistics_test.cc
   experiment/report_test.cc
   experiment/figures_test.cc
+  experiment/episode_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
@@ -58,11 +58,12 @@ tactex_add_test_binary(tactex_world_tests
   io/json_test.cc
 )
 
-# The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
-add_test(NAME cli_tests
-  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
-          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
 # `tactex report` on synthetic results folders: tables, figures, and bad results.
 add_test(NAME cli_report_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh)
+
+# The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
+add_test(NAME cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)

@@ -21,7 +21,6 @@ int main(int argc, char** argv) {
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
-      "  tactex report results/\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
@@ -74,16 +73,6 @@ int main(int argc, char** argv) {
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
 
-  cli::DiagnoseOptions diagnose;
-  CLI::App* diagnose_cmd = app.add_subcommand(
-      "diagnose",
-      "Report whether the goal WRT alone tells every pose outside the goal set from the true\n"
-      "one (the paper's condition (1)), along which axes it fails, and which WRTs repair it");
-  diagnose_cmd->add_option("--object", diagnose.object, "Object name (see `tactex objects`)")
-      ->required();
-  diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
-  diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
-
   cli::ReportOptions report;
   CLI::App* report_cmd = app.add_subcommand(
       "report",
@@ -105,6 +94,16 @@ int main(int argc, char** argv) {
       "  tactex report results/\n"
       "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
 
+  cli::DiagnoseOptions diagnose;
+  CLI::App* diagnose_cmd = app.add_subcommand(
+      "diagnose",
+      "Report whether the goal WRT alone tells every pose outside the goal set from the true\n"
+      "one (the paper's condition (1)), along which axes it fails, and which WRTs repair it");
+  diagnose_cmd->add_option("--object", diagnose.object, "Object name (see `tactex objects`)")
+      ->required();
+  diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
+  diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -124,8 +123,8 @@ int main(int argc, char** argv) {
       return cli::RunSimulate(simulate);
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
-    if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
     if (*report_cmd) return cli::RunReport(report);
+    if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

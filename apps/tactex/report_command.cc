@@ -12,6 +12,7 @@ namespace tactex::cli {
 namespace {
 
 namespace fs = std::filesystem;
+namespace report = experiment::report;
 
 // Through a temporary file renamed into place, so a reader never sees half a report.
 void WriteAtomically(const fs::path& path, const std::string& text) {
@@ -30,7 +31,7 @@ void WriteAtomically(const fs::path& path, const std::string& text) {
 }  // namespace
 
 int RunReport(const ReportOptions& options) {
-  const experiment::ResultSet results = experiment::ReadResults(options.folders);
+  const report::ResultSet results = report::ReadResultFolders(options.folders);
   for (const std::string& warning : results.warnings) {
     std::cerr << "tactex: warning: " << warning << "\n";
   }
@@ -48,23 +49,22 @@ int RunReport(const ReportOptions& options) {
                           << (error ? " (" + error.message() + ")" : ""));
   }
 
-  const std::vector<experiment::FigureScript> scripts =
-      experiment::WriteFigureScripts(results, out_dir);
-  std::vector<experiment::FigureFile> figures;
+  const std::vector<report::FigureScript> scripts = report::WriteFigureScripts(results, out_dir);
+  std::vector<report::FigureFile> figures;
   std::string note;     // Why figures are missing, for report.md.
   std::string failure;  // The one-line error, when the figures could not be drawn.
   if (scripts.empty()) {
     // No Fig. 4-6 suite in these results: tables only.
   } else if (options.no_figures) {
     note = "not drawn (--no-figures); the gnuplot scripts and data are beside this file";
-  } else if (const std::optional<fs::path> gnuplot = experiment::FindGnuplot(); !gnuplot) {
+  } else if (const std::optional<fs::path> gnuplot = report::FindGnuplot(); !gnuplot) {
     note = "skipped: gnuplot was not found; the scripts and data are beside this file";
     failure = "gnuplot not found on PATH, so " + (out_dir / "report.md").string() +
               " has no figures; install gnuplot-nox (scripts/install-deps.sh) or pass "
               "--no-figures";
   } else {
     try {
-      figures = experiment::RunGnuplot(*gnuplot, scripts, out_dir);
+      figures = report::RunGnuplot(*gnuplot, scripts, out_dir);
     } catch (const Error& e) {
       note = std::string("skipped: ") + e.what();
       failure = std::string(e.what()) + "; " + (out_dir / "report.md").string() +
@@ -72,12 +72,12 @@ int RunReport(const ReportOptions& options) {
     }
   }
 
-  WriteAtomically(out_dir / "report.md", experiment::RenderMarkdown(results, figures, note));
+  WriteAtomically(out_dir / "report.md", report::RenderMarkdown(results, figures, note));
   std::cout << "report: " << results.records.size() << " trials from " << results.files.size()
             << " files";
   if (results.duplicates > 0) std::cout << " (" << results.duplicates << " repeats dropped)";
   std::cout << " -> " << (out_dir / "report.md").string();
-  for (const experiment::FigureFile& figure : figures) std::cout << ", " << figure.file;
+  for (const report::FigureFile& figure : figures) std::cout << ", " << figure.file;
   std::cout << "\n";
   if (!failure.empty()) {
     std::cerr << "tactex: error: " << failure << "\n";

@@ -16,7 +16,7 @@
 
 #include "tactex/common/error.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -76,7 +76,7 @@ std::string SeriesTitle(const Series& series, bool with_uncertainty, bool with_t
   return title;
 }
 
-FigureScript WriteBars(const ResultSet& results, Suite suite, const fs::path& out_dir) {
+FigureScript WriteBars(const ResultSet& results, SuiteKind suite, const fs::path& out_dir) {
   const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
   std::vector<std::string> objects;
   std::vector<Series> series;
@@ -134,10 +134,10 @@ FigureScript WriteBars(const ResultSet& results, Suite suite, const fs::path& ou
     uncertainty += " uncertainty";
   if (mixed_uncertainty) uncertainty = "the uncertainties in the key";
   std::ostringstream script;
-  script << "# Written by `tactex report`: the paper's Fig. " << (suite == Suite::kFig4 ? 4 : 5)
+  script << "# Written by `tactex report`: the paper's Fig. " << (suite == SuiteKind::kFig4 ? 4 : 5)
          << ". Rerun with `gnuplot " << stem << ".gp` inside this folder.\n"
          << TerminalPreamble(stem, 1200, 520) << "set title "
-         << Quoted(std::string("Fig. ") + (suite == Suite::kFig4 ? "4" : "5") +
+         << Quoted(std::string("Fig. ") + (suite == SuiteKind::kFig4 ? "4" : "5") +
                    ": successful grasps at " + uncertainty + ", with 90% Clopper-Pearson bounds")
          << "\n"
          << "set ylabel \"successful grasps (%)\"\n"
@@ -170,7 +170,7 @@ FigureScript WriteBars(const ResultSet& results, Suite suite, const fs::path& ou
 }
 
 FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
-  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, Suite::kFig6);
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, SuiteKind::kFig6);
   // One line per strategy (and object and uncertainty, should those vary), its points
   // ordered by target success.
   std::map<std::tuple<int, std::string, int, std::string, std::string>,
@@ -233,7 +233,7 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
          << "set bars 0.5\n"
          << "plot " << plot.str() << "\n";
 
-  FigureScript figure{Suite::kFig6, out_dir / "fig6.gp", out_dir / "fig6.dat", "fig6"};
+  FigureScript figure{SuiteKind::kFig6, out_dir / "fig6.gp", out_dir / "fig6.dat", "fig6"};
   WriteFile(figure.data, data.str());
   WriteFile(figure.script, script.str());
   return figure;
@@ -243,15 +243,15 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
 
 std::vector<FigureScript> WriteFigureScripts(const ResultSet& results, const fs::path& out_dir) {
   std::vector<FigureScript> scripts;
-  for (Suite suite : SuitesPresent(results)) {
+  for (SuiteKind suite : SuitesPresent(results)) {
     if (!IsEpisodeSuite(suite)) continue;
     const std::string stem(SuiteName(suite));
     for (const char* extension : {".png", ".svg"}) {
       std::error_code ignored;
       fs::remove(out_dir / (stem + extension), ignored);
     }
-    scripts.push_back(suite == Suite::kFig6 ? WriteTradeOff(results, out_dir)
-                                            : WriteBars(results, suite, out_dir));
+    scripts.push_back(suite == SuiteKind::kFig6 ? WriteTradeOff(results, out_dir)
+                                                : WriteBars(results, suite, out_dir));
   }
   return scripts;
 }
@@ -328,4 +328,4 @@ std::vector<FigureFile> RunGnuplot(const fs::path& gnuplot,
   return figures;
 }
 
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report

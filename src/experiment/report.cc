@@ -14,17 +14,17 @@
 
 #include "tactex/common/error.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 namespace {
 
 using nlohmann::json;
 
-constexpr std::pair<Suite, std::string_view> kSuiteNames[] = {
-    {Suite::kFig4, "fig4"},
-    {Suite::kFig5, "fig5"},
-    {Suite::kFig6, "fig6"},
-    {Suite::kTiming, "timing"},
-    {Suite::kGoalCalibration, "goal-calibration"},
+constexpr std::pair<SuiteKind, std::string_view> kSuiteNames[] = {
+    {SuiteKind::kFig4, "fig4"},
+    {SuiteKind::kFig5, "fig5"},
+    {SuiteKind::kFig6, "fig6"},
+    {SuiteKind::kTiming, "timing"},
+    {SuiteKind::kGoalCalibration, "goal-calibration"},
 };
 
 // The field at a dotted path ("trial.depth"), or nullptr when any part is absent or null.
@@ -145,17 +145,17 @@ std::string MeanWithInterval(const MeanInterval& m) {
 
 std::string Target(double target_success) { return Fixed(100.0 * target_success, 0) + "%"; }
 
-std::string_view SuiteTitle(Suite suite) {
+std::string_view SuiteTitle(SuiteKind suite) {
   switch (suite) {
-    case Suite::kFig4:
+    case SuiteKind::kFig4:
       return "Fig. 4 — success per object and strategy, low uncertainty";
-    case Suite::kFig5:
+    case SuiteKind::kFig5:
       return "Fig. 5 — success per object and strategy, high uncertainty";
-    case Suite::kFig6:
+    case SuiteKind::kFig6:
       return "Fig. 6 — actions against success as the target success varies";
-    case Suite::kTiming:
+    case SuiteKind::kTiming:
       return "Timing — action selection and belief updates";
-    case Suite::kGoalCalibration:
+    case SuiteKind::kGoalCalibration:
       return "Goal calibration — do the goal regions separate grasps that hold?";
   }
   return "";
@@ -169,7 +169,7 @@ bool Varies(const std::vector<T>& rows, F field) {
   return false;
 }
 
-void AppendFigure(std::ostringstream& out, Suite suite, std::span<const FigureFile> figures) {
+void AppendFigure(std::ostringstream& out, SuiteKind suite, std::span<const FigureFile> figures) {
   for (const FigureFile& figure : figures) {
     if (figure.suite == suite) out << "\n![" << SuiteName(suite) << "](" << figure.file << ")\n";
   }
@@ -222,16 +222,16 @@ void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& grou
   out << "\n";
 }
 
-void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite suite,
+void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
                         std::span<const FigureFile> figures) {
   const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
   int trials = 0;
   for (const EpisodeGroup& g : groups) trials += g.success.trials;
-  const bool by_object =
-      suite != Suite::kFig6 || Varies(groups, [](const EpisodeGroup& g) { return g.key.object; });
+  const bool by_object = suite != SuiteKind::kFig6 ||
+                         Varies(groups, [](const EpisodeGroup& g) { return g.key.object; });
   const bool by_uncertainty =
       Varies(groups, [](const EpisodeGroup& g) { return g.key.uncertainty; });
-  const bool by_target = suite == Suite::kFig6 ||
+  const bool by_target = suite == SuiteKind::kFig6 ||
                          Varies(groups, [](const EpisodeGroup& g) { return g.key.target_success; });
 
   out << trials << " episodes";
@@ -253,7 +253,7 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
   }
   out << "\n\n";
 
-  if (suite != Suite::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
+  if (suite != SuiteKind::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
 
   out << "|";
   if (by_object) out << " object |";
@@ -333,7 +333,7 @@ void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
     results.warnings.push_back(path.string() + ": not a JSON object; not shown");
     return;
   }
-  Manifest shown{path, {}};
+  ManifestFields shown{path, {}};
   for (const auto& [key, value] : manifest.items()) {
     if (value.is_string()) {
       shown.fields.emplace_back(key, value.get<std::string>());
@@ -346,14 +346,14 @@ void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
 
 }  // namespace
 
-std::string_view SuiteName(Suite suite) {
+std::string_view SuiteName(SuiteKind suite) {
   for (const auto& [value, name] : kSuiteNames) {
     if (value == suite) return name;
   }
   return "unknown";
 }
 
-Suite ParseSuite(std::string_view name) {
+SuiteKind ParseSuite(std::string_view name) {
   for (const auto& [value, known] : kSuiteNames) {
     if (known == name) return value;
   }
@@ -361,8 +361,8 @@ Suite ParseSuite(std::string_view name) {
                                   << "\" (valid: fig4, fig5, fig6, timing, goal-calibration)");
 }
 
-bool IsEpisodeSuite(Suite suite) {
-  return suite == Suite::kFig4 || suite == Suite::kFig5 || suite == Suite::kFig6;
+bool IsEpisodeSuite(SuiteKind suite) {
+  return suite == SuiteKind::kFig4 || suite == SuiteKind::kFig5 || suite == SuiteKind::kFig6;
 }
 
 std::string SourceLine::ToString() const { return file.string() + ":" + std::to_string(line); }
@@ -399,9 +399,9 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
   }
 
   switch (record.suite) {
-    case Suite::kFig4:
-    case Suite::kFig5:
-    case Suite::kFig6: {
+    case SuiteKind::kFig4:
+    case SuiteKind::kFig5:
+    case SuiteKind::kFig6: {
       record.success = reader.Bool("outcome.success");
       record.in_goal = reader.Bool("outcome.in_goal");
       record.lifted = reader.Bool("outcome.lifted");
@@ -412,7 +412,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
       if (reader.Has("wall_ms")) record.wall_ms = reader.Number("wall_ms");
       break;
     }
-    case Suite::kGoalCalibration:
+    case SuiteKind::kGoalCalibration:
       record.inside = reader.Bool("inside");
       // The grasp's outcome at the top level, or in an episode-style "outcome".
       record.lifted = reader.Has("lifted") ? reader.Bool("lifted") : reader.Bool("outcome.lifted");
@@ -421,7 +421,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
       else if (reader.Has("outcome.in_goal"))
         record.in_goal = reader.Bool("outcome.in_goal");
       break;
-    case Suite::kTiming: {
+    case SuiteKind::kTiming: {
       record.measure = reader.String("measure");
       // Per-update measures need no depth; a missing one is shown as "—".
       if (reader.Has("depth")) record.depth = static_cast<int>(reader.Integer("depth"));
@@ -438,11 +438,11 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
   return record;
 }
 
-ResultSet ReadResults(std::span<const std::filesystem::path> folders) {
+ResultSet ReadResultFolders(std::span<const std::filesystem::path> folders) {
   namespace fs = std::filesystem;
   if (folders.empty()) TACTEX_THROW("no results folders given");
   ResultSet results;
-  std::map<std::pair<Suite, std::string>, size_t> seen;
+  std::map<std::pair<SuiteKind, std::string>, size_t> seen;
   for (const fs::path& folder : folders) {
     std::error_code error;
     if (!fs::is_directory(folder, error)) {
@@ -504,7 +504,7 @@ ResultSet ReadResults(std::span<const std::filesystem::path> folders) {
     }
   }
 
-  std::map<Suite, std::set<std::string>> versions;
+  std::map<SuiteKind, std::set<std::string>> versions;
   for (const TrialRecord& record : results.records) versions[record.suite].insert(record.version);
   for (const auto& [suite, names] : versions) {
     if (names.size() < 2) continue;
@@ -537,7 +537,7 @@ std::string StrategyLabel(std::string_view strategy, int depth) {
   return std::string(strategy);
 }
 
-std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, Suite suite) {
+std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, SuiteKind suite) {
   std::map<GroupKey, std::vector<const TrialRecord*>> members;
   for (const TrialRecord& record : results.records) {
     if (record.suite != suite) continue;
@@ -576,7 +576,7 @@ std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results) {
   // Per object: {inside, outside} × {lifted, trials}.
   std::map<std::string, std::array<std::array<int, 2>, 2>> counts;
   for (const TrialRecord& record : results.records) {
-    if (record.suite != Suite::kGoalCalibration) continue;
+    if (record.suite != SuiteKind::kGoalCalibration) continue;
     auto& cell = counts[record.object][record.inside ? 0 : 1];
     cell[0] += record.lifted ? 1 : 0;
     cell[1] += 1;
@@ -595,7 +595,7 @@ std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results) {
 std::vector<TimingRow> SummarizeTiming(const ResultSet& results) {
   std::map<std::tuple<std::string, std::string, int>, std::vector<double>> samples;
   for (const TrialRecord& record : results.records) {
-    if (record.suite != Suite::kTiming) continue;
+    if (record.suite != SuiteKind::kTiming) continue;
     samples[{record.object, record.measure, record.depth}].push_back(record.ms);
   }
   std::vector<TimingRow> rows;
@@ -610,8 +610,8 @@ std::vector<TimingRow> SummarizeTiming(const ResultSet& results) {
   return rows;
 }
 
-std::vector<Suite> SuitesPresent(const ResultSet& results) {
-  std::set<Suite> present;
+std::vector<SuiteKind> SuitesPresent(const ResultSet& results) {
+  std::set<SuiteKind> present;
   for (const TrialRecord& record : results.records) present.insert(record.suite);
   return {present.begin(), present.end()};
 }
@@ -628,25 +628,25 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
   if (!figures_note.empty()) out << "\nFigures: " << figures_note << "\n";
   for (const std::string& warning : results.warnings) out << "\nWarning: " << warning << "\n";
 
-  for (Suite suite : SuitesPresent(results)) {
+  for (SuiteKind suite : SuitesPresent(results)) {
     out << "\n## " << SuiteTitle(suite) << "\n\n";
     switch (suite) {
-      case Suite::kFig4:
-      case Suite::kFig5:
-      case Suite::kFig6:
+      case SuiteKind::kFig4:
+      case SuiteKind::kFig5:
+      case SuiteKind::kFig6:
         RenderEpisodeSuite(out, results, suite, figures);
         break;
-      case Suite::kTiming:
+      case SuiteKind::kTiming:
         RenderTiming(out, results);
         break;
-      case Suite::kGoalCalibration:
+      case SuiteKind::kGoalCalibration:
         RenderCalibration(out, results);
         break;
     }
   }
   out << "\n## Sources\n\n";
   for (const std::filesystem::path& file : results.files) out << "- `" << file.string() << "`\n";
-  for (const Manifest& manifest : results.manifests) {
+  for (const ManifestFields& manifest : results.manifests) {
     out << "- `" << manifest.path.string() << "`";
     for (size_t i = 0; i < manifest.fields.size(); ++i) {
       out << (i == 0 ? ": " : ", ") << manifest.fields[i].first << " = `"
@@ -657,4 +657,4 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
   return out.str();
 }
 
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report

@@ -10,7 +10,7 @@
 #include "experiment/results_fixture.h"
 #include "tactex/common/error.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 namespace {
 
 using nlohmann::json;
@@ -47,7 +47,7 @@ ResultSet Results(const TempFolder& tmp) {
   }
   AppendLines(tmp.path() / "results.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  return ReadResults(folders);
+  return ReadResultFolders(folders);
 }
 
 TEST(FiguresTest, BarDataHasOneRowPerObjectAndRateAndBoundsPerStrategy) {
@@ -111,7 +111,7 @@ TEST(FiguresTest, AFailingGnuplotScriptIsAnErrorPointingAtItsLog) {
   TempFolder tmp;
   WriteText(tmp.path() / "bad.gp", "plot no_such_function(x)\n");
   const std::vector<FigureScript> scripts = {
-      FigureScript{Suite::kFig4, tmp.path() / "bad.gp", tmp.path() / "bad.dat", "bad"}};
+      FigureScript{SuiteKind::kFig4, tmp.path() / "bad.gp", tmp.path() / "bad.dat", "bad"}};
   try {
     RunGnuplot(*gnuplot, scripts, tmp.path());
     FAIL() << "a broken script ran";
@@ -123,4 +123,4 @@ TEST(FiguresTest, AFailingGnuplotScriptIsAnErrorPointingAtItsLog) {
 }
 
 }  // namespace
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report

@@ -8,7 +8,7 @@
 #include "experiment/results_fixture.h"
 #include "tactex/common/error.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 namespace {
 
 using nlohmann::json;
@@ -40,7 +40,7 @@ std::vector<json> Fig4Lines() {
 
 std::string ErrorOf(const std::vector<std::filesystem::path>& folders) {
   try {
-    ReadResults(folders);
+    ReadResultFolders(folders);
   } catch (const Error& e) {
     return e.what();
   }
@@ -51,11 +51,11 @@ TEST(ReportTest, GroupsEpisodesByObjectAndStrategyInThePapersOrder) {
   TempFolder tmp;
   AppendLines(tmp.path() / "fig4.jsonl", Fig4Lines());
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   ASSERT_EQ(results.records.size(), 24u);
   EXPECT_TRUE(results.warnings.empty());
 
-  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, Suite::kFig4);
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, SuiteKind::kFig4);
   ASSERT_EQ(groups.size(), 3u);
   EXPECT_EQ(groups[0].key.object, "box");
   EXPECT_EQ(groups[0].key.strategy, "rrg-info");
@@ -70,7 +70,7 @@ TEST(ReportTest, GroupsEpisodesByObjectAndStrategyInThePapersOrder) {
   EXPECT_DOUBLE_EQ(groups[1].actions.mean, 1.0);
   EXPECT_EQ(groups[2].key.strategy, "rrg-goal");
   EXPECT_DOUBLE_EQ(groups[2].actions.mean, 2.5);
-  EXPECT_TRUE(SummarizeEpisodes(results, Suite::kFig5).empty());
+  EXPECT_TRUE(SummarizeEpisodes(results, SuiteKind::kFig5).empty());
 }
 
 TEST(ReportTest, SplitsGroupsByDepthAndTargetSuccess) {
@@ -84,7 +84,8 @@ TEST(ReportTest, SplitsGroupsByDepthAndTargetSuccess) {
   }
   AppendLines(tmp.path() / "fig6.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(ReadResults(folders), Suite::kFig6);
+  const std::vector<EpisodeGroup> groups =
+      SummarizeEpisodes(ReadResultFolders(folders), SuiteKind::kFig6);
   ASSERT_EQ(groups.size(), 4u);
   EXPECT_EQ(groups[0].key.depth, 1);
   EXPECT_DOUBLE_EQ(groups[0].key.target_success, 0.5);
@@ -104,7 +105,7 @@ TEST(ReportTest, MergesFoldersAndDropsRepeatsThatDifferOnlyInTimings) {
   second[0]["steps"][0]["select_ms"] = 42.0;
   AppendLines(tmp.Sub("shard2") / "fig4.jsonl", second);
   const std::vector<std::filesystem::path> folders = {tmp.path() / "shard1", tmp.path() / "shard2"};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   EXPECT_EQ(results.records.size(), 24u);
   EXPECT_EQ(results.duplicates, 2);
   EXPECT_EQ(results.files.size(), 2u);
@@ -116,7 +117,7 @@ TEST(ReportTest, TheSameTrialIdInTwoSuitesIsTwoTrials) {
               {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1),
                EpisodeLine("fig5", "can/0", 0, "can", "rrg-goal", 2, false, 3)});
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   EXPECT_EQ(results.records.size(), 2u);
   EXPECT_EQ(results.duplicates, 0);
 }
@@ -142,7 +143,7 @@ TEST(ReportTest, ATornLastLineIsSkippedWithAWarning) {
   const std::string torn = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1).dump();
   WriteText(tmp.path() / "fig4.jsonl", whole + "\n" + torn.substr(0, torn.size() / 2));
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   ASSERT_EQ(results.records.size(), 1u);
   EXPECT_EQ(results.records[0].id, "can/0");
   ASSERT_EQ(results.warnings.size(), 1u);
@@ -155,7 +156,7 @@ TEST(ReportTest, AWholeLastLineWithoutNewlineIsRead) {
   WriteText(tmp.path() / "fig4.jsonl",
             EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1).dump());
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   EXPECT_EQ(results.records.size(), 1u);
   EXPECT_TRUE(results.warnings.empty());
 }
@@ -225,7 +226,7 @@ TEST(ReportTest, MixedVersionsInOneSuiteGiveAWarning) {
   AppendLines(tmp.path() / "fig4.jsonl",
               {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1), newer});
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   ASSERT_EQ(results.warnings.size(), 1u);
   EXPECT_EQ(results.warnings[0], "suite fig4 mixes results versions 1, 2");
 }
@@ -242,7 +243,7 @@ TEST(ReportTest, CalibrationCountsLiftedGraspsInsideAndOutsideTheGoalRegion) {
     lines.push_back(CalibrationLine("box/in/" + std::to_string(i), 30 + i, "box", true, true));
   AppendLines(tmp.path() / "goal-calibration.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const std::vector<CalibrationRow> rows = SummarizeCalibration(ReadResults(folders));
+  const std::vector<CalibrationRow> rows = SummarizeCalibration(ReadResultFolders(folders));
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].object, "box");
   ASSERT_TRUE(rows[0].inside_lifted.has_value());
@@ -273,7 +274,7 @@ TEST(ReportTest, TimingGivesMedianAndP90PerMeasureAndDepth) {
   lines.push_back(no_depth);
   AppendLines(tmp.path() / "timing.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   const std::vector<TimingRow> rows = SummarizeTiming(results);
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].measure, "select");
@@ -308,8 +309,8 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
   WriteText(tmp.path() / "manifest.json",
             R"({"command": "tactex experiment --suite fig4", "trials": 10, "objects": ["can"]})");
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
-  const FigureFile figures[] = {{Suite::kFig4, "fig4.png"}};
+  const ResultSet results = ReadResultFolders(folders);
+  const FigureFile figures[] = {{SuiteKind::kFig4, "fig4.png"}};
   const std::string markdown = RenderMarkdown(results, figures, "");
 
   // Fig. 4: 9/10 → Clopper–Pearson 60.6% – 99.5%; constant actions → ± 0.00.
@@ -358,7 +359,7 @@ TEST(ReportTest, AMalformedManifestIsAWarningNotAnError) {
               {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1)});
   WriteText(tmp.path() / "manifest.json", "{\"command\": ");
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const ResultSet results = ReadResults(folders);
+  const ResultSet results = ReadResultFolders(folders);
   EXPECT_EQ(results.records.size(), 1u);
   ASSERT_EQ(results.warnings.size(), 1u);
   EXPECT_NE(results.warnings[0].find("manifest.json: not a JSON object"), std::string::npos);
@@ -372,7 +373,7 @@ TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent)
   lines.push_back(CalibrationLine("cup/out/0", 10, "cup", false, false));
   AppendLines(tmp.path() / "cal.jsonl", lines);
   const std::vector<std::filesystem::path> folders = {tmp.path()};
-  const std::string markdown = RenderMarkdown(ReadResults(folders), {}, "skipped: test");
+  const std::string markdown = RenderMarkdown(ReadResultFolders(folders), {}, "skipped: test");
   EXPECT_NE(
       markdown.find("| cup | 9/10 | 90.0% | 60.6% – 99.5% | 0/1 | 0.0% | 0.0% – 95.0% | **no** |"),
       std::string::npos)
@@ -381,4 +382,4 @@ TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent)
 }
 
 }  // namespace
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report

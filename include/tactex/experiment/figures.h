@@ -7,11 +7,11 @@
 
 #include "tactex/experiment/report.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 
 /// A gnuplot script and the data file it plots, written into the report folder.
 struct FigureScript {
-  Suite suite = Suite::kFig4;
+  SuiteKind suite = SuiteKind::kFig4;
   std::filesystem::path script;  ///< "fig4.gp"
   std::filesystem::path data;    ///< "fig4.dat"
   std::string stem;              ///< "fig4": the figure is stem.png, or stem.svg without cairo.
@@ -37,4 +37,4 @@ std::vector<FigureFile> RunGnuplot(const std::filesystem::path& gnuplot,
                                    const std::vector<FigureScript>& scripts,
                                    const std::filesystem::path& out_dir);
 
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report

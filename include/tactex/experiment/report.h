@@ -12,18 +12,18 @@
 
 #include "tactex/experiment/statistics.h"
 
-namespace tactex::experiment {
+namespace tactex::experiment::report {
 
 /// The experiment suites of `tactex experiment` (issue 6): the paper's Figs. 4, 5, 6, the
 /// timing claims, and the calibration of the goal regions.
-enum class Suite { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
+enum class SuiteKind { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
 
 /// "fig4", "fig5", "fig6", "timing", "goal-calibration".
-std::string_view SuiteName(Suite suite);
+std::string_view SuiteName(SuiteKind suite);
 /// @throws tactex::Error for any other name, listing the valid ones.
-Suite ParseSuite(std::string_view name);
+SuiteKind ParseSuite(std::string_view name);
 /// fig4, fig5 and fig6 lines are whole episodes.
-bool IsEpisodeSuite(Suite suite);
+bool IsEpisodeSuite(SuiteKind suite);
 
 /// Where a results line came from, for messages: "results/fig4.jsonl:17".
 struct SourceLine {
@@ -36,7 +36,7 @@ struct SourceLine {
 /// uses. Every line has "suite", "version" and "trial" {"id", "index", "object", "strategy",
 /// "depth", "uncertainty", "target_success"}; what else it must have depends on the suite.
 struct TrialRecord {
-  Suite suite = Suite::kFig4;
+  SuiteKind suite = SuiteKind::kFig4;
   std::string version;  ///< The line's "version", as compact JSON (a number or a string).
   std::string id;       ///< trial.id: unique within a suite.
   int64_t index = 0;
@@ -75,7 +75,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source);
 
 /// A results folder's manifest.json, as far as the report shows it: its top-level
 /// strings, numbers and booleans (the runner's command, seed, machine, ...).
-struct Manifest {
+struct ManifestFields {
   std::filesystem::path path;
   std::vector<std::pair<std::string, std::string>> fields;
 };
@@ -86,7 +86,7 @@ struct ResultSet {
   std::vector<std::filesystem::path> files;  ///< The `.jsonl` files read, in order.
   int duplicates = 0;                        ///< Identical repeated lines dropped.
   std::vector<std::string> warnings;         ///< One line each: torn last lines, mixed versions.
-  std::vector<Manifest> manifests;           ///< The folders' manifest.json files, when present.
+  std::vector<ManifestFields> manifests;     ///< The folders' manifest.json files, when present.
 };
 
 /// Reads every `*.jsonl` directly inside each folder (files in name order, folders in the
@@ -98,11 +98,11 @@ struct ResultSet {
 /// (a malformed one is a warning); other files are not read.
 /// @throws tactex::Error for a missing folder, a folder without `.jsonl` files, a bad
 /// line (with file:line) or a conflicting duplicate.
-ResultSet ReadResults(std::span<const std::filesystem::path> folders);
+ResultSet ReadResultFolders(std::span<const std::filesystem::path> folders);
 
 /// The fields trials are grouped by.
 struct GroupKey {
-  Suite suite = Suite::kFig4;
+  SuiteKind suite = SuiteKind::kFig4;
   std::string object;
   std::string strategy;
   int depth = 0;
@@ -128,7 +128,7 @@ struct EpisodeGroup {
 
 /// The episodes of `suite`, grouped by object, strategy, depth, uncertainty and target
 /// success, in object name order, then StrategyRank, depth, uncertainty, target.
-std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, Suite suite);
+std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, SuiteKind suite);
 
 /// One row of the goal-calibration table.
 struct CalibrationRow {
@@ -152,11 +152,11 @@ struct TimingRow {
 std::vector<TimingRow> SummarizeTiming(const ResultSet& results);
 
 /// The suites that have at least one trial in `results`, in enum order.
-std::vector<Suite> SuitesPresent(const ResultSet& results);
+std::vector<SuiteKind> SuitesPresent(const ResultSet& results);
 
 /// What the report's figures came to, for the Markdown's figure section.
 struct FigureFile {
-  Suite suite = Suite::kFig4;
+  SuiteKind suite = SuiteKind::kFig4;
   std::string file;  ///< Relative to the report folder: "fig4.png".
 };
 
@@ -166,4 +166,4 @@ struct FigureFile {
 std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
                            std::string_view figures_note);
 
-}  // namespace tactex::experiment
+}  // namespace tactex::experiment::report
