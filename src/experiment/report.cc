@@ -389,8 +389,8 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
   // Episodes are grouped by all of these; the other suites carry them when they apply.
   const bool episode = IsEpisodeSuite(record.suite);
   if (episode || reader.Has("trial.strategy")) record.strategy = reader.String("trial.strategy");
-  if (episode || reader.Has("trial.depth"))
-    record.depth = static_cast<int>(reader.Integer("trial.depth"));
+  // The runner gives a depth only to strategies that search to a chosen one (rrg-info).
+  if (reader.Has("trial.depth")) record.depth = static_cast<int>(reader.Integer("trial.depth"));
   if (episode || reader.Has("trial.uncertainty")) {
     record.uncertainty = reader.String("trial.uncertainty");
   }
@@ -532,7 +532,7 @@ int StrategyRank(std::string_view strategy) {
 std::string StrategyLabel(std::string_view strategy, int depth) {
   if (strategy == "open-loop") return "Open-loop";
   if (strategy == "rrg-goal") return "RRG-Goal";
-  if (strategy == "rrg-info") return "RRG-Info D=" + std::to_string(depth);
+  if (strategy == "rrg-info") return depth > 0 ? "RRG-Info D=" + std::to_string(depth) : "RRG-Info";
   if (strategy == "rrg-info-entropy") return "RRG-Info-Entropy";
   return std::string(strategy);
 }

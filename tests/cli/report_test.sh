@@ -39,10 +39,13 @@ make_results() {  # make_results DIR
 import json, sys, os
 out = sys.argv[1]
 def trial(i, tid, obj, strategy, depth, unc, target):
-    return {"id": tid, "index": i, "object": obj, "strategy": strategy, "depth": depth,
+    # As the runner writes it: a depth only for rrg-info, null fields where none applies.
+    return {"id": tid, "index": i, "object": obj, "strategy": strategy,
+            "depth": depth if strategy == "rrg-info" else None,
             "uncertainty": unc, "target_success": target}
+VERSION = {"tactex": "0.1.0", "results_format": 1}
 def episode(suite, i, tid, obj, strategy, depth, unc, target, success, actions):
-    return {"suite": suite, "version": 1, "trial": trial(i, tid, obj, strategy, depth, unc, target),
+    return {"suite": suite, "version": VERSION, "trial": trial(i, tid, obj, strategy, depth, unc, target),
             "object": obj, "strategy": strategy, "steps": [{"wrt": "grasp", "select_ms": 1.5, "update_ms": 2.0}],
             "outcome": {"in_goal": success, "lifted": success, "success": success, "actions": actions},
             "wall_ms": 10.0}
@@ -67,15 +70,15 @@ for strategy, depth in (("rrg-goal", 1), ("rrg-info", 1), ("rrg-info", 2), ("rrg
 for depth, base in ((1, 40.0), (2, 400.0), (3, 2400.0)):
     for t in range(10):
         i += 1
-        lines["timing"].append({"suite": "timing", "version": 1,
+        lines["timing"].append({"suite": "timing", "version": VERSION,
                                 "trial": trial(i, f"select/{depth}/{t}", "power_drill", "rrg-info", depth, "high", 0.9),
                                 "measure": "select", "depth": depth, "ms": base + t})
 for obj in ("can", "box"):
     for t in range(20):
         i += 1
         inside = t < 15
-        lines["goal-calibration"].append({"suite": "goal-calibration", "version": 1,
-            "trial": trial(i, f"{obj}/{t}", obj, "open-loop", 0, "high", 0.9),
+        lines["goal-calibration"].append({"suite": "goal-calibration", "version": VERSION,
+            "trial": trial(i, f"{obj}/{t}", obj, None, None, None, None),
             "inside": inside, "lifted": (t != 0) if inside else (t == 19), "in_goal": inside})
 for suite, rows in lines.items():
     with open(os.path.join(out, suite + ".jsonl"), "w") as f:

@@ -73,6 +73,19 @@ TEST(ReportTest, GroupsEpisodesByObjectAndStrategyInThePapersOrder) {
   EXPECT_TRUE(SummarizeEpisodes(results, SuiteKind::kFig5).empty());
 }
 
+TEST(ReportTest, StrategiesWithoutADepthAreReadWithDepthZero) {
+  TempFolder tmp;
+  AppendLines(tmp.path() / "fig4.jsonl",
+              {EpisodeLine("fig4", "can/0", 0, "can", "open-loop", 2, true, 1)});
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResultFolders(folders);
+  ASSERT_TRUE(results.records.front().source.line == 1);
+  EXPECT_TRUE(results.records.front().fingerprint.find("\"depth\":null") != std::string::npos);
+  EXPECT_EQ(results.records.front().depth, 0);
+  EXPECT_EQ(StrategyLabel("rrg-info", 0), "RRG-Info");
+  EXPECT_EQ(StrategyLabel("rrg-info", 3), "RRG-Info D=3");
+}
+
 TEST(ReportTest, SplitsGroupsByDepthAndTargetSuccess) {
   TempFolder tmp;
   std::vector<json> lines;
@@ -175,11 +188,12 @@ TEST(ReportTest, AnUnparseableLineBeforeTheLastIsAnErrorWithFileAndLine) {
 TEST(ReportTest, AMissingFieldIsAnErrorNamingTheFieldFileAndLine) {
   TempFolder tmp;
   json bad = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1);
-  bad["trial"].erase("depth");
+  bad["trial"]["uncertainty"] = nullptr;  // null counts as missing.
   AppendLines(tmp.path() / "fig4.jsonl",
               {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1), bad});
   const std::string message = ErrorOf({tmp.path()});
-  EXPECT_NE(message.find("fig4.jsonl:2: missing field trial.depth"), std::string::npos) << message;
+  EXPECT_NE(message.find("fig4.jsonl:2: missing field trial.uncertainty"), std::string::npos)
+      << message;
 
   json no_outcome = EpisodeLine("fig5", "can/0", 0, "can", "rrg-goal", 2, true, 1);
   no_outcome["outcome"].erase("actions");
@@ -203,6 +217,14 @@ TEST(ReportTest, AFieldOfTheWrongTypeOrAnUnknownSuiteIsAnError) {
             std::string::npos)
       << message;
 
+  json bad_depth = EpisodeLine("fig4", "can/0", 0, "can", "rrg-info", 2, true, 1);
+  bad_depth["trial"]["depth"] = "two";
+  WriteText(tmp.path() / "fig4.jsonl", bad_depth.dump() + "\n");
+  message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:1: trial.depth must be an integer, got \"two\""),
+            std::string::npos)
+      << message;
+
   json unknown = EpisodeLine("fig7", "can/0", 0, "can", "rrg-goal", 2, true, 1);
   WriteText(tmp.path() / "fig4.jsonl", unknown.dump() + "\n");
   message = ErrorOf({tmp.path()});
@@ -222,13 +244,15 @@ TEST(ReportTest, AFolderThatIsMissingOrHoldsNoResultsIsAnError) {
 TEST(ReportTest, MixedVersionsInOneSuiteGiveAWarning) {
   TempFolder tmp;
   json newer = EpisodeLine("fig4", "can/1", 1, "can", "rrg-goal", 2, true, 1);
-  newer["version"] = 2;
+  newer["version"] = testing::Version(2);
   AppendLines(tmp.path() / "fig4.jsonl",
               {EpisodeLine("fig4", "can/0", 0, "can", "rrg-goal", 2, true, 1), newer});
   const std::vector<std::filesystem::path> folders = {tmp.path()};
   const ResultSet results = ReadResultFolders(folders);
   ASSERT_EQ(results.warnings.size(), 1u);
-  EXPECT_EQ(results.warnings[0], "suite fig4 mixes results versions 1, 2");
+  EXPECT_EQ(results.warnings[0],
+            "suite fig4 mixes results versions {\"results_format\":1,\"tactex\":\"0.1.0\"}, "
+            "{\"results_format\":2,\"tactex\":\"0.1.0\"}");
 }
 
 TEST(ReportTest, CalibrationCountsLiftedGraspsInsideAndOutsideTheGoalRegion) {

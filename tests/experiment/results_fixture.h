@@ -39,16 +39,24 @@ class TempFolder {
   std::filesystem::path path_;
 };
 
+/// The runner's "version": the tactex version and the results format.
+inline nlohmann::json Version(int results_format) {
+  return {{"tactex", "0.1.0"}, {"results_format", results_format}};
+}
+
 inline nlohmann::json Trial(const std::string& id, int index, const std::string& object,
                             const std::string& strategy, int depth, const std::string& uncertainty,
                             double target_success) {
+  // As the runner writes them: a depth only for rrg-info, extra fields beside.
   return {{"id", id},
           {"index", index},
+          {"kind", "episode"},
           {"object", object},
           {"strategy", strategy},
-          {"depth", depth},
+          {"depth", strategy == "rrg-info" ? nlohmann::json(depth) : nlohmann::json(nullptr)},
           {"uncertainty", uncertainty},
-          {"target_success", target_success}};
+          {"target_success", target_success},
+          {"seed", 7 * index + 1}};
 }
 
 /// One episode line as `experiment::ToJson(EpisodeResult)` plus "suite" and "trial".
@@ -58,7 +66,7 @@ inline nlohmann::json EpisodeLine(const std::string& suite, const std::string& i
                                   const std::string& uncertainty = "low",
                                   double target_success = 0.9) {
   return {{"suite", suite},
-          {"version", 1},
+          {"version", Version(1)},
           {"trial", Trial(id, index, object, strategy, depth, uncertainty, target_success)},
           {"object", object},
           {"strategy", strategy},
@@ -73,8 +81,18 @@ inline nlohmann::json EpisodeLine(const std::string& suite, const std::string& i
 inline nlohmann::json CalibrationLine(const std::string& id, int index, const std::string& object,
                                       bool inside, bool lifted) {
   return {{"suite", "goal-calibration"},
-          {"version", 1},
-          {"trial", Trial(id, index, object, "open-loop", 0, "high", 0.9)},
+          {"version", Version(1)},
+          // The runner's calibration trials have no strategy, depth, prior or target.
+          {"trial",
+           {{"id", id},
+            {"index", index},
+            {"kind", "calibration"},
+            {"object", object},
+            {"strategy", nullptr},
+            {"depth", nullptr},
+            {"uncertainty", nullptr},
+            {"target_success", nullptr},
+            {"inside", inside}}},
           {"inside", inside},
           {"lifted", lifted},
           {"in_goal", inside}};
@@ -83,7 +101,7 @@ inline nlohmann::json CalibrationLine(const std::string& id, int index, const st
 inline nlohmann::json TimingLine(const std::string& id, int index, const std::string& measure,
                                  int depth, double ms) {
   return {{"suite", "timing"},
-          {"version", 1},
+          {"version", Version(1)},
           {"trial", Trial(id, index, "power_drill", "rrg-info", depth, "high", 0.9)},
           {"measure", measure},
           {"depth", depth},

@@ -41,8 +41,8 @@ struct TrialRecord {
   std::string id;       ///< trial.id: unique within a suite.
   int64_t index = 0;
   std::string object;
-  std::string strategy;  ///< "open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy".
-  int depth = 0;
+  std::string strategy;     ///< "open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy".
+  int depth = 0;            ///< 0 when trial.depth is null or absent (strategies without one).
   std::string uncertainty;  ///< "low" or "high".
   double target_success = 0.0;
   SourceLine source;
@@ -114,7 +114,8 @@ struct GroupKey {
 /// Orders strategies as the paper does: open-loop, rrg-goal, rrg-info, rrg-info-entropy,
 /// then any other name alphabetically.
 int StrategyRank(std::string_view strategy);
-/// The paper's name: "Open-loop", "RRG-Goal", "RRG-Info D=2", "RRG-Info-Entropy".
+/// The paper's name: "Open-loop", "RRG-Goal", "RRG-Info D=2" ("RRG-Info" for depth 0),
+/// "RRG-Info-Entropy".
 std::string StrategyLabel(std::string_view strategy, int depth);
 
 /// One bar of Fig. 4 or 5, or one point of Fig. 6: the episodes of one group.
