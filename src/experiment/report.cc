@@ -134,6 +134,14 @@ std::string Fixed(double value, int digits) {
   return text;
 }
 
+// "42 s", "12.5 min", "3.20 h".
+std::string Duration(double ms) {
+  const double s = ms / 1000.0;
+  if (s < 120.0) return Fixed(s, 0) + " s";
+  if (s < 7200.0) return Fixed(s / 60.0, 1) + " min";
+  return Fixed(s / 3600.0, 2) + " h";
+}
+
 std::string Interval(const ProportionInterval& p) {
   return Percent(p.lower) + " – " + Percent(p.upper);
 }
@@ -249,7 +257,7 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
   }
   if (timed > 0) {
     out << " An episode took " << Fixed(wall_ms / timed / 1000.0, 2) << " s on average, "
-        << Fixed(wall_ms / 3.6e6, 2) << " h of worker time in all.";
+        << Duration(wall_ms) << " of worker time in all.";
   }
   out << "\n\n";
 
@@ -321,6 +329,30 @@ void RenderCalibration(std::ostringstream& out, const ResultSet& results) {
   }
 }
 
+std::string ScalarText(const json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
+// Scalars as they are, lists of scalars joined, objects flattened to "shard.count" two
+// levels deep; anything else is left out.
+void AddManifestFields(const json& node, const std::string& prefix, int level,
+                       std::vector<std::pair<std::string, std::string>>& fields) {
+  for (const auto& [key, value] : node.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (value.is_primitive() && !value.is_null()) {
+      fields.emplace_back(name, ScalarText(value));
+    } else if (value.is_array() && std::all_of(value.begin(), value.end(), [](const json& v) {
+                 return v.is_primitive() && !v.is_null();
+               })) {
+      std::string joined;
+      for (const json& v : value) joined += (joined.empty() ? "" : ",") + ScalarText(v);
+      if (!joined.empty()) fields.emplace_back(name, joined);
+    } else if (value.is_object() && level < 1) {
+      AddManifestFields(value, name, level + 1, fields);
+    }
+  }
+}
+
 // A folder's manifest.json, shown in the report's sources; its schema is the runner's, so
 // only its top-level strings, numbers and booleans are taken, and a bad one is a warning.
 void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
@@ -334,13 +366,7 @@ void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
     return;
   }
   ManifestFields shown{path, {}};
-  for (const auto& [key, value] : manifest.items()) {
-    if (value.is_string()) {
-      shown.fields.emplace_back(key, value.get<std::string>());
-    } else if (value.is_number() || value.is_boolean()) {
-      shown.fields.emplace_back(key, value.dump());
-    }
-  }
+  AddManifestFields(manifest, "", 0, shown.fields);
   results.manifests.push_back(std::move(shown));
 }
 

@@ -330,8 +330,10 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
                                i < 5, 1 + i % 3, 1.0, "high", 0.5));
   }
   AppendLines(tmp.path() / "fig6.jsonl", fig6);
-  WriteText(tmp.path() / "manifest.json",
-            R"({"command": "tactex experiment --suite fig4", "trials": 10, "objects": ["can"]})");
+  WriteText(
+      tmp.path() / "manifest.json",
+      R"({"command": "tactex experiment --suite fig4", "trials": 10, "objects": ["can", "box"],
+                "version": {"tactex": "0.1.0", "deep": {"x": 1}}, "mixed": [1, {"a": 2}]})");
   const std::vector<std::filesystem::path> folders = {tmp.path()};
   const ResultSet results = ReadResultFolders(folders);
   const FigureFile figures[] = {{SuiteKind::kFig4, "fig4.png"}};
@@ -370,11 +372,13 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
   EXPECT_EQ(markdown.find("## Timing"), std::string::npos);
   // 24 episodes of 12.5 ms each.
   EXPECT_NE(markdown.find("An episode took 0.01 s on average"), std::string::npos) << markdown;
-  // The manifest's scalars are shown with the sources, its lists are not.
-  EXPECT_NE(markdown.find("manifest.json`: command = `tactex experiment --suite fig4`, trials = "
-                          "`10`\n"),
+  // The manifest's scalars, lists of scalars and first-level objects are shown with the
+  // sources (keys in order); deeper objects and mixed lists are not.
+  EXPECT_NE(markdown.find("manifest.json`: command = `tactex experiment --suite fig4`, objects = "
+                          "`can,box`, trials = `10`, version.tactex = `0.1.0`\n"),
             std::string::npos)
       << markdown;
+  EXPECT_NE(markdown.find("0 s of worker time in all"), std::string::npos) << markdown;
 }
 
 TEST(ReportTest, AMalformedManifestIsAWarningNotAnError) {

@@ -58,7 +58,7 @@ struct TrialRecord {
   // and "in_goal" above are the grasp's outcome.
   bool inside = false;
 
-  // timing: "measure" ("select", "update_contact", "update_no_contact", ...), the search
+  // timing: "measure" ("select", "update-contact", "update-no-contact", ...), the search
   // depth it was measured at (top-level "depth", else trial.depth, else 0), and the time.
   std::string measure;
   double ms = 0.0;
