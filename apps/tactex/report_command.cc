@@ -38,7 +38,7 @@ int RunReport(const ReportOptions& options) {
   if (results.records.empty()) {
     TACTEX_THROW("no trials in " << options.folders.front().string()
                                  << (options.folders.size() > 1 ? " and the other folders" : "")
-                                 << ": every .jsonl file is empty");
+                                 << ": the .jsonl files hold no finished trial");
   }
 
   const fs::path out_dir = options.out_dir.value_or(options.folders.front() / "report");

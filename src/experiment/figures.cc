@@ -242,14 +242,16 @@ FigureScript WriteTradeOff(const ResultSet& results, const fs::path& out_dir) {
 }  // namespace
 
 std::vector<FigureScript> WriteFigureScripts(const ResultSet& results, const fs::path& out_dir) {
+  // What an earlier report left must not pass for this one's.
+  for (SuiteKind suite : {SuiteKind::kFig4, SuiteKind::kFig5, SuiteKind::kFig6}) {
+    for (const char* extension : {".png", ".svg", ".dat", ".gp"}) {
+      std::error_code ignored;
+      fs::remove(out_dir / (std::string(SuiteName(suite)) + extension), ignored);
+    }
+  }
   std::vector<FigureScript> scripts;
   for (SuiteKind suite : SuitesPresent(results)) {
     if (!IsEpisodeSuite(suite)) continue;
-    const std::string stem(SuiteName(suite));
-    for (const char* extension : {".png", ".svg"}) {
-      std::error_code ignored;
-      fs::remove(out_dir / (stem + extension), ignored);
-    }
     scripts.push_back(suite == SuiteKind::kFig6 ? WriteTradeOff(results, out_dir)
                                                 : WriteBars(results, suite, out_dir));
   }

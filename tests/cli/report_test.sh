@@ -159,6 +159,8 @@ fi
 expect_error "missing folder" "no such directory" -- report "$work/nowhere"
 mkdir -p "$work/empty"
 expect_error "no jsonl" "no *.jsonl results files" -- report "$work/empty"
+: >"$work/empty/results.jsonl"
+expect_error "no trials" "hold no finished trial" -- report "$work/empty"
 # A usage error exits with CLI11's own non-zero status, as for every verb.
 "$TACTEX" report >/dev/null 2>"$work/err"
 code=$?

@@ -53,8 +53,12 @@ ResultSet Results(const TempFolder& tmp) {
 TEST(FiguresTest, BarDataHasOneRowPerObjectAndRateAndBoundsPerStrategy) {
   TempFolder tmp;
   const std::filesystem::path out = tmp.Sub("report");
+  WriteText(out / "fig5.png", "an earlier report's figure");
+  WriteText(out / "fig5.dat", "an earlier report's data");
   const std::vector<FigureScript> scripts = WriteFigureScripts(Results(tmp), out);
   ASSERT_EQ(scripts.size(), 2u);  // fig4 and fig6; no fig5 results.
+  EXPECT_FALSE(std::filesystem::exists(out / "fig5.png"));
+  EXPECT_FALSE(std::filesystem::exists(out / "fig5.dat"));
   EXPECT_EQ(scripts[0].stem, "fig4");
   const std::string data = ReadText(out / "fig4.dat");
   EXPECT_NE(data.find("\"box\" ? ? ? ? ? ? 25.0000 1.2741 75.1395\n"), std::string::npos) << data;

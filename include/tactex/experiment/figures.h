@@ -22,7 +22,8 @@ struct FigureScript {
 /// strategy, with 90% Clopper–Pearson error bars; Fig. 6 as mean actions (y) against
 /// percent success (x), one line per strategy through its target-success points, with the
 /// 90% intervals of both as error bars. Each script draws a PNG with the pngcairo terminal
-/// when gnuplot has it, and an SVG otherwise. Stale fig*.png/svg of these stems are removed.
+/// when gnuplot has it, and an SVG otherwise. The fig4/5/6 .png, .svg, .dat and .gp files an
+/// earlier report left in `out_dir` are removed first.
 /// @throws tactex::Error when a file cannot be written.
 std::vector<FigureScript> WriteFigureScripts(const ResultSet& results,
                                              const std::filesystem::path& out_dir);
