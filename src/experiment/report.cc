@@ -370,6 +370,173 @@ void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
   results.manifests.push_back(std::move(shown));
 }
 
+// "cup 93.0% (87.5–96.6)".
+std::string RateOf(const EpisodeGroup& g) {
+  return Cell(g.key.object) + " " + Percent(g.success.rate) + " (" +
+         Fixed(100 * g.success.lower, 1) + "–" + Fixed(100 * g.success.upper, 1) + ")";
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  if (items.empty()) return "none";
+  std::string joined;
+  for (const std::string& item : items) joined += (joined.empty() ? "" : ", ") + item;
+  return joined;
+}
+
+// The groups of one strategy; for RRG-Info, those at depth 2 (the paper's Figs. 4 and 5)
+// when there are any, else at the deepest depth present.
+std::vector<const EpisodeGroup*> OfStrategy(const std::vector<EpisodeGroup>& groups,
+                                            std::string_view strategy) {
+  int depth = -1;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy != strategy) continue;
+    if (depth != 2) depth = g.key.depth == 2 ? 2 : std::max(depth, g.key.depth);
+  }
+  std::vector<const EpisodeGroup*> chosen;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy == strategy && g.key.depth == depth) chosen.push_back(&g);
+  }
+  return chosen;
+}
+
+// Which objects reach `threshold` (the point estimate), and which do not, with their rates.
+void MetAndMissed(std::ostringstream& out, const std::vector<const EpisodeGroup*>& groups,
+                  double threshold) {
+  std::vector<std::string> met, missed;
+  for (const EpisodeGroup* g : groups) {
+    if (g->success.rate >= threshold) {
+      met.push_back(Cell(g->key.object));
+    } else {
+      missed.push_back(RateOf(*g));
+    }
+  }
+  out << "at or above " << Percent(threshold) << " on " << met.size() << " of " << groups.size()
+      << " objects (" << Join(met) << "); below on " << Join(missed) << ".\n";
+}
+
+void FindingsForBars(std::ostringstream& out, const ResultSet& results, SuiteKind suite) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
+  const bool high = suite == SuiteKind::kFig5;
+  const std::string level = high ? "high" : "low";
+  if (const auto open_loop = OfStrategy(groups, "open-loop"); !open_loop.empty()) {
+    std::vector<double> rates;
+    const EpisodeGroup* lowest = open_loop.front();
+    const EpisodeGroup* highest = open_loop.front();
+    for (const EpisodeGroup* g : open_loop) {
+      rates.push_back(g->success.rate);
+      if (g->success.rate < lowest->success.rate) lowest = g;
+      if (g->success.rate > highest->success.rate) highest = g;
+    }
+    out << "- **Open-loop, " << level << " uncertainty.** Paper: "
+        << (high ? "seldom succeeds" : "fails frequently for many objects") << ". Ours: median "
+        << Percent(Quantile(rates, 0.5)) << " over " << open_loop.size() << " objects, lowest "
+        << RateOf(*lowest) << ", highest " << RateOf(*highest) << ".\n";
+  }
+  if (const auto goal = OfStrategy(groups, "rrg-goal"); !goal.empty()) {
+    out << "- **RRG-Goal, " << level << " uncertainty.** Paper: "
+        << (high ? "enough for every object but the box and the power drill"
+                 : "succeeds nearly all of the time")
+        << ". Ours, against the target success: ";
+    MetAndMissed(out, goal, goal.front()->key.target_success);
+  }
+  if (const auto info = OfStrategy(groups, "rrg-info"); !info.empty()) {
+    out << "- **" << StrategyLabel("rrg-info", info.front()->key.depth) << ", " << level
+        << " uncertainty.** Paper: "
+        << (high ? "above 95% for all objects but the cup and the tea box (its 1 cm grid)"
+                 : "above 97% for all objects but the tea box")
+        << "; our target: " << (high ? "95%" : "97%") << " on every object. Ours: ";
+    MetAndMissed(out, info, high ? 0.95 : 0.97);
+  }
+}
+
+void FindingsForTradeOff(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, SuiteKind::kFig6);
+  // Per strategy line, in the paper's order: the first target whose success reaches 90%.
+  std::map<std::tuple<int, std::string, int>, std::vector<const EpisodeGroup*>> lines;
+  for (const EpisodeGroup& g : groups) {
+    lines[{StrategyRank(g.key.strategy), g.key.strategy, g.key.depth}].push_back(&g);
+  }
+  std::vector<std::string> reached;
+  for (auto& [key, points] : lines) {
+    std::sort(points.begin(), points.end(), [](const EpisodeGroup* a, const EpisodeGroup* b) {
+      return a->key.target_success < b->key.target_success;
+    });
+    const std::string label = StrategyLabel(std::get<1>(key), std::get<2>(key));
+    const auto first = std::find_if(points.begin(), points.end(),
+                                    [](const EpisodeGroup* g) { return g->success.rate >= 0.9; });
+    if (first == points.end()) {
+      const EpisodeGroup* best = *std::max_element(
+          points.begin(), points.end(), [](const EpisodeGroup* a, const EpisodeGroup* b) {
+            return a->success.rate < b->success.rate;
+          });
+      reached.push_back(label + " never (best " + Percent(best->success.rate) + " at target " +
+                        Target(best->key.target_success) + ")");
+    } else {
+      reached.push_back(label + " in " + MeanWithInterval((*first)->actions) + " actions (target " +
+                        Target((*first)->key.target_success) + ", " +
+                        Percent((*first)->success.rate) + ")");
+    }
+  }
+  out << "- **Actions to reach 90% success (Fig. 6).** Paper: depth 2 in about 4 actions, depth "
+         "1 in about 7, depth 3 no better than 2, RRG-Goal poor on the drill. Ours: "
+      << Join(reached) << ".\n";
+
+  // Risk against entropy at the leaves: RRG-Info D=1 and RRG-Info-Entropy at equal targets.
+  std::map<double, const EpisodeGroup*> risk, entropy;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy == "rrg-info" && g.key.depth == 1) risk[g.key.target_success] = &g;
+    if (g.key.strategy == "rrg-info-entropy") entropy[g.key.target_success] = &g;
+  }
+  int common = 0, more_success = 0, fewer_actions = 0;
+  for (const auto& [target, g] : risk) {
+    const auto it = entropy.find(target);
+    if (it == entropy.end()) continue;
+    ++common;
+    more_success += g->success.rate > it->second->success.rate ? 1 : 0;
+    fewer_actions += g->actions.mean < it->second->actions.mean ? 1 : 0;
+  }
+  if (common > 0) {
+    out << "- **Risk against entropy at the leaves.** Paper: risk is substantially better. Ours: "
+           "RRG-Info D=1 succeeds more often than RRG-Info-Entropy at "
+        << more_success << " of " << common << " targets, and takes fewer actions at "
+        << fewer_actions << " of " << common << ".\n";
+  }
+}
+
+void FindingsForTiming(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<TimingRow> rows = SummarizeTiming(results);
+  for (const TimingRow& base : rows) {
+    if (base.measure != "select" || base.depth != 1 || base.median_ms <= 0.0) continue;
+    std::vector<std::string> ratios;
+    for (const TimingRow& row : rows) {
+      if (row.object == base.object && row.measure == "select" && row.depth > 1) {
+        ratios.push_back("×" + Fixed(row.median_ms / base.median_ms, 1) + " at depth " +
+                         std::to_string(row.depth));
+      }
+    }
+    out << "- **First action selection, " << Cell(base.object)
+        << ".** Paper: 3 s at depth 1 (Python), ×10 at depth 2, ×60 at depth 3. Ours: "
+        << Fixed(base.median_ms, 1) << " ms at depth 1 (median), " << Join(ratios) << ".\n";
+  }
+}
+
+void RenderFindings(std::ostringstream& out, const ResultSet& results) {
+  std::ostringstream findings;
+  const std::vector<SuiteKind> present = SuitesPresent(results);
+  const auto has = [&present](SuiteKind suite) {
+    return std::find(present.begin(), present.end(), suite) != present.end();
+  };
+  if (has(SuiteKind::kFig5)) FindingsForBars(findings, results, SuiteKind::kFig5);
+  if (has(SuiteKind::kFig4)) FindingsForBars(findings, results, SuiteKind::kFig4);
+  if (has(SuiteKind::kFig6)) FindingsForTradeOff(findings, results);
+  if (has(SuiteKind::kTiming)) FindingsForTiming(findings, results);
+  if (findings.str().empty()) return;
+  out << "\n## Beside the paper\n\n"
+      << "Each of the paper's claims (Section V-A) beside what these results show; a rate is "
+         "compared by its point estimate, with the 90% interval in parentheses.\n\n"
+      << findings.str();
+}
+
 }  // namespace
 
 std::string_view SuiteName(SuiteKind suite) {
@@ -653,6 +820,7 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
          "See docs/report.md for how to read each table.\n";
   if (!figures_note.empty()) out << "\nFigures: " << figures_note << "\n";
   for (const std::string& warning : results.warnings) out << "\nWarning: " << warning << "\n";
+  RenderFindings(out, results);
 
   for (SuiteKind suite : SuitesPresent(results)) {
     out << "\n## " << SuiteTitle(suite) << "\n\n";

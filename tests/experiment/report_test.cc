@@ -370,6 +370,17 @@ TEST(ReportTest, MarkdownHasOneRowPerGroupWithCountsRateIntervalAndActions) {
             std::string::npos)
       << markdown;
   EXPECT_EQ(markdown.find("## Timing"), std::string::npos);
+  // Beside the paper: Fig. 4's RRG-Info misses 97% on the box, Fig. 6's RRG-Goal never
+  // reaches 90%.
+  EXPECT_NE(markdown.find("Ours: at or above 97.0% on 0 of 1 objects (none); below on box 25.0% "
+                          "(1.3–75.1).\n"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("Ours: median 90.0% over 1 objects, lowest can 90.0% (60.6–99.5)"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("Ours: RRG-Goal never (best 50.0% at target 50%)."), std::string::npos)
+      << markdown;
   // 24 episodes of 12.5 ms each.
   EXPECT_NE(markdown.find("An episode took 0.01 s on average"), std::string::npos) << markdown;
   // The manifest's scalars, lists of scalars and first-level objects are shown with the
@@ -391,6 +402,51 @@ TEST(ReportTest, AMalformedManifestIsAWarningNotAnError) {
   EXPECT_EQ(results.records.size(), 1u);
   ASSERT_EQ(results.warnings.size(), 1u);
   EXPECT_NE(results.warnings[0].find("manifest.json: not a JSON object"), std::string::npos);
+}
+
+TEST(ReportTest, BesideThePaperGivesActionsToNinetyPercentRiskAgainstEntropyAndDepthRatios) {
+  TempFolder tmp;
+  std::vector<json> lines;
+  int index = 0;
+  // target, successes of 10 and actions: D=1 reaches 90% only at 0.9 (7 actions), D=2 already
+  // at 0.5 (4 actions); entropy succeeds less often at both targets and needs more actions.
+  const auto add = [&](const std::string& strategy, int depth, double target, int k, int a) {
+    for (int i = 0; i < 10; ++i, ++index) {
+      lines.push_back(EpisodeLine("fig6", "t" + std::to_string(index), index, "power_drill",
+                                  strategy, depth, i < k, a, 1.0, "high", target));
+    }
+  };
+  add("rrg-info", 1, 0.5, 6, 3);
+  add("rrg-info", 1, 0.9, 9, 7);
+  add("rrg-info", 2, 0.5, 9, 4);
+  add("rrg-info", 2, 0.9, 10, 5);
+  add("rrg-info-entropy", 1, 0.5, 5, 4);
+  add("rrg-info-entropy", 1, 0.9, 8, 8);
+  for (int depth = 1; depth <= 3; ++depth) {
+    for (int i = 0; i < 3; ++i, ++index) {
+      lines.push_back(testing::TimingLine("s" + std::to_string(index), index, "select", depth,
+                                          (depth == 1   ? 10.0
+                                           : depth == 2 ? 100.0
+                                                        : 600.0) +
+                                              i));
+    }
+  }
+  AppendLines(tmp.path() / "r.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const std::string markdown = RenderMarkdown(ReadResultFolders(folders), {}, "");
+  EXPECT_NE(markdown.find("Ours: RRG-Info D=1 in 7.00 ± 0.00 actions (target 90%, 90.0%), "
+                          "RRG-Info D=2 in 4.00 ± 0.00 actions (target 50%, 90.0%), "
+                          "RRG-Info-Entropy never (best 80.0% at target 90%).\n"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("RRG-Info D=1 succeeds more often than RRG-Info-Entropy at 2 of 2 "
+                          "targets, and takes fewer actions at 2 of 2."),
+            std::string::npos)
+      << markdown;
+  // Medians 11, 101, 601.
+  EXPECT_NE(markdown.find("Ours: 11.0 ms at depth 1 (median), ×9.2 at depth 2, ×54.6 at depth 3."),
+            std::string::npos)
+      << markdown;
 }
 
 TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent) {
