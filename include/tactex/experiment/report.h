@@ -18,26 +18,29 @@ namespace tactex::experiment::report {
 /// timing claims, and the calibration of the goal regions.
 enum class SuiteKind { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
 
-/// "fig4", "fig5", "fig6", "timing", "goal-calibration".
+/// The suite's name in results lines: "fig4", "fig5", "fig6", "timing", "goal-calibration".
 std::string_view SuiteName(SuiteKind suite);
-/// @throws tactex::Error for any other name, listing the valid ones.
+/// The suite named `name`. @throws tactex::Error for any other name, listing the valid ones.
 SuiteKind ParseSuite(std::string_view name);
-/// fig4, fig5 and fig6 lines are whole episodes.
+/// Whether the suite's lines are whole episodes (fig4, fig5 and fig6).
 bool IsEpisodeSuite(SuiteKind suite);
 
 /// Where a results line came from, for messages: "results/fig4.jsonl:17".
 struct SourceLine {
   std::filesystem::path file;
-  int line = 0;
+  int line = 0;  ///< 1-based.
+  /// "FILE:LINE".
   std::string ToString() const;
 };
 
 /// One finished trial: one line of a results `.jsonl` file, reduced to what the report
-/// uses. Every line has "suite", "version" and "trial" {"id", "index", "object", "strategy",
-/// "depth", "uncertainty", "target_success"}; what else it must have depends on the suite.
+/// uses. Every line has "suite", "version" and "trial" {"id", "index", "object"}; episode
+/// lines also trial.strategy, trial.uncertainty, trial.target_success (trial.depth where the
+/// strategy has one) and "outcome"; what else a line must have depends on its suite
+/// (docs/report.md lists it).
 struct TrialRecord {
   SuiteKind suite = SuiteKind::kFig4;
-  std::string version;  ///< The line's "version", as compact JSON (a number or a string).
+  std::string version;  ///< The line's "version", as compact JSON (the runner's is an object).
   std::string id;       ///< trial.id: unique within a suite.
   int64_t index = 0;
   std::string object;
@@ -73,8 +76,8 @@ struct TrialRecord {
 /// its suite needs, or holds a field of the wrong type or an unknown suite.
 TrialRecord ParseResultLine(std::string_view line, const SourceLine& source);
 
-/// A results folder's manifest.json, as far as the report shows it: its top-level
-/// strings, numbers and booleans (the runner's command, seed, machine, ...).
+/// A results folder's manifest.json, as far as the report shows it: its scalars and lists
+/// of scalars, with first-level objects flattened ("shard.count"), in key order.
 struct ManifestFields {
   std::filesystem::path path;
   std::vector<std::pair<std::string, std::string>> fields;
@@ -144,7 +147,7 @@ std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results);
 struct TimingRow {
   std::string object;
   std::string measure;
-  int depth = 0;
+  int depth = 0;  ///< 0 for a measure without one.
   int count = 0;
   double median_ms = 0.0;
   double p90_ms = 0.0;  ///< Quantile 0.9 (type 7).
@@ -161,9 +164,10 @@ struct FigureFile {
   std::string file;  ///< Relative to the report folder: "fig4.png".
 };
 
-/// The Markdown summary: one section per suite present with its table (Fig. 4/5: object ×
-/// strategy; Fig. 6: strategy × target; timing; goal-calibration), the figures in
-/// `figures`, and `figures_note` (why figures are missing, when they are).
+/// The Markdown summary: the paper's claims (Section V-A) beside the results, then one
+/// section per suite present with its table (Fig. 4/5: object × strategy; Fig. 6:
+/// strategy × target; timing; goal-calibration) and its figure from `figures`, and
+/// `figures_note` (why figures are missing, when they are); the sources last.
 std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
                            std::string_view figures_note);
 
