@@ -70,6 +70,12 @@ class LineReader {
     if (!value.is_number_integer()) Wrong(path, "an integer", value);
     return value.get<int64_t>();
   }
+  // A lookahead depth: the paper's go to 3; anything past 100 is not a depth.
+  int Depth(std::string_view path) const {
+    const int64_t depth = Integer(path);
+    if (depth < 0 || depth > 100) Wrong(path, "a depth in [0, 100]", Require(path));
+    return static_cast<int>(depth);
+  }
   double Number(std::string_view path) const {
     const json& value = Require(path);
     if (!value.is_number() || !std::isfinite(value.get<double>())) {
@@ -583,7 +589,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
   const bool episode = IsEpisodeSuite(record.suite);
   if (episode || reader.Has("trial.strategy")) record.strategy = reader.String("trial.strategy");
   // The runner gives a depth only to strategies that search to a chosen one (rrg-info).
-  if (reader.Has("trial.depth")) record.depth = static_cast<int>(reader.Integer("trial.depth"));
+  if (reader.Has("trial.depth")) record.depth = reader.Depth("trial.depth");
   if (episode || reader.Has("trial.uncertainty")) {
     record.uncertainty = reader.String("trial.uncertainty");
   }
@@ -617,7 +623,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
     case SuiteKind::kTiming: {
       record.measure = reader.String("measure");
       // Per-update measures need no depth; a missing one is shown as "—".
-      if (reader.Has("depth")) record.depth = static_cast<int>(reader.Integer("depth"));
+      if (reader.Has("depth")) record.depth = reader.Depth("depth");
       record.ms = reader.Number("ms");
       if (record.ms < 0.0)
         TACTEX_THROW(source.ToString() << ": ms must be >= 0, got " << record.ms);

@@ -225,6 +225,13 @@ TEST(ReportTest, AFieldOfTheWrongTypeOrAnUnknownSuiteIsAnError) {
             std::string::npos)
       << message;
 
+  bad_depth["trial"]["depth"] = 99999999999;
+  WriteText(tmp.path() / "fig4.jsonl", bad_depth.dump() + "\n");
+  message = ErrorOf({tmp.path()});
+  EXPECT_NE(message.find("fig4.jsonl:1: trial.depth must be a depth in [0, 100], got 99999999999"),
+            std::string::npos)
+      << message;
+
   json unknown = EpisodeLine("fig7", "can/0", 0, "can", "rrg-goal", 2, true, 1);
   WriteText(tmp.path() / "fig4.jsonl", unknown.dump() + "\n");
   message = ErrorOf({tmp.path()});
