@@ -43,6 +43,9 @@ tactex_add_test_binary(tactex_planning_tests
   planning/diagnostics_test.cc
 )
 tactex_add_test_binary(tactex_experiment_tests
+  experiment/statistics_test.cc
+  experiment/report_test.cc
+  experiment/figures_test.cc
   experiment/episode_test.cc
   experiment/info_episode_test.cc
 )
@@ -55,6 +58,11 @@ tactex_add_test_binary(tactex_world_tests
   world/ycb_objects_test.cc
   io/json_test.cc
 )
+
+# `tactex report` on synthetic results folders: tables, figures, and bad results.
+add_test(NAME cli_report_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh)
 
 # The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
 add_test(NAME cli_tests

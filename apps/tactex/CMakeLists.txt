@@ -1,5 +1,6 @@
 add_executable(tactex_cli
   main.cc
+  report_command.cc
   commands.cc
 )
 set_target_properties(tactex_cli PROPERTIES OUTPUT_NAME tactex)

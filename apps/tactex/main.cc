@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "report_command.h"
 #include "tactex/common/error.h"
 
 int main(int argc, char** argv) {
@@ -72,6 +73,27 @@ int main(int argc, char** argv) {
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
 
+  cli::ReportOptions report;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report",
+      "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
+      "90% Clopper-Pearson bounds, mean actions with 90% Student-t intervals, timing and\n"
+      "goal-calibration tables) and the paper-style figures fig4/fig5/fig6.png (gnuplot)");
+  report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
+      ->required();
+  report_cmd->add_option("--out", report.out_dir,
+                         "Where to write report.md and the figures (default: the first DIR's "
+                         "report/)");
+  report_cmd->add_flag("--no-figures", report.no_figures,
+                       "Do not run gnuplot; write report.md and the figures' scripts and data");
+  report_cmd->footer(
+      "\nA trial read twice (a resumed run, overlapping shards) counts once. Without gnuplot\n"
+      "report.md is still written, and the exit status is 2 unless --no-figures is given.\n"
+      "See docs/report.md for how to read the tables and figures.\n\n"
+      "Examples:\n"
+      "  tactex report results/\n"
+      "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
+
   cli::DiagnoseOptions diagnose;
   CLI::App* diagnose_cmd = app.add_subcommand(
       "diagnose",
@@ -101,6 +123,7 @@ int main(int argc, char** argv) {
       return cli::RunSimulate(simulate);
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
+    if (*report_cmd) return cli::RunReport(report);
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";

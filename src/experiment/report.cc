@@ -1,0 +1,860 @@
+#include "tactex/experiment/report.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <tuple>
+#include <utility>
+
+#include "tactex/common/error.h"
+
+namespace tactex::experiment::report {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::pair<SuiteKind, std::string_view> kSuiteNames[] = {
+    {SuiteKind::kFig4, "fig4"},
+    {SuiteKind::kFig5, "fig5"},
+    {SuiteKind::kFig6, "fig6"},
+    {SuiteKind::kTiming, "timing"},
+    {SuiteKind::kGoalCalibration, "goal-calibration"},
+};
+
+// The field at a dotted path ("trial.depth"), or nullptr when any part is absent or null.
+const json* Find(const json& root, std::string_view path) {
+  const json* node = &root;
+  while (!path.empty()) {
+    const size_t dot = path.find('.');
+    const std::string key(path.substr(0, dot));
+    if (!node->is_object()) return nullptr;
+    const auto it = node->find(key);
+    if (it == node->end() || it->is_null()) return nullptr;
+    node = &*it;
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  return node;
+}
+
+std::string Shown(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+class LineReader {
+ public:
+  LineReader(const json& root, const SourceLine& source) : root_(root), source_(source) {}
+
+  const json& Require(std::string_view path) const {
+    const json* node = Find(root_, path);
+    if (node == nullptr) TACTEX_THROW(source_.ToString() << ": missing field " << path);
+    return *node;
+  }
+  bool Has(std::string_view path) const { return Find(root_, path) != nullptr; }
+
+  std::string String(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_string() || value.get<std::string>().empty())
+      Wrong(path, "a non-empty string", value);
+    return value.get<std::string>();
+  }
+  int64_t Integer(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_number_integer()) Wrong(path, "an integer", value);
+    return value.get<int64_t>();
+  }
+  // A lookahead depth: the paper's go to 3; anything past 100 is not a depth.
+  int Depth(std::string_view path) const {
+    const int64_t depth = Integer(path);
+    if (depth < 0 || depth > 100) Wrong(path, "a depth in [0, 100]", Require(path));
+    return static_cast<int>(depth);
+  }
+  double Number(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_number() || !std::isfinite(value.get<double>())) {
+      Wrong(path, "a finite number", value);
+    }
+    return value.get<double>();
+  }
+  bool Bool(std::string_view path) const {
+    const json& value = Require(path);
+    if (!value.is_boolean()) Wrong(path, "true or false", value);
+    return value.get<bool>();
+  }
+
+ private:
+  [[noreturn]] void Wrong(std::string_view path, std::string_view expected,
+                          const json& value) const {
+    TACTEX_THROW(source_.ToString()
+                 << ": " << path << " must be " << expected << ", got " << Shown(value));
+  }
+
+  const json& root_;
+  const SourceLine& source_;
+};
+
+// Timings differ between two runs of the same trial; outcomes must not.
+void DropTimings(json& node) {
+  if (node.is_object()) {
+    for (auto it = node.begin(); it != node.end();) {
+      const std::string& key = it.key();
+      const bool timing = key == "ms" || (key.size() > 3 && key.ends_with("_ms"));
+      if (timing) {
+        it = node.erase(it);
+      } else {
+        DropTimings(*it);
+        ++it;
+      }
+    }
+  } else if (node.is_array()) {
+    for (json& element : node) DropTimings(element);
+  }
+}
+
+// A name in a Markdown table cell: a '|' would end the cell.
+std::string Cell(std::string_view text) {
+  std::string cell;
+  for (char c : text) {
+    if (c == '|') cell += '\\';
+    cell += c;
+  }
+  return cell;
+}
+
+std::string Percent(double fraction) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * fraction);
+  return text;
+}
+
+std::string Fixed(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.*f", digits, value);
+  return text;
+}
+
+// "42 s", "12.5 min", "3.20 h".
+std::string Duration(double ms) {
+  const double s = ms / 1000.0;
+  if (s < 120.0) return Fixed(s, 0) + " s";
+  if (s < 7200.0) return Fixed(s / 60.0, 1) + " min";
+  return Fixed(s / 3600.0, 2) + " h";
+}
+
+std::string Interval(const ProportionInterval& p) {
+  return Percent(p.lower) + " – " + Percent(p.upper);
+}
+
+std::string MeanWithInterval(const MeanInterval& m) {
+  if (!m.has_interval()) return Fixed(m.mean, 2) + " (one trial)";
+  return Fixed(m.mean, 2) + " ± " + Fixed(m.half_width, 2);
+}
+
+std::string Target(double target_success) { return Fixed(100.0 * target_success, 0) + "%"; }
+
+std::string_view SuiteTitle(SuiteKind suite) {
+  switch (suite) {
+    case SuiteKind::kFig4:
+      return "Fig. 4 — success per object and strategy, low uncertainty";
+    case SuiteKind::kFig5:
+      return "Fig. 5 — success per object and strategy, high uncertainty";
+    case SuiteKind::kFig6:
+      return "Fig. 6 — actions against success as the target success varies";
+    case SuiteKind::kTiming:
+      return "Timing — action selection and belief updates";
+    case SuiteKind::kGoalCalibration:
+      return "Goal calibration — do the goal regions separate grasps that hold?";
+  }
+  return "";
+}
+
+template <typename T, typename F>
+bool Varies(const std::vector<T>& rows, F field) {
+  for (const T& row : rows) {
+    if (field(row) != field(rows.front())) return true;
+  }
+  return false;
+}
+
+void AppendFigure(std::ostringstream& out, SuiteKind suite, std::span<const FigureFile> figures) {
+  for (const FigureFile& figure : figures) {
+    if (figure.suite == suite) out << "\n![" << SuiteName(suite) << "](" << figure.file << ")\n";
+  }
+}
+
+// Figs. 4 and 5 as the figure shows them: one row per object, one column per strategy.
+void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& groups,
+                  bool by_uncertainty, bool by_target) {
+  using Column = std::tuple<int, std::string, int, std::string, double>;
+  std::vector<Column> columns;
+  std::vector<std::string> objects;
+  std::map<std::pair<std::string, Column>, const EpisodeGroup*> cells;
+  for (const EpisodeGroup& g : groups) {
+    const GroupKey& k = g.key;
+    const Column column{StrategyRank(k.strategy), k.strategy, k.depth, k.uncertainty,
+                        k.target_success};
+    if (std::find(columns.begin(), columns.end(), column) == columns.end()) {
+      columns.push_back(column);
+    }
+    if (std::find(objects.begin(), objects.end(), k.object) == objects.end()) {
+      objects.push_back(k.object);
+    }
+    cells[{k.object, column}] = &g;
+  }
+  std::sort(columns.begin(), columns.end());
+  out << "Success rate (90% CI) at a glance:\n\n| object |";
+  for (const Column& c : columns) {
+    out << " " << Cell(StrategyLabel(std::get<1>(c), std::get<2>(c)));
+    if (by_uncertainty) out << ", " << std::get<3>(c);
+    if (by_target) out << ", target " << Target(std::get<4>(c));
+    out << " |";
+  }
+  out << "\n|---|";
+  for (size_t i = 0; i < columns.size(); ++i) out << "---:|";
+  out << "\n";
+  for (const std::string& object : objects) {
+    out << "| " << Cell(object) << " |";
+    for (const Column& c : columns) {
+      const auto it = cells.find({object, c});
+      if (it == cells.end()) {
+        out << " — |";
+        continue;
+      }
+      const ProportionInterval& p = it->second->success;
+      out << " " << Percent(p.rate) << " (" << Fixed(100 * p.lower, 1) << "–"
+          << Fixed(100 * p.upper, 1) << ") |";
+    }
+    out << "\n";
+  }
+  out << "\n";
+}
+
+void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
+                        std::span<const FigureFile> figures) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
+  int trials = 0;
+  for (const EpisodeGroup& g : groups) trials += g.success.trials;
+  const bool by_object = suite != SuiteKind::kFig6 ||
+                         Varies(groups, [](const EpisodeGroup& g) { return g.key.object; });
+  const bool by_uncertainty =
+      Varies(groups, [](const EpisodeGroup& g) { return g.key.uncertainty; });
+  const bool by_target = suite == SuiteKind::kFig6 ||
+                         Varies(groups, [](const EpisodeGroup& g) { return g.key.target_success; });
+
+  out << trials << " episodes";
+  if (!by_object) out << " of " << groups.front().key.object;
+  if (!by_uncertainty) out << ", uncertainty " << groups.front().key.uncertainty;
+  if (!by_target) out << ", target success " << Target(groups.front().key.target_success);
+  out << ". Success is the paper's criterion (the final grasp ended in the goal region); "
+         "lifted is reported beside it.";
+  double wall_ms = 0.0;
+  int timed = 0;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != suite || !record.wall_ms) continue;
+    wall_ms += *record.wall_ms;
+    ++timed;
+  }
+  if (timed > 0) {
+    out << " An episode took " << Fixed(wall_ms / timed / 1000.0, 2) << " s on average, "
+        << Duration(wall_ms) << " of worker time in all.";
+  }
+  out << "\n\n";
+
+  if (suite != SuiteKind::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
+
+  out << "|";
+  if (by_object) out << " object |";
+  out << " strategy |";
+  if (by_uncertainty) out << " uncertainty |";
+  if (by_target) out << " target |";
+  out << " successes | rate | 90% CI | lifted | mean actions ± 90% CI |\n|";
+  if (by_object) out << "---|";
+  out << "---|";
+  if (by_uncertainty) out << "---|";
+  if (by_target) out << "---:|";
+  out << "---:|---:|---|---:|---|\n";
+  for (const EpisodeGroup& g : groups) {
+    out << "|";
+    if (by_object) out << " " << Cell(g.key.object) << " |";
+    out << " " << Cell(StrategyLabel(g.key.strategy, g.key.depth)) << " |";
+    if (by_uncertainty) out << " " << Cell(g.key.uncertainty) << " |";
+    if (by_target) out << " " << Target(g.key.target_success) << " |";
+    out << " " << g.success.successes << "/" << g.success.trials << " | " << Percent(g.success.rate)
+        << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
+        << MeanWithInterval(g.actions) << " |\n";
+  }
+  AppendFigure(out, suite, figures);
+}
+
+void RenderTiming(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<TimingRow> rows = SummarizeTiming(results);
+  out << "Milliseconds per measurement (median and 90th percentile, linear interpolation "
+         "between order statistics); the last column is the median over the median of the "
+         "same measure at depth 1 (the paper: ×10 at depth 2, ×60 at depth 3).\n\n";
+  out << "| object | measure | depth | n | median ms | p90 ms | median vs depth 1 |\n"
+         "|---|---|---:|---:|---:|---:|---:|\n";
+  for (const TimingRow& row : rows) {
+    std::string ratio = "";
+    for (const TimingRow& base : rows) {
+      if (base.object == row.object && base.measure == row.measure && base.depth == 1 &&
+          base.median_ms > 0.0) {
+        ratio = "×" + Fixed(row.median_ms / base.median_ms, 1);
+      }
+    }
+    out << "| " << Cell(row.object) << " | " << Cell(row.measure) << " | "
+        << (row.depth > 0 ? std::to_string(row.depth) : "—") << " | " << row.count << " | "
+        << Fixed(row.median_ms, 2) << " | " << Fixed(row.p90_ms, 2) << " | " << ratio << " |\n";
+  }
+}
+
+void RenderCalibration(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<CalibrationRow> rows = SummarizeCalibration(results);
+  out << "Final grasps aimed with a pose error drawn inside or outside each object's goal "
+         "region, then lifted in physics. A goal region is right when grasps inside it hold "
+         "(target: at least 95% lifted) and grasps outside it mostly do not.\n\n";
+  out << "| object | inside: lifted | rate | 90% CI | outside: lifted | rate | 90% CI |"
+         " inside ≥ 95% |\n"
+         "|---|---:|---:|---|---:|---:|---|---|\n";
+  const auto cells = [](const std::optional<ProportionInterval>& p) {
+    if (!p) return std::string("— | — | —");
+    return std::to_string(p->successes) + "/" + std::to_string(p->trials) + " | " +
+           Percent(p->rate) + " | " + Interval(*p);
+  };
+  for (const CalibrationRow& row : rows) {
+    const std::string meets =
+        !row.inside_lifted ? "—" : (row.inside_lifted->rate >= 0.95 ? "yes" : "**no**");
+    out << "| " << Cell(row.object) << " | " << cells(row.inside_lifted) << " | "
+        << cells(row.outside_lifted) << " | " << meets << " |\n";
+  }
+}
+
+std::string ScalarText(const json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
+// Scalars as they are, lists of scalars joined, objects flattened to "shard.count" two
+// levels deep; anything else is left out.
+void AddManifestFields(const json& node, const std::string& prefix, int level,
+                       std::vector<std::pair<std::string, std::string>>& fields) {
+  for (const auto& [key, value] : node.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (value.is_primitive() && !value.is_null()) {
+      fields.emplace_back(name, ScalarText(value));
+    } else if (value.is_array() && std::all_of(value.begin(), value.end(), [](const json& v) {
+                 return v.is_primitive() && !v.is_null();
+               })) {
+      std::string joined;
+      for (const json& v : value) joined += (joined.empty() ? "" : ",") + ScalarText(v);
+      if (!joined.empty()) fields.emplace_back(name, joined);
+    } else if (value.is_object() && level < 1) {
+      AddManifestFields(value, name, level + 1, fields);
+    }
+  }
+}
+
+// A folder's manifest.json, shown in the report's sources; its schema is the runner's, so
+// only its top-level strings, numbers and booleans are taken, and a bad one is a warning.
+void ReadManifest(const std::filesystem::path& folder, ResultSet& results) {
+  const std::filesystem::path path = folder / "manifest.json";
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return;
+  std::ifstream in(path, std::ios::binary);
+  const json manifest = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!manifest.is_object()) {
+    results.warnings.push_back(path.string() + ": not a JSON object; not shown");
+    return;
+  }
+  ManifestFields shown{path, {}};
+  AddManifestFields(manifest, "", 0, shown.fields);
+  results.manifests.push_back(std::move(shown));
+}
+
+// "cup 93.0% (87.5–96.6)".
+std::string RateOf(const EpisodeGroup& g) {
+  return Cell(g.key.object) + " " + Percent(g.success.rate) + " (" +
+         Fixed(100 * g.success.lower, 1) + "–" + Fixed(100 * g.success.upper, 1) + ")";
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  if (items.empty()) return "none";
+  std::string joined;
+  for (const std::string& item : items) joined += (joined.empty() ? "" : ", ") + item;
+  return joined;
+}
+
+// The groups of one strategy; for RRG-Info, those at depth 2 (the paper's Figs. 4 and 5)
+// when there are any, else at the deepest depth present.
+std::vector<const EpisodeGroup*> OfStrategy(const std::vector<EpisodeGroup>& groups,
+                                            std::string_view strategy) {
+  int depth = -1;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy != strategy) continue;
+    if (depth != 2) depth = g.key.depth == 2 ? 2 : std::max(depth, g.key.depth);
+  }
+  std::vector<const EpisodeGroup*> chosen;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy == strategy && g.key.depth == depth) chosen.push_back(&g);
+  }
+  return chosen;
+}
+
+// Which objects reach `threshold` (the point estimate), and which do not, with their rates.
+void MetAndMissed(std::ostringstream& out, const std::vector<const EpisodeGroup*>& groups,
+                  double threshold) {
+  std::vector<std::string> met, missed;
+  for (const EpisodeGroup* g : groups) {
+    if (g->success.rate >= threshold) {
+      met.push_back(Cell(g->key.object));
+    } else {
+      missed.push_back(RateOf(*g));
+    }
+  }
+  out << "at or above " << Percent(threshold) << " on " << met.size() << " of " << groups.size()
+      << " objects (" << Join(met) << "); below on " << Join(missed) << ".\n";
+}
+
+void FindingsForBars(std::ostringstream& out, const ResultSet& results, SuiteKind suite) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
+  const bool high = suite == SuiteKind::kFig5;
+  const std::string level = high ? "high" : "low";
+  if (const auto open_loop = OfStrategy(groups, "open-loop"); !open_loop.empty()) {
+    std::vector<double> rates;
+    const EpisodeGroup* lowest = open_loop.front();
+    const EpisodeGroup* highest = open_loop.front();
+    for (const EpisodeGroup* g : open_loop) {
+      rates.push_back(g->success.rate);
+      if (g->success.rate < lowest->success.rate) lowest = g;
+      if (g->success.rate > highest->success.rate) highest = g;
+    }
+    out << "- **Open-loop, " << level << " uncertainty.** Paper: "
+        << (high ? "seldom succeeds" : "fails frequently for many objects") << ". Ours: median "
+        << Percent(Quantile(rates, 0.5)) << " over " << open_loop.size() << " objects, lowest "
+        << RateOf(*lowest) << ", highest " << RateOf(*highest) << ".\n";
+  }
+  if (const auto goal = OfStrategy(groups, "rrg-goal"); !goal.empty()) {
+    out << "- **RRG-Goal, " << level << " uncertainty.** Paper: "
+        << (high ? "enough for every object but the box and the power drill"
+                 : "succeeds nearly all of the time")
+        << ". Ours, against the target success: ";
+    MetAndMissed(out, goal, goal.front()->key.target_success);
+  }
+  if (const auto info = OfStrategy(groups, "rrg-info"); !info.empty()) {
+    out << "- **" << StrategyLabel("rrg-info", info.front()->key.depth) << ", " << level
+        << " uncertainty.** Paper: "
+        << (high ? "above 95% for all objects but the cup and the tea box (its 1 cm grid)"
+                 : "above 97% for all objects but the tea box")
+        << "; our target: " << (high ? "95%" : "97%") << " on every object. Ours: ";
+    MetAndMissed(out, info, high ? 0.95 : 0.97);
+  }
+}
+
+void FindingsForTradeOff(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, SuiteKind::kFig6);
+  // Per strategy line, in the paper's order: the first target whose success reaches 90%.
+  std::map<std::tuple<int, std::string, int>, std::vector<const EpisodeGroup*>> lines;
+  for (const EpisodeGroup& g : groups) {
+    lines[{StrategyRank(g.key.strategy), g.key.strategy, g.key.depth}].push_back(&g);
+  }
+  std::vector<std::string> reached;
+  for (auto& [key, points] : lines) {
+    std::sort(points.begin(), points.end(), [](const EpisodeGroup* a, const EpisodeGroup* b) {
+      return a->key.target_success < b->key.target_success;
+    });
+    const std::string label = StrategyLabel(std::get<1>(key), std::get<2>(key));
+    const auto first = std::find_if(points.begin(), points.end(),
+                                    [](const EpisodeGroup* g) { return g->success.rate >= 0.9; });
+    if (first == points.end()) {
+      const EpisodeGroup* best = *std::max_element(
+          points.begin(), points.end(), [](const EpisodeGroup* a, const EpisodeGroup* b) {
+            return a->success.rate < b->success.rate;
+          });
+      reached.push_back(label + " never (best " + Percent(best->success.rate) + " at target " +
+                        Target(best->key.target_success) + ")");
+    } else {
+      reached.push_back(label + " in " + MeanWithInterval((*first)->actions) + " actions (target " +
+                        Target((*first)->key.target_success) + ", " +
+                        Percent((*first)->success.rate) + ")");
+    }
+  }
+  out << "- **Actions to reach 90% success (Fig. 6).** Paper: depth 2 in about 4 actions, depth "
+         "1 in about 7, depth 3 no better than 2, RRG-Goal poor on the drill. Ours: "
+      << Join(reached) << ".\n";
+
+  // Risk against entropy at the leaves: RRG-Info D=1 and RRG-Info-Entropy at equal targets.
+  std::map<double, const EpisodeGroup*> risk, entropy;
+  for (const EpisodeGroup& g : groups) {
+    if (g.key.strategy == "rrg-info" && g.key.depth == 1) risk[g.key.target_success] = &g;
+    if (g.key.strategy == "rrg-info-entropy") entropy[g.key.target_success] = &g;
+  }
+  int common = 0, more_success = 0, fewer_actions = 0;
+  for (const auto& [target, g] : risk) {
+    const auto it = entropy.find(target);
+    if (it == entropy.end()) continue;
+    ++common;
+    more_success += g->success.rate > it->second->success.rate ? 1 : 0;
+    fewer_actions += g->actions.mean < it->second->actions.mean ? 1 : 0;
+  }
+  if (common > 0) {
+    out << "- **Risk against entropy at the leaves.** Paper: risk is substantially better. Ours: "
+           "RRG-Info D=1 succeeds more often than RRG-Info-Entropy at "
+        << more_success << " of " << common << " targets, and takes fewer actions at "
+        << fewer_actions << " of " << common << ".\n";
+  }
+}
+
+void FindingsForTiming(std::ostringstream& out, const ResultSet& results) {
+  const std::vector<TimingRow> rows = SummarizeTiming(results);
+  for (const TimingRow& base : rows) {
+    if (base.measure != "select" || base.depth != 1 || base.median_ms <= 0.0) continue;
+    std::vector<std::string> ratios;
+    for (const TimingRow& row : rows) {
+      if (row.object == base.object && row.measure == "select" && row.depth > 1) {
+        ratios.push_back("×" + Fixed(row.median_ms / base.median_ms, 1) + " at depth " +
+                         std::to_string(row.depth));
+      }
+    }
+    out << "- **First action selection, " << Cell(base.object)
+        << ".** Paper: 3 s at depth 1 (Python), ×10 at depth 2, ×60 at depth 3. Ours: "
+        << Fixed(base.median_ms, 1) << " ms at depth 1 (median), " << Join(ratios) << ".\n";
+  }
+}
+
+void RenderFindings(std::ostringstream& out, const ResultSet& results) {
+  std::ostringstream findings;
+  const std::vector<SuiteKind> present = SuitesPresent(results);
+  const auto has = [&present](SuiteKind suite) {
+    return std::find(present.begin(), present.end(), suite) != present.end();
+  };
+  if (has(SuiteKind::kFig5)) FindingsForBars(findings, results, SuiteKind::kFig5);
+  if (has(SuiteKind::kFig4)) FindingsForBars(findings, results, SuiteKind::kFig4);
+  if (has(SuiteKind::kFig6)) FindingsForTradeOff(findings, results);
+  if (has(SuiteKind::kTiming)) FindingsForTiming(findings, results);
+  if (findings.str().empty()) return;
+  out << "\n## Beside the paper\n\n"
+      << "Each of the paper's claims (Section V-A) beside what these results show; a rate is "
+         "compared by its point estimate, with the 90% interval in parentheses.\n\n"
+      << findings.str();
+}
+
+}  // namespace
+
+std::string_view SuiteName(SuiteKind suite) {
+  for (const auto& [value, name] : kSuiteNames) {
+    if (value == suite) return name;
+  }
+  return "unknown";
+}
+
+SuiteKind ParseSuite(std::string_view name) {
+  for (const auto& [value, known] : kSuiteNames) {
+    if (known == name) return value;
+  }
+  TACTEX_THROW("unknown suite \"" << name
+                                  << "\" (valid: fig4, fig5, fig6, timing, goal-calibration)");
+}
+
+bool IsEpisodeSuite(SuiteKind suite) {
+  return suite == SuiteKind::kFig4 || suite == SuiteKind::kFig5 || suite == SuiteKind::kFig6;
+}
+
+std::string SourceLine::ToString() const { return file.string() + ":" + std::to_string(line); }
+
+TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
+  const json root = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (root.is_discarded()) TACTEX_THROW(source.ToString() << ": not valid JSON");
+  if (!root.is_object()) TACTEX_THROW(source.ToString() << ": not a JSON object");
+  const LineReader reader(root, source);
+
+  TrialRecord record;
+  record.source = source;
+  const std::string suite = reader.String("suite");
+  try {
+    record.suite = ParseSuite(suite);
+  } catch (const Error& e) {
+    TACTEX_THROW(source.ToString() << ": " << e.what());
+  }
+  record.version = reader.Require("version").dump();
+  record.id = reader.String("trial.id");
+  record.index = reader.Integer("trial.index");
+  record.object = reader.String("trial.object");
+
+  // Episodes are grouped by all of these; the other suites carry them when they apply.
+  const bool episode = IsEpisodeSuite(record.suite);
+  if (episode || reader.Has("trial.strategy")) record.strategy = reader.String("trial.strategy");
+  // The runner gives a depth only to strategies that search to a chosen one (rrg-info).
+  if (reader.Has("trial.depth")) record.depth = reader.Depth("trial.depth");
+  if (episode || reader.Has("trial.uncertainty")) {
+    record.uncertainty = reader.String("trial.uncertainty");
+  }
+  if (episode || reader.Has("trial.target_success")) {
+    record.target_success = reader.Number("trial.target_success");
+  }
+
+  switch (record.suite) {
+    case SuiteKind::kFig4:
+    case SuiteKind::kFig5:
+    case SuiteKind::kFig6: {
+      record.success = reader.Bool("outcome.success");
+      record.in_goal = reader.Bool("outcome.in_goal");
+      record.lifted = reader.Bool("outcome.lifted");
+      const int64_t actions = reader.Integer("outcome.actions");
+      if (actions < 0)
+        TACTEX_THROW(source.ToString() << ": outcome.actions must be >= 0, got " << actions);
+      record.actions = static_cast<int>(actions);
+      if (reader.Has("wall_ms")) record.wall_ms = reader.Number("wall_ms");
+      break;
+    }
+    case SuiteKind::kGoalCalibration:
+      record.inside = reader.Bool("inside");
+      // The grasp's outcome at the top level, or in an episode-style "outcome".
+      record.lifted = reader.Has("lifted") ? reader.Bool("lifted") : reader.Bool("outcome.lifted");
+      if (reader.Has("in_goal"))
+        record.in_goal = reader.Bool("in_goal");
+      else if (reader.Has("outcome.in_goal"))
+        record.in_goal = reader.Bool("outcome.in_goal");
+      break;
+    case SuiteKind::kTiming: {
+      record.measure = reader.String("measure");
+      // Per-update measures need no depth; a missing one is shown as "—".
+      if (reader.Has("depth")) record.depth = reader.Depth("depth");
+      record.ms = reader.Number("ms");
+      if (record.ms < 0.0)
+        TACTEX_THROW(source.ToString() << ": ms must be >= 0, got " << record.ms);
+      break;
+    }
+  }
+
+  json stripped = root;
+  DropTimings(stripped);
+  record.fingerprint = stripped.dump();
+  return record;
+}
+
+ResultSet ReadResultFolders(std::span<const std::filesystem::path> folders) {
+  namespace fs = std::filesystem;
+  if (folders.empty()) TACTEX_THROW("no results folders given");
+  ResultSet results;
+  std::map<std::pair<SuiteKind, std::string>, size_t> seen;
+  for (const fs::path& folder : folders) {
+    std::error_code error;
+    if (!fs::is_directory(folder, error)) {
+      TACTEX_THROW(folder.string() << ": not a results folder (no such directory)");
+    }
+    std::vector<fs::path> files;
+    fs::directory_iterator entries(folder, error);
+    if (error) TACTEX_THROW(folder.string() << ": cannot be listed (" << error.message() << ")");
+    for (const fs::directory_entry& entry : entries) {
+      if (entry.path().extension() == ".jsonl" && entry.is_regular_file(error)) {
+        files.push_back(entry.path());
+      }
+    }
+    ReadManifest(folder, results);
+    if (files.empty()) TACTEX_THROW(folder.string() << ": no *.jsonl results files in it");
+    std::sort(files.begin(), files.end());
+
+    for (const fs::path& file : files) {
+      std::ifstream in(file, std::ios::binary);
+      if (!in) TACTEX_THROW(file.string() << ": cannot be read");
+      std::stringstream buffer;
+      buffer << in.rdbuf();
+      const std::string text = buffer.str();
+      results.files.push_back(file);
+
+      size_t start = 0;
+      int line_number = 0;
+      while (start < text.size()) {
+        ++line_number;
+        const size_t end = text.find('\n', start);
+        const bool terminated = end != std::string::npos;
+        std::string_view line(text.data() + start, (terminated ? end : text.size()) - start);
+        start = terminated ? end + 1 : text.size();
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+        const SourceLine source{file, line_number};
+        // A run killed mid-write leaves a last line without its newline.
+        if (!terminated && json::parse(line, nullptr, false).is_discarded()) {
+          results.warnings.push_back(source.ToString() +
+                                     ": ignoring a torn last line (no newline, not valid JSON)");
+          continue;
+        }
+        TrialRecord record = ParseResultLine(line, source);
+        const auto key = std::make_pair(record.suite, record.id);
+        const auto it = seen.find(key);
+        if (it == seen.end()) {
+          seen.emplace(key, results.records.size());
+          results.records.push_back(std::move(record));
+          continue;
+        }
+        const TrialRecord& first = results.records[it->second];
+        if (first.fingerprint != record.fingerprint) {
+          TACTEX_THROW("conflicting duplicate of trial "
+                       << record.id << " of suite " << SuiteName(record.suite) << ": "
+                       << first.source.ToString() << " and " << source.ToString() << " disagree");
+        }
+        ++results.duplicates;
+      }
+    }
+  }
+
+  std::map<SuiteKind, std::set<std::string>> versions;
+  for (const TrialRecord& record : results.records) versions[record.suite].insert(record.version);
+  for (const auto& [suite, names] : versions) {
+    if (names.size() < 2) continue;
+    std::string list;
+    for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
+    results.warnings.push_back("suite " + std::string(SuiteName(suite)) +
+                               " mixes results versions " + list);
+  }
+
+  std::sort(results.records.begin(), results.records.end(),
+            [](const TrialRecord& a, const TrialRecord& b) {
+              return std::tie(a.suite, a.index, a.id) < std::tie(b.suite, b.index, b.id);
+            });
+  return results;
+}
+
+int StrategyRank(std::string_view strategy) {
+  constexpr std::string_view kOrder[] = {"open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy"};
+  for (int i = 0; i < 4; ++i) {
+    if (kOrder[i] == strategy) return i;
+  }
+  return 4;
+}
+
+std::string StrategyLabel(std::string_view strategy, int depth) {
+  if (strategy == "open-loop") return "Open-loop";
+  if (strategy == "rrg-goal") return "RRG-Goal";
+  if (strategy == "rrg-info") return depth > 0 ? "RRG-Info D=" + std::to_string(depth) : "RRG-Info";
+  if (strategy == "rrg-info-entropy") return "RRG-Info-Entropy";
+  return std::string(strategy);
+}
+
+std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, SuiteKind suite) {
+  std::map<GroupKey, std::vector<const TrialRecord*>> members;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != suite) continue;
+    members[GroupKey{record.suite, record.object, record.strategy, record.depth, record.uncertainty,
+                     record.target_success}]
+        .push_back(&record);
+  }
+  std::vector<EpisodeGroup> groups;
+  for (const auto& [key, records] : members) {
+    EpisodeGroup group;
+    group.key = key;
+    int successes = 0;
+    std::vector<double> actions;
+    for (const TrialRecord* record : records) {
+      successes += record->success ? 1 : 0;
+      group.in_goal += record->in_goal ? 1 : 0;
+      group.lifted += record->lifted ? 1 : 0;
+      actions.push_back(record->actions);
+    }
+    group.success = ClopperPearson(successes, static_cast<int>(records.size()));
+    group.actions = StudentTMean(actions);
+    groups.push_back(std::move(group));
+  }
+  std::sort(groups.begin(), groups.end(), [](const EpisodeGroup& a, const EpisodeGroup& b) {
+    const GroupKey& x = a.key;
+    const GroupKey& y = b.key;
+    return std::make_tuple(x.object, StrategyRank(x.strategy), x.strategy, x.depth, x.uncertainty,
+                           x.target_success) < std::make_tuple(y.object, StrategyRank(y.strategy),
+                                                               y.strategy, y.depth, y.uncertainty,
+                                                               y.target_success);
+  });
+  return groups;
+}
+
+std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results) {
+  // Per object: {inside, outside} × {lifted, trials}.
+  std::map<std::string, std::array<std::array<int, 2>, 2>> counts;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != SuiteKind::kGoalCalibration) continue;
+    auto& cell = counts[record.object][record.inside ? 0 : 1];
+    cell[0] += record.lifted ? 1 : 0;
+    cell[1] += 1;
+  }
+  std::vector<CalibrationRow> rows;
+  for (const auto& [object, count] : counts) {
+    CalibrationRow row;
+    row.object = object;
+    if (count[0][1] > 0) row.inside_lifted = ClopperPearson(count[0][0], count[0][1]);
+    if (count[1][1] > 0) row.outside_lifted = ClopperPearson(count[1][0], count[1][1]);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<TimingRow> SummarizeTiming(const ResultSet& results) {
+  std::map<std::tuple<std::string, std::string, int>, std::vector<double>> samples;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != SuiteKind::kTiming) continue;
+    samples[{record.object, record.measure, record.depth}].push_back(record.ms);
+  }
+  std::vector<TimingRow> rows;
+  for (const auto& [key, ms] : samples) {
+    rows.push_back(TimingRow{.object = std::get<0>(key),
+                             .measure = std::get<1>(key),
+                             .depth = std::get<2>(key),
+                             .count = static_cast<int>(ms.size()),
+                             .median_ms = Quantile(ms, 0.5),
+                             .p90_ms = Quantile(ms, 0.9)});
+  }
+  return rows;
+}
+
+std::vector<SuiteKind> SuitesPresent(const ResultSet& results) {
+  std::set<SuiteKind> present;
+  for (const TrialRecord& record : results.records) present.insert(record.suite);
+  return {present.begin(), present.end()};
+}
+
+std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
+                           std::string_view figures_note) {
+  std::ostringstream out;
+  out << "# tactex experiment report\n\n"
+      << results.records.size() << " trials from " << results.files.size() << " results files";
+  if (results.duplicates > 0) out << " (" << results.duplicates << " repeated lines dropped)";
+  out << ". Every interval is two-sided at 90%: success rates with the exact Clopper–Pearson "
+         "binomial interval, mean actions with the Student-t interval (both from Boost.Math). "
+         "See docs/report.md for how to read each table.\n";
+  if (!figures_note.empty()) out << "\nFigures: " << figures_note << "\n";
+  for (const std::string& warning : results.warnings) out << "\nWarning: " << warning << "\n";
+  RenderFindings(out, results);
+
+  for (SuiteKind suite : SuitesPresent(results)) {
+    out << "\n## " << SuiteTitle(suite) << "\n\n";
+    switch (suite) {
+      case SuiteKind::kFig4:
+      case SuiteKind::kFig5:
+      case SuiteKind::kFig6:
+        RenderEpisodeSuite(out, results, suite, figures);
+        break;
+      case SuiteKind::kTiming:
+        RenderTiming(out, results);
+        break;
+      case SuiteKind::kGoalCalibration:
+        RenderCalibration(out, results);
+        break;
+    }
+  }
+  out << "\n## Sources\n\n";
+  for (const std::filesystem::path& file : results.files) out << "- `" << file.string() << "`\n";
+  for (const ManifestFields& manifest : results.manifests) {
+    out << "- `" << manifest.path.string() << "`";
+    for (size_t i = 0; i < manifest.fields.size(); ++i) {
+      out << (i == 0 ? ": " : ", ") << manifest.fields[i].first << " = `"
+          << manifest.fields[i].second << "`";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace tactex::experiment::report
