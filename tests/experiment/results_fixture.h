@@ -4,7 +4,6 @@
 // writes (one JSON object per line, "suite", "version", "trial", and the suite's fields).
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,31 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "testing/temp_dir.h"
+
 namespace tactex::experiment::testing {
 
-/// A fresh, empty folder under the system's temporary directory, removed with the object.
-class TempFolder {
+/// A fresh, empty folder (tactex::testing::TempDir) with subfolders made on demand.
+class TempFolder : public tactex::testing::TempDir {
  public:
-  TempFolder() {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("tactex_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempFolder() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  const std::filesystem::path& path() const { return path_; }
   std::filesystem::path Sub(const std::string& name) const {
-    std::filesystem::create_directories(path_ / name);
-    return path_ / name;
+    std::filesystem::create_directories(path() / name);
+    return path() / name;
   }
-
- private:
-  std::filesystem::path path_;
 };
 
 /// The runner's "version": the tactex version and the results format.
