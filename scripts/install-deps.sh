@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
+  python3       # the CLI tests (tests/cli/*.sh) check JSON with it
 )
 
 missing=()
