@@ -67,6 +67,9 @@ set(TACTEX_SOURCES
   src/io/json.cc
   # experiment
   src/experiment/episode.cc
+  src/experiment/suite.cc
+  src/experiment/results.cc
+  src/experiment/runner.cc
 )
 
 add_library(tactex ${TACTEX_SOURCES})
@@ -81,6 +84,10 @@ target_link_libraries(tactex
           Threads::Threads)
 # Where the shipped data (hands, objects) lives when running from the build tree.
 target_compile_definitions(tactex PRIVATE TACTEX_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# The version every result line records (tactex::experiment::TactexVersion); on this one
+# file so that a version bump recompiles only it.
+set_source_files_properties(src/experiment/results.cc PROPERTIES
+  COMPILE_DEFINITIONS TACTEX_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(apps/tactex)
 

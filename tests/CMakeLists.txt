@@ -44,6 +44,9 @@ tactex_add_test_binary(tactex_planning_tests
 )
 tactex_add_test_binary(tactex_experiment_tests
   experiment/episode_test.cc
+  experiment/suite_test.cc
+  experiment/results_test.cc
+  experiment/runner_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc

@@ -1,6 +1,7 @@
 add_executable(tactex_cli
   main.cc
   commands.cc
+  experiment_command.cc
 )
 set_target_properties(tactex_cli PROPERTIES OUTPUT_NAME tactex)
 target_link_libraries(tactex_cli PRIVATE tactex::tactex tactex_warnings CLI11::CLI11

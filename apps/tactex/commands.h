@@ -51,4 +51,19 @@ struct DiagnoseOptions {
 };
 int RunDiagnose(const DiagnoseOptions& options);
 
+/// `tactex experiment`: runs a suite of trials into a results folder (docs/experiments.md).
+struct ExperimentOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string suite;
+  std::vector<std::string> objects;     ///< --objects a,b: empty for the suite's own.
+  std::vector<std::string> strategies;  ///< --strategies a,b: empty for the suite's own.
+  std::optional<int> trials;            ///< --trials N per group.
+  int jobs = 1;
+  std::optional<std::string> out;  ///< --out DIR; results/<suite> when absent.
+  uint64_t seed = 1;
+  bool resume = false;
+  std::string shard = "0/1";
+};
+int RunExperiment(const ExperimentOptions& options);
+
 }  // namespace tactex::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
+      "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
@@ -82,6 +83,42 @@ int main(int argc, char** argv) {
   diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
   diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
 
+  cli::ExperimentOptions experiment;
+  CLI::App* experiment_cmd = app.add_subcommand(
+      "experiment",
+      "Run a suite of trials (the paper's figures, timing, goal calibration) on J workers,\n"
+      "appending one JSON line per finished trial to DIR/results.jsonl; a killed run loses no\n"
+      "finished trial and --resume continues it (docs/experiments.md)");
+  experiment_cmd
+      ->add_option("--suite", experiment.suite, "fig4, fig5, fig6, timing, goal-calibration or all")
+      ->required();
+  experiment_cmd->add_option("--objects", experiment.objects,
+                             "Only these objects, comma-separated (default: the suite's)")
+      ->delimiter(',');
+  experiment_cmd
+      ->add_option("--strategies", experiment.strategies,
+                   "Only these strategies, comma-separated: open-loop, rrg-goal, rrg-info (every "
+                   "depth), rrg-info-d1..d3, rrg-info-entropy (default: the suite's)")
+      ->delimiter(',');
+  experiment_cmd->add_option(
+      "--trials", experiment.trials,
+      "Trials per group: per bar of a figure, per side of the calibration, per timing measure "
+      "(default 100, 50, 5)");
+  experiment_cmd->add_option("--jobs", experiment.jobs,
+                             "Worker threads; each uses one core (default 1)");
+  experiment_cmd->add_option("--out", experiment.out,
+                             "Results folder (default results/SUITE); must be new or empty "
+                             "unless --resume");
+  experiment_cmd->add_option("--seed", experiment.seed,
+                             "Suite seed; each trial's seed derives from it and the trial's id "
+                             "(default 1)");
+  experiment_cmd->add_flag("--resume", experiment.resume,
+                           "Continue the run in --out, skipping the trials already there");
+  experiment_cmd->add_option("--shard", experiment.shard,
+                             "Run every N-th trial from the I-th, 0 <= I < N (a cluster job "
+                             "array: --shard $SLURM_ARRAY_TASK_ID/N)");
+  experiment_cmd->add_option("--path", experiment.extra_roots, "Also load objects from this folder");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -102,6 +139,7 @@ int main(int argc, char** argv) {
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
+    if (*experiment_cmd) return cli::RunExperiment(experiment);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

@@ -180,13 +180,30 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   return result;
 }
 
-const planning::CompiledModel& EpisodeRunner::Compiled(const EpisodeConfig& config) const {
+planning::CompiledModelConfig EpisodeRunner::CompiledConfig(const EpisodeConfig& config) const {
   const Uncertainty& u = config.uncertainty;
   planning::CompiledModelConfig compiled_config = planning::CompiledModelConfigFor(
       {u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad}, config.belief, config.filter);
   // The nominal observations start where the simulator's actions do.
   compiled_config.world.start_position_m = config.world.start_position_m;
   compiled_config.world.transit_height_m = config.world.transit_height_m;
+  return compiled_config;
+}
+
+bool EpisodeRunner::HasCompiled(const EpisodeConfig& config) const {
+  const planning::CompiledModelConfig compiled_config = CompiledConfig(config);
+  const uint64_t key = planning::CompiledModelKey(hand_, object_, sdf_, compiled_config);
+  {
+    const std::lock_guard<std::mutex> lock(compiled_mutex_);
+    if (compiled_.contains(key) && compiled_.at(key)) return true;
+  }
+  std::error_code error;
+  return std::filesystem::exists(
+      planning::CompiledModelPath(geometry::DefaultCacheDir(), object_.name, key), error);
+}
+
+const planning::CompiledModel& EpisodeRunner::Compiled(const EpisodeConfig& config) const {
+  const planning::CompiledModelConfig compiled_config = CompiledConfig(config);
   const uint64_t key = planning::CompiledModelKey(hand_, object_, sdf_, compiled_config);
   const std::lock_guard<std::mutex> lock(compiled_mutex_);
   std::unique_ptr<planning::CompiledModel>& entry = compiled_[key];

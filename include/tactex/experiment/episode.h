@@ -102,8 +102,13 @@ class EpisodeRunner {
   /// strategies): read from geometry::DefaultCacheDir(), or compiled there on first use
   /// (about a minute per object on 2 cores), then kept in memory. Thread-safe.
   const planning::CompiledModel& Compiled(const EpisodeConfig& config) const;
+  /// Whether Compiled(config) would return without compiling: the model is in memory or in
+  /// the on-disk cache. Thread-safe.
+  bool HasCompiled(const EpisodeConfig& config) const;
 
  private:
+  planning::CompiledModelConfig CompiledConfig(const EpisodeConfig& config) const;
+
   const model::ObjectModel& object_;
   const model::HandModel& hand_;
   const geometry::SignedDistanceField& sdf_;

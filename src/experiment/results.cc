@@ -1,0 +1,259 @@
+#include "tactex/experiment/results.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "tactex/common/error.h"
+
+#ifndef TACTEX_VERSION
+#error "TACTEX_VERSION must be defined by the build (CMake's PROJECT_VERSION)"
+#endif
+
+namespace tactex::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Errno() { return std::strerror(errno); }
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ",") + name;
+  return out.empty() ? "(none)" : out;
+}
+
+// Writes all of `text` to `fd`. A regular file takes it in one write(); the loop only
+// matters if the kernel ever returns short (a full disk, a signal).
+void WriteAll(int fd, const std::string& text, const fs::path& path) {
+  const char* data = text.data();
+  size_t left = text.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd, data, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      TACTEX_THROW(path.string() << ": cannot append a result: " << Errno());
+    }
+    data += written;
+    left -= static_cast<size_t>(written);
+  }
+}
+
+void SyncDirectory(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // Durability of the entry only; the data itself is already synced.
+  ::fsync(fd);
+  ::close(fd);
+}
+
+// The manifest through a temporary file, synced and renamed into place: a reader sees the
+// old file or the whole new one.
+void WriteManifest(const fs::path& dir, const nlohmann::json& manifest) {
+  const fs::path target = dir / ResultsFolder::kManifestFile;
+  const fs::path temporary = dir / (std::string(ResultsFolder::kManifestFile) + ".tmp");
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) TACTEX_THROW(temporary.string() << ": cannot write the manifest: " << Errno());
+  try {
+    WriteAll(fd, manifest.dump(2) + "\n", temporary);
+    if (::fsync(fd) != 0) TACTEX_THROW(temporary.string() << ": fsync failed: " << Errno());
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  if (::rename(temporary.c_str(), target.c_str()) != 0) {
+    TACTEX_THROW(target.string() << ": cannot move the manifest into place: " << Errno());
+  }
+  SyncDirectory(dir);
+}
+
+std::string Describe(const Manifest& m) {
+  std::ostringstream out;
+  out << "suite " << m.suite << ", seed " << m.seed << ", shard " << m.shard.ToString()
+      << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
+      << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default") << ", tactex "
+      << m.version << " format " << m.results_format;
+  return out.str();
+}
+
+}  // namespace
+
+std::string_view TactexVersion() { return TACTEX_VERSION; }
+
+nlohmann::json VersionJson() {
+  return {{"tactex", std::string(TactexVersion())}, {"results_format", kResultsFormat}};
+}
+
+bool IsTimingKey(std::string_view key) { return key == "ms" || key.ends_with("_ms"); }
+
+nlohmann::json WithoutTimings(const nlohmann::json& line) {
+  if (line.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [key, value] : line.items()) {
+      if (!IsTimingKey(key)) out[key] = WithoutTimings(value);
+    }
+    return out;
+  }
+  if (line.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const nlohmann::json& value : line) out.push_back(WithoutTimings(value));
+    return out;
+  }
+  return line;
+}
+
+Manifest Manifest::For(const Suite& suite, const Shard& shard) {
+  Manifest manifest;
+  manifest.suite = suite.name;
+  manifest.seed = suite.seed;
+  manifest.objects = suite.objects;
+  manifest.strategies = suite.strategies;
+  manifest.trials_per_group = suite.trials_per_group;
+  manifest.suite_trials = static_cast<int>(suite.trials.size());
+  manifest.shard = shard;
+  manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
+  return manifest;
+}
+
+nlohmann::json Manifest::ToJson() const {
+  return {{"suite", suite},
+          {"seed", seed},
+          {"objects", objects},
+          {"strategies", strategies},
+          {"trials_per_group",
+           trials_per_group ? nlohmann::json(*trials_per_group) : nlohmann::json(nullptr)},
+          {"suite_trials", suite_trials},
+          {"shard", {{"index", shard.index}, {"count", shard.count}}},
+          {"shard_trials", shard_trials},
+          {"version", {{"tactex", version}, {"results_format", results_format}}}};
+}
+
+Manifest Manifest::FromJson(const nlohmann::json& json) {
+  Manifest m;
+  try {
+    m.suite = json.at("suite").get<std::string>();
+    m.seed = json.at("seed").get<uint64_t>();
+    m.objects = json.at("objects").get<std::vector<std::string>>();
+    m.strategies = json.at("strategies").get<std::vector<std::string>>();
+    const nlohmann::json& trials = json.at("trials_per_group");
+    if (!trials.is_null()) m.trials_per_group = trials.get<int>();
+    m.suite_trials = json.at("suite_trials").get<int>();
+    m.shard.index = json.at("shard").at("index").get<int>();
+    m.shard.count = json.at("shard").at("count").get<int>();
+    m.shard_trials = json.at("shard_trials").get<int>();
+    m.version = json.at("version").at("tactex").get<std::string>();
+    m.results_format = json.at("version").at("results_format").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    TACTEX_THROW("manifest.json: " << e.what());
+  }
+  return m;
+}
+
+std::optional<std::string> Manifest::Difference(const Manifest& other) const {
+  if (ToJson() == other.ToJson()) return std::nullopt;
+  return "it was written for " + Describe(*this) + "; this run is " + Describe(other);
+}
+
+ResultsContents ReadResults(const fs::path& file) {
+  ResultsContents contents;
+  std::error_code error;
+  if (!fs::exists(file, error)) return contents;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) TACTEX_THROW(file.string() << ": cannot read the results");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  contents.ends_mid_line = !text.empty() && text.back() != '\n';
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    if (line.empty()) continue;
+    nlohmann::json json = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    const bool has_id = json.is_object() && json.contains("trial") && json["trial"].is_object() &&
+                        json["trial"].contains("id") && json["trial"]["id"].is_string();
+    if (!has_id) {
+      ++contents.ignored_lines;
+      continue;
+    }
+    contents.lines.push_back(std::move(json));
+  }
+  return contents;
+}
+
+ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manifest,
+                                     bool resume) {
+  std::error_code error;
+  if (!fs::exists(dir, error)) return {};
+  if (!fs::is_directory(dir, error)) {
+    TACTEX_THROW("--out " << dir.string() << " exists and is not a folder");
+  }
+  const fs::path manifest_path = dir / kManifestFile;
+  if (!fs::exists(manifest_path, error)) {
+    if (fs::is_empty(dir, error)) return {};
+    TACTEX_THROW("--out " << dir.string()
+                          << " is not empty and holds no manifest.json, so it is not a tactex "
+                             "results folder; choose another --out");
+  }
+  std::ifstream in(manifest_path);
+  const nlohmann::json json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (json.is_discarded()) {
+    TACTEX_THROW(manifest_path.string() << " is not valid JSON; choose another --out");
+  }
+  const Manifest found = Manifest::FromJson(json);
+  if (!resume) {
+    TACTEX_THROW("--out " << dir.string() << " already holds results (" << Describe(found)
+                          << "); pass --resume to continue it, or choose another --out");
+  }
+  if (const std::optional<std::string> difference = found.Difference(manifest)) {
+    TACTEX_THROW("--out " << dir.string() << " cannot be resumed by this run: " << *difference
+                          << "; choose another --out");
+  }
+  return ReadResults(dir / kResultsFile);
+}
+
+std::unique_ptr<ResultsFolder> ResultsFolder::Open(const fs::path& dir, const Manifest& manifest,
+                                                   bool resume) {
+  ResultsContents existing = Check(dir, manifest, resume);
+  std::error_code error;
+  if (!fs::exists(dir / kManifestFile, error)) {
+    fs::create_directories(dir, error);
+    if (error) TACTEX_THROW("--out " << dir.string() << ": cannot create: " << error.message());
+    WriteManifest(dir, manifest.ToJson());
+  }
+  const fs::path results = dir / kResultsFile;
+  const int fd = ::open(results.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) TACTEX_THROW(results.string() << ": cannot open for appending: " << Errno());
+  SyncDirectory(dir);
+  return std::unique_ptr<ResultsFolder>(new ResultsFolder(dir, fd, std::move(existing)));
+}
+
+ResultsFolder::ResultsFolder(fs::path dir, int fd, ResultsContents existing)
+    : dir_(std::move(dir)), fd_(fd), existing_(std::move(existing)) {
+  needs_newline_ = existing_.ends_mid_line;
+}
+
+ResultsFolder::~ResultsFolder() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void ResultsFolder::Append(const nlohmann::json& line) {
+  // dump() escapes control characters, so the text holds no newline of its own.
+  std::string text = line.dump();
+  text.push_back('\n');
+  const std::lock_guard<std::mutex> lock(mutex_);
+  // Past a torn line left by a killed run: the fragment stays, alone on its line.
+  if (needs_newline_) text.insert(text.begin(), '\n');
+  const fs::path path = dir_ / kResultsFile;
+  WriteAll(fd_, text, path);
+  if (::fsync(fd_) != 0) TACTEX_THROW(path.string() << ": fsync failed: " << Errno());
+  needs_newline_ = false;
+}
+
+}  // namespace tactex::experiment

@@ -1,0 +1,168 @@
+#include "tactex/experiment/results.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "tactex/common/error.h"
+
+namespace tactex::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder under the test's temporary directory, removed at the end.
+class ResultsFolderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device device;
+    root_ = fs::temp_directory_path() / ("tactex-results-test-" + std::to_string(device()));
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  static Manifest ManifestOf(const std::string& suite_name, uint64_t seed = 1,
+                             Shard shard = {0, 1}) {
+    const Suite suite = MakeSuite(
+        {.name = suite_name, .objects = {"can"}, .trials = 2, .seed = seed}, PaperObjects());
+    return Manifest::For(suite, shard);
+  }
+
+  static nlohmann::json Line(const std::string& id, int value) {
+    return {{"suite", "fig5"}, {"trial", {{"id", id}}}, {"value", value}, {"note", "a\nb"}};
+  }
+
+  static std::string Slurp(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    return buffer.str();
+  }
+
+  fs::path root_;
+};
+
+TEST_F(ResultsFolderTest, ManifestRoundTripsAndNamesItsDifferences) {
+  const Manifest a = ManifestOf("fig5");
+  EXPECT_EQ(a.suite_trials, 2 * 3);
+  EXPECT_EQ(a.shard_trials, 6);
+  EXPECT_EQ(a.version, std::string(TactexVersion()));
+  EXPECT_FALSE(Manifest::FromJson(a.ToJson()).Difference(a));
+  const std::optional<std::string> other_suite = a.Difference(ManifestOf("fig4"));
+  ASSERT_TRUE(other_suite);
+  EXPECT_NE(other_suite->find("suite fig5"), std::string::npos) << *other_suite;
+  EXPECT_NE(other_suite->find("suite fig4"), std::string::npos) << *other_suite;
+  EXPECT_TRUE(a.Difference(ManifestOf("fig5", 2)));
+  EXPECT_TRUE(a.Difference(ManifestOf("fig5", 1, {1, 2})));
+  Manifest newer = a;
+  newer.version = "9.9.9";
+  EXPECT_TRUE(a.Difference(newer));
+  EXPECT_THROW(Manifest::FromJson({{"suite", "fig5"}}), Error);
+}
+
+TEST_F(ResultsFolderTest, AppendsCompleteLinesAndResumesThem) {
+  const fs::path dir = root_ / "run";
+  const Manifest manifest = ManifestOf("fig5");
+  {
+    auto folder = ResultsFolder::Open(dir, manifest, /*resume=*/false);
+    folder->Append(Line("fig5/can/open-loop/t0.90/0", 1));
+    folder->Append(Line("fig5/can/open-loop/t0.90/1", 2));
+  }
+  EXPECT_TRUE(fs::exists(dir / ResultsFolder::kManifestFile));
+  EXPECT_FALSE(fs::exists(dir / "manifest.json.tmp"));
+  const ResultsContents read = ReadResults(dir / ResultsFolder::kResultsFile);
+  ASSERT_EQ(read.lines.size(), 2u);
+  EXPECT_EQ(read.lines[1]["value"], 2);
+  EXPECT_EQ(read.lines[1]["note"], "a\nb") << "a newline inside a string stays inside its line";
+  EXPECT_EQ(read.ignored_lines, 0);
+  EXPECT_FALSE(read.ends_mid_line);
+
+  auto resumed = ResultsFolder::Open(dir, manifest, /*resume=*/true);
+  EXPECT_EQ(resumed->existing().lines.size(), 2u);
+  resumed->Append(Line("fig5/can/open-loop/t0.90/2", 3));
+  EXPECT_EQ(ReadResults(dir / ResultsFolder::kResultsFile).lines.size(), 3u);
+}
+
+TEST_F(ResultsFolderTest, ATornLastLineIsIgnoredAndTheNextAppendStartsANewLine) {
+  const fs::path dir = root_ / "run";
+  const Manifest manifest = ManifestOf("fig5");
+  ResultsFolder::Open(dir, manifest, false)->Append(Line("fig5/can/open-loop/t0.90/0", 1));
+  const fs::path file = dir / ResultsFolder::kResultsFile;
+  {
+    // What a run killed in the middle of a write would leave (were write() not atomic).
+    std::ofstream out(file, std::ios::binary | std::ios::app);
+    out << R"({"suite": "fig5", "trial": {"id": "fig5/can/open-)";
+  }
+  const std::string before = Slurp(file);
+  const ResultsContents torn = ReadResults(file);
+  EXPECT_EQ(torn.lines.size(), 1u);
+  EXPECT_EQ(torn.ignored_lines, 1);
+  EXPECT_TRUE(torn.ends_mid_line);
+
+  auto folder = ResultsFolder::Open(dir, manifest, true);
+  EXPECT_EQ(folder->existing().ignored_lines, 1);
+  folder->Append(Line("fig5/can/open-loop/t0.90/1", 2));
+  const std::string after = Slurp(file);
+  ASSERT_GE(after.size(), before.size());
+  EXPECT_EQ(after.substr(0, before.size()), before) << "nothing is truncated or rewritten";
+  const ResultsContents read = ReadResults(file);
+  ASSERT_EQ(read.lines.size(), 2u);
+  EXPECT_EQ(read.lines[1]["trial"]["id"], "fig5/can/open-loop/t0.90/1");
+  EXPECT_EQ(read.ignored_lines, 1);
+  EXPECT_FALSE(read.ends_mid_line);
+}
+
+TEST_F(ResultsFolderTest, AFolderWithResultsNeedsResumeAndTheSameRun) {
+  const fs::path dir = root_ / "run";
+  ResultsFolder::Open(dir, ManifestOf("fig5"), false)->Append(Line("x", 1));
+  const std::string manifest_before = Slurp(dir / ResultsFolder::kManifestFile);
+  const std::string results_before = Slurp(dir / ResultsFolder::kResultsFile);
+  const auto message = [&](const Manifest& manifest, bool resume) -> std::string {
+    try {
+      ResultsFolder::Open(dir, manifest, resume);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  EXPECT_NE(message(ManifestOf("fig5"), false).find("pass --resume"), std::string::npos);
+  EXPECT_NE(message(ManifestOf("fig4"), true).find("cannot be resumed"), std::string::npos);
+  EXPECT_NE(message(ManifestOf("fig5", 7), true).find("seed 7"), std::string::npos);
+  EXPECT_NE(message(ManifestOf("fig5", 1, {1, 3}), true).find("shard 1/3"), std::string::npos);
+  EXPECT_EQ(Slurp(dir / ResultsFolder::kManifestFile), manifest_before);
+  EXPECT_EQ(Slurp(dir / ResultsFolder::kResultsFile), results_before);
+}
+
+TEST_F(ResultsFolderTest, OnlyNewOrEmptyFoldersStartARun) {
+  const fs::path empty = root_ / "empty";
+  fs::create_directories(empty);
+  EXPECT_NO_THROW(ResultsFolder::Open(empty, ManifestOf("fig5"), false));
+  EXPECT_TRUE(fs::exists(empty / ResultsFolder::kManifestFile));
+
+  // --resume of a folder that does not exist yet starts it (a requeued cluster job).
+  EXPECT_NO_THROW(ResultsFolder::Open(root_ / "new", ManifestOf("fig5"), true));
+
+  const fs::path other = root_ / "other";
+  fs::create_directories(other);
+  std::ofstream(other / "notes.txt") << "mine\n";
+  EXPECT_THROW(ResultsFolder::Check(other, ManifestOf("fig5"), true), Error);
+  EXPECT_FALSE(fs::exists(other / ResultsFolder::kManifestFile));
+  std::ofstream(root_ / "file") << "x";
+  EXPECT_THROW(ResultsFolder::Check(root_ / "file", ManifestOf("fig5"), false), Error);
+}
+
+TEST_F(ResultsFolderTest, ReadingSkipsWhatIsNotAResultLine) {
+  const fs::path file = root_ / "results.jsonl";
+  std::ofstream(file) << "{\"trial\": {\"id\": \"a\"}}\n\n[1, 2]\n{\"trial\": 3}\nnot json\n"
+                         "{\"trial\": {\"id\": \"b\"}}\n";
+  const ResultsContents read = ReadResults(file);
+  ASSERT_EQ(read.lines.size(), 2u);
+  EXPECT_EQ(read.lines[1]["trial"]["id"], "b");
+  EXPECT_EQ(read.ignored_lines, 3);
+  EXPECT_TRUE(ReadResults(root_ / "absent.jsonl").lines.empty());
+}
+
+}  // namespace
+}  // namespace tactex::experiment
