@@ -62,3 +62,8 @@ tactex_add_test_binary(tactex_world_tests
 add_test(NAME cli_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
+
+# `tactex experiment` end to end: results files, resume, torn lines, SIGKILL, refusals.
+add_test(NAME cli_experiment_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh)

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <set>
 #include <string>
 
 #include "commands.h"
@@ -143,11 +144,19 @@ int RunExperiment(const ExperimentOptions& options) {
       library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);
-  experiment::ResultsFolder::Check(out, manifest, options.resume);
+  const experiment::ResultsContents done = experiment::ResultsFolder::Check(out, manifest,
+                                                                           options.resume);
 
   const std::vector<experiment::Trial> trials = experiment::SelectShard(suite, shard);
+  std::set<std::string> done_ids;
+  for (const nlohmann::json& line : done.lines) done_ids.insert(line["trial"]["id"]);
+  std::vector<experiment::Trial> pending;
+  for (const experiment::Trial& trial : trials) {
+    if (!done_ids.contains(trial.id)) pending.push_back(trial);
+  }
   const experiment::ExperimentRunner runner(suite, library);
-  runner.Prepare(trials, [](std::string_view note) {
+  // Only the tables that the trials still to run need.
+  runner.Prepare(pending, [](std::string_view note) {
     std::fprintf(stderr, "tactex: %.*s\n", static_cast<int>(note.size()), note.data());
   });
 

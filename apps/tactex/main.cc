@@ -127,7 +127,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
-    return e.get_exit_code() == 0 ? 2 : e.get_exit_code();
+    // Bad input exits 2 whatever CLI11's own code for it (README, "The command line").
+    return 2;
   }
 
   try {

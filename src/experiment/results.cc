@@ -158,7 +158,16 @@ std::optional<std::string> Manifest::Difference(const Manifest& other) const {
   return "it was written for " + Describe(*this) + "; this run is " + Describe(other);
 }
 
-ResultsContents ReadResults(const fs::path& file) {
+nlohmann::json OutcomeOf(const nlohmann::json& line) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const char* key : {"suite", "trial", "version", "outcome", "inside", "in_goal", "lifted",
+                          "measure", "depth", "ms"}) {
+    if (line.contains(key)) out[key] = line[key];
+  }
+  return out;
+}
+
+ResultsContents ReadResults(const fs::path& file, bool outcomes_only) {
   ResultsContents contents;
   std::error_code error;
   if (!fs::exists(file, error)) return contents;
@@ -182,7 +191,7 @@ ResultsContents ReadResults(const fs::path& file) {
       ++contents.ignored_lines;
       continue;
     }
-    contents.lines.push_back(std::move(json));
+    contents.lines.push_back(outcomes_only ? OutcomeOf(json) : std::move(json));
   }
   return contents;
 }
@@ -215,7 +224,7 @@ ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manife
     TACTEX_THROW("--out " << dir.string() << " cannot be resumed by this run: " << *difference
                           << "; choose another --out");
   }
-  return ReadResults(dir / kResultsFile);
+  return ReadResults(dir / kResultsFile, /*outcomes_only=*/true);
 }
 
 std::unique_ptr<ResultsFolder> ResultsFolder::Open(const fs::path& dir, const Manifest& manifest,

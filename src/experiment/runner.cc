@@ -1,5 +1,7 @@
 #include "tactex/experiment/runner.h"
 
+#include <time.h>
+
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -23,6 +25,12 @@ using Clock = std::chrono::steady_clock;
 
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double CpuMilliseconds(bool this_thread_only) {
+  timespec now{};
+  clock_gettime(this_thread_only ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID, &now);
+  return 1e3 * static_cast<double>(now.tv_sec) + 1e-6 * static_cast<double>(now.tv_nsec);
 }
 
 nlohmann::json OrNull(const std::optional<int>& value) {
@@ -349,17 +357,21 @@ std::vector<GroupSummary> Summarize(const std::vector<Trial>& trials,
     if (it == group_of_trial.end() || !seen.insert(id).second) continue;
     GroupSummary& group = groups[it->second];
     ++group.trials;
-    switch (group.kind) {
-      case TrialKind::kEpisode:
-        group.successes += line.at("outcome").at("success").get<bool>();
-        break;
-      case TrialKind::kCalibration:
-        group.successes += line.at("lifted").get<bool>();
-        break;
-      case TrialKind::kTiming:
-        // A running mean, so no second pass is needed.
-        group.mean_ms += (line.at("ms").get<double>() - group.mean_ms) / group.trials;
-        break;
+    try {
+      switch (group.kind) {
+        case TrialKind::kEpisode:
+          group.successes += line.at("outcome").at("success").get<bool>();
+          break;
+        case TrialKind::kCalibration:
+          group.successes += line.at("lifted").get<bool>();
+          break;
+        case TrialKind::kTiming:
+          // A running mean, so no second pass is needed.
+          group.mean_ms += (line.at("ms").get<double>() - group.mean_ms) / group.trials;
+          break;
+      }
+    } catch (const nlohmann::json::exception& e) {
+      TACTEX_THROW("the result line of trial " << id << " lacks its outcome: " << e.what());
     }
   }
   return groups;
@@ -375,7 +387,7 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
   std::vector<nlohmann::json> lines;
   for (const nlohmann::json& line : options.previous) {
     const std::string id = line.at("trial").at("id").get<std::string>();
-    if (wanted.contains(id) && previous_ids.insert(id).second) lines.push_back(line);
+    if (wanted.contains(id) && previous_ids.insert(id).second) lines.push_back(OutcomeOf(line));
   }
 
   std::vector<const Trial*> parallel;
@@ -390,9 +402,14 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
   progress.resumed = static_cast<int>(previous_ids.size());
   progress.done = progress.resumed;
   const auto count_outcome = [&progress](const nlohmann::json& line) {
-    if (line.at("trial").at("kind") != "episode") return;
+    if (line.at("trial").value("kind", "") != "episode") return;
     ++progress.episodes;
-    progress.successes += line.at("outcome").at("success").get<bool>();
+    const nlohmann::json* success = &line;
+    for (const char* key : {"outcome", "success"}) {
+      success = success->is_object() && success->contains(key) ? &(*success)[key] : nullptr;
+      if (success == nullptr) return;
+    }
+    progress.successes += success->is_boolean() && success->get<bool>();
   };
   for (const nlohmann::json& line : lines) count_outcome(line);
 
@@ -400,7 +417,7 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
   std::exception_ptr error;
   std::atomic<bool> stop{false};
   const auto run_start = Clock::now();
-  const auto finish = [&](const Trial& trial, nlohmann::json line) {
+  const auto finish = [&](const Trial& trial, const nlohmann::json& line) {
     const std::lock_guard<std::mutex> lock(mutex);
     if (options.on_result) options.on_result(line);
     ++progress.done;
@@ -412,12 +429,19 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
                          ? (progress.total - progress.done) / progress.trials_per_s
                          : -1.0;
     progress.last_trial = trial.id;
-    lines.push_back(std::move(line));
+    // Only what the summary needs: a suite's whole episodes would fill gigabytes.
+    lines.push_back(OutcomeOf(line));
     if (options.on_progress) options.on_progress(progress);
   };
-  const auto run_one = [&](const Trial& trial, int threads) {
+  // CPU time of a trial: its thread's when trials run side by side (each on one thread),
+  // the whole process's when one runs at a time (its inner pools included). On a shared
+  // machine this, not the wall time, says how long the trial would take on a quiet one.
+  const auto run_one = [&](const Trial& trial, int threads, bool thread_cpu) {
     try {
-      finish(trial, RunTrial(trial, threads));
+      const double cpu_start = CpuMilliseconds(thread_cpu);
+      nlohmann::json line = RunTrial(trial, threads);
+      line["cpu_ms"] = CpuMilliseconds(thread_cpu) - cpu_start;
+      finish(trial, line);
     } catch (...) {
       const std::lock_guard<std::mutex> lock(mutex);
       if (!error) error = std::current_exception();
@@ -432,7 +456,7 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
     while (!stop) {
       const size_t i = next++;
       if (i >= parallel.size()) return;
-      run_one(*parallel[i], threads);
+      run_one(*parallel[i], threads, options.jobs > 1);
     }
   };
   const int workers = std::min<int>(options.jobs, static_cast<int>(parallel.size()));
@@ -445,7 +469,7 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
   }
   for (const Trial* trial : exclusive) {
     if (stop) break;
-    run_one(*trial, 0);
+    run_one(*trial, 0, false);
   }
   if (error) std::rethrow_exception(error);
 

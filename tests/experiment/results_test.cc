@@ -164,5 +164,22 @@ TEST_F(ResultsFolderTest, ReadingSkipsWhatIsNotAResultLine) {
   EXPECT_TRUE(ReadResults(root_ / "absent.jsonl").lines.empty());
 }
 
+TEST_F(ResultsFolderTest, OutcomesKeepTheTrialAndHowItEnded) {
+  const nlohmann::json line = {{"suite", "fig5"},
+                               {"trial", {{"id", "fig5/can/rrg-goal/t0.90/0"}}},
+                               {"outcome", {{"success", true}, {"actions", 3}}},
+                               {"steps", nlohmann::json::array({{{"wrt", "grasp"}}})},
+                               {"wall_ms", 12.0}};
+  const nlohmann::json outcome = OutcomeOf(line);
+  EXPECT_EQ(outcome["trial"], line["trial"]);
+  EXPECT_EQ(outcome["outcome"], line["outcome"]);
+  EXPECT_FALSE(outcome.contains("steps"));
+  EXPECT_FALSE(outcome.contains("wall_ms"));
+  const fs::path file = root_ / "results.jsonl";
+  std::ofstream(file) << line.dump() << "\n";
+  EXPECT_EQ(ReadResults(file, /*outcomes_only=*/true).lines.at(0), outcome);
+  EXPECT_EQ(ReadResults(file).lines.at(0), line);
+}
+
 }  // namespace
 }  // namespace tactex::experiment

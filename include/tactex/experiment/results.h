@@ -65,9 +65,15 @@ struct ResultsContents {
   bool ends_mid_line = false;
 };
 
-/// Reads a `results.jsonl`; an absent file is empty.
+/// The keys of a result line that say what the trial was and how it ended ("suite",
+/// "trial", "version", "outcome", "inside", "in_goal", "lifted", "measure", "depth", "ms"):
+/// a few hundred bytes instead of the whole episode, for summaries of large folders.
+nlohmann::json OutcomeOf(const nlohmann::json& line);
+
+/// Reads a `results.jsonl`; an absent file is empty. With `outcomes_only`, each line is
+/// kept as OutcomeOf(line).
 /// @throws tactex::Error when the file exists but cannot be read.
-ResultsContents ReadResults(const std::filesystem::path& file);
+ResultsContents ReadResults(const std::filesystem::path& file, bool outcomes_only = false);
 
 /// A results folder: `manifest.json` (written atomically, before any result) and
 /// `results.jsonl` (one JSON object per finished trial, appended).
@@ -84,7 +90,7 @@ class ResultsFolder {
 
   /// Checks, without touching anything, that `dir` can take this run: it does not exist, is
   /// an empty folder, or (with `resume`) holds a manifest equal to `manifest`. Returns the
-  /// results already there (empty unless resuming).
+  /// results already there as OutcomeOf lines (empty unless resuming).
   /// @throws tactex::Error saying why not: a folder with results but no --resume, one
   /// written for another suite, seed, shard or version, or one that is not a results folder.
   static ResultsContents Check(const std::filesystem::path& dir, const Manifest& manifest,

@@ -53,8 +53,8 @@ struct RunOptions {
   /// Worker threads. With more than one, each episode's own threads (filter, search) are set
   /// to one, so J workers use J cores; results do not depend on either count.
   int jobs = 1;
-  /// Result lines of an earlier run: trials with these ids are skipped, and their outcomes
-  /// count in the progress and the summary.
+  /// Result lines of an earlier run (whole, or as OutcomeOf gives them): trials with these
+  /// ids are skipped, and their outcomes count in the progress and the summary.
   std::vector<nlohmann::json> previous;
   /// Receives each finished trial's line, one call at a time, in the order trials finish.
   /// An exception thrown here stops the run and is rethrown by Run.
@@ -94,7 +94,9 @@ class ExperimentRunner {
   /// Thread-safe. @throws tactex::Error as EpisodeRunner::Run.
   nlohmann::json RunTrial(const Trial& trial, int threads = 0) const;
 
-  /// Runs `trials` (skipping those in options.previous) and summarizes them all.
+  /// Runs `trials` (skipping those in options.previous) and summarizes them all. Each line
+  /// gets "cpu_ms", the CPU time the trial took (its worker thread's when jobs > 1, else
+  /// the process's), which on a shared machine estimates a quiet machine's wall time.
   /// @throws tactex::Error when jobs < 1, and rethrows the first error of a trial or of
   /// on_result after the workers have stopped (lines delivered before it stay delivered).
   RunSummary Run(const std::vector<Trial>& trials, const RunOptions& options) const;
