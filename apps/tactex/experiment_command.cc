@@ -114,8 +114,10 @@ void PrintSummary(const experiment::RunSummary& summary, const experiment::Suite
                     100.0 * g.successes / g.trials);
         break;
       case experiment::TrialKind::kCalibration:
-        std::printf("lifted %d/%d (%.0f%%)\n", g.successes, g.trials,
+        std::printf("lifted %d/%d (%.0f%%)", g.successes, g.trials,
                     100.0 * g.successes / g.trials);
+        if (g.infeasible > 0) std::printf(", %d out of reach", g.infeasible);
+        std::printf("\n");
         break;
       case experiment::TrialKind::kTiming:
         std::printf("mean %.1f ms over %d\n", g.mean_ms, g.trials);

@@ -160,8 +160,8 @@ std::optional<std::string> Manifest::Difference(const Manifest& other) const {
 
 nlohmann::json OutcomeOf(const nlohmann::json& line) {
   nlohmann::json out = nlohmann::json::object();
-  for (const char* key : {"suite", "trial", "version", "outcome", "inside", "in_goal", "lifted",
-                          "measure", "depth", "ms"}) {
+  for (const char* key : {"suite", "trial", "version", "outcome", "inside", "feasible",
+                          "in_goal", "lifted", "measure", "depth", "ms"}) {
     if (line.contains(key)) out[key] = line[key];
   }
   return out;

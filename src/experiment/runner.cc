@@ -223,7 +223,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
   const world::GraspOutcome outcome = world.GraspAndLift(object.goal(), at);
   const geometry::TablePose measured = model::GoalRegion::Error(settled, at, object.symmetric);
   constexpr const char* kAxisNames[3] = {"x", "y", "theta"};
-  return {{"object", object.name},
+  nlohmann::json line = {{"object", object.name},
           {"seed", trial.seed},
           {"goal_wrt", object.goal_wrt},
           {"symmetric", object.symmetric},
@@ -247,6 +247,11 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
           {"in_goal", outcome.in_goal.value_or(false)},
           {"lifted", outcome.lifted},
           {"wall_ms", MillisecondsSince(start)}};
+  // Out of the arm's reach: nothing was grasped, which says nothing about the goal region.
+  if (!outcome.observation.feasible) {
+    line["infeasible_reason"] = outcome.observation.infeasible_reason;
+  }
+  return line;
 }
 
 nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
@@ -364,6 +369,7 @@ std::vector<GroupSummary> Summarize(const std::vector<Trial>& trials,
           break;
         case TrialKind::kCalibration:
           group.successes += line.at("lifted").get<bool>();
+          group.infeasible += !line.value("feasible", true);
           break;
         case TrialKind::kTiming:
           // A running mean, so no second pass is needed.

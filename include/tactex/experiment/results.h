@@ -66,7 +66,8 @@ struct ResultsContents {
 };
 
 /// The keys of a result line that say what the trial was and how it ended ("suite",
-/// "trial", "version", "outcome", "inside", "in_goal", "lifted", "measure", "depth", "ms"):
+/// "trial", "version", "outcome", "inside", "feasible", "in_goal", "lifted", "measure",
+/// "depth", "ms"):
 /// a few hundred bytes instead of the whole episode, for summaries of large folders.
 nlohmann::json OutcomeOf(const nlohmann::json& line);
 

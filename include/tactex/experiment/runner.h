@@ -36,6 +36,7 @@ struct GroupSummary {
   int trials = 0;
   /// Episodes: outcome.success; calibration: lifted; timing: 0.
   int successes = 0;
+  int infeasible = 0;    ///< Calibration only: grasps out of the arm's reach (not lifted).
   double mean_ms = 0.0;  ///< Timing only: the mean of "ms".
 };
 
