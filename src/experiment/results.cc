@@ -1,6 +1,7 @@
 #include "tactex/experiment/results.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -239,6 +240,15 @@ std::unique_ptr<ResultsFolder> ResultsFolder::Open(const fs::path& dir, const Ma
   const fs::path results = dir / kResultsFile;
   const int fd = ::open(results.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) TACTEX_THROW(results.string() << ": cannot open for appending: " << Errno());
+  // One writer per folder: two runs of the same shard would duplicate trials. The lock dies
+  // with the process, so a killed run never leaves the folder locked. A file system without
+  // flock (some NFS setups) only loses this guard.
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
+    ::close(fd);
+    TACTEX_THROW("--out " << dir.string()
+                          << " is being written by another tactex experiment right now; wait "
+                             "for it or choose another --out");
+  }
   SyncDirectory(dir);
   return std::unique_ptr<ResultsFolder>(new ResultsFolder(dir, fd, std::move(existing)));
 }

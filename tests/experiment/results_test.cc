@@ -135,6 +135,14 @@ TEST_F(ResultsFolderTest, AFolderWithResultsNeedsResumeAndTheSameRun) {
   EXPECT_EQ(Slurp(dir / ResultsFolder::kResultsFile), results_before);
 }
 
+TEST_F(ResultsFolderTest, OneWriterAtATime) {
+  const fs::path dir = root_ / "run";
+  auto first = ResultsFolder::Open(dir, ManifestOf("fig5"), false);
+  EXPECT_THROW(ResultsFolder::Open(dir, ManifestOf("fig5"), true), Error);
+  first.reset();
+  EXPECT_NO_THROW(ResultsFolder::Open(dir, ManifestOf("fig5"), true));
+}
+
 TEST_F(ResultsFolderTest, OnlyNewOrEmptyFoldersStartARun) {
   const fs::path empty = root_ / "empty";
   fs::create_directories(empty);

@@ -98,8 +98,9 @@ class ResultsFolder {
                                bool resume);
 
   /// Check, then creates the folder and its manifest when new, and opens the results file
-  /// for appending.
-  /// @throws tactex::Error as Check, or when the folder cannot be written.
+  /// for appending, holding an exclusive flock on it while this object lives.
+  /// @throws tactex::Error as Check, when the folder cannot be written, or when another
+  /// process holds it open for writing.
   static std::unique_ptr<ResultsFolder> Open(const std::filesystem::path& dir,
                                              const Manifest& manifest, bool resume);
 
