@@ -68,9 +68,10 @@ class ProgressPrinter {
  private:
   std::string Line(const experiment::Progress& p) const {
     char buffer[256];
-    int n = std::snprintf(buffer, sizeof(buffer), "%s: %d/%d trials", suite_.c_str(), p.done,
-                          p.total);
-    if (p.resumed > 0) n += std::snprintf(buffer + n, sizeof(buffer) - n, " (%d resumed)", p.resumed);
+    int n =
+        std::snprintf(buffer, sizeof(buffer), "%s: %d/%d trials", suite_.c_str(), p.done, p.total);
+    if (p.resumed > 0)
+      n += std::snprintf(buffer + n, sizeof(buffer) - n, " (%d resumed)", p.resumed);
     if (p.episodes > 0) {
       n += std::snprintf(buffer + n, sizeof(buffer) - n, ", success %d/%d (%.0f%%)", p.successes,
                          p.episodes, 100.0 * p.successes / p.episodes);
@@ -114,8 +115,7 @@ void PrintSummary(const experiment::RunSummary& summary, const experiment::Suite
                     100.0 * g.successes / g.trials);
         break;
       case experiment::TrialKind::kCalibration:
-        std::printf("lifted %d/%d (%.0f%%)", g.successes, g.trials,
-                    100.0 * g.successes / g.trials);
+        std::printf("lifted %d/%d (%.0f%%)", g.successes, g.trials, 100.0 * g.successes / g.trials);
         if (g.infeasible > 0) std::printf(", %d out of reach", g.infeasible);
         std::printf("\n");
         break;
@@ -124,8 +124,7 @@ void PrintSummary(const experiment::RunSummary& summary, const experiment::Suite
         break;
     }
   }
-  std::printf("results in %s\n",
-              (out / experiment::ResultsFolder::kResultsFile).string().c_str());
+  std::printf("results in %s\n", (out / experiment::ResultsFolder::kResultsFile).string().c_str());
 }
 
 }  // namespace
@@ -137,17 +136,16 @@ int RunExperiment(const ExperimentOptions& options) {
   std::vector<std::filesystem::path> roots = {model::DataDir() / "objects"};
   roots.insert(roots.end(), options.extra_roots.begin(), options.extra_roots.end());
   const model::ObjectLibrary library(roots);
-  const experiment::Suite suite = experiment::MakeSuite(
-      {.name = options.suite,
-       .objects = options.objects,
-       .strategies = options.strategies,
-       .trials = options.trials,
-       .seed = options.seed},
-      library.names());
+  const experiment::Suite suite = experiment::MakeSuite({.name = options.suite,
+                                                         .objects = options.objects,
+                                                         .strategies = options.strategies,
+                                                         .trials = options.trials,
+                                                         .seed = options.seed},
+                                                        library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);
-  const experiment::ResultsContents done = experiment::ResultsFolder::Check(out, manifest,
-                                                                           options.resume);
+  const experiment::ResultsContents done =
+      experiment::ResultsFolder::Check(out, manifest, options.resume);
 
   const std::vector<experiment::Trial> trials = experiment::SelectShard(suite, shard);
   std::set<std::string> done_ids;

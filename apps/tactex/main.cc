@@ -92,8 +92,9 @@ int main(int argc, char** argv) {
   experiment_cmd
       ->add_option("--suite", experiment.suite, "fig4, fig5, fig6, timing, goal-calibration or all")
       ->required();
-  experiment_cmd->add_option("--objects", experiment.objects,
-                             "Only these objects, comma-separated (default: the suite's)")
+  experiment_cmd
+      ->add_option("--objects", experiment.objects,
+                   "Only these objects, comma-separated (default: the suite's)")
       ->delimiter(',');
   experiment_cmd
       ->add_option("--strategies", experiment.strategies,
@@ -117,7 +118,8 @@ int main(int argc, char** argv) {
   experiment_cmd->add_option("--shard", experiment.shard,
                              "Run every N-th trial from the I-th, 0 <= I < N (a cluster job "
                              "array: --shard $SLURM_ARRAY_TASK_ID/N)");
-  experiment_cmd->add_option("--path", experiment.extra_roots, "Also load objects from this folder");
+  experiment_cmd->add_option("--path", experiment.extra_roots,
+                             "Also load objects from this folder");
 
   try {
     app.parse(argc, argv);

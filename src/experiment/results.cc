@@ -161,8 +161,8 @@ std::optional<std::string> Manifest::Difference(const Manifest& other) const {
 
 nlohmann::json OutcomeOf(const nlohmann::json& line) {
   nlohmann::json out = nlohmann::json::object();
-  for (const char* key : {"suite", "trial", "version", "outcome", "inside", "feasible",
-                          "in_goal", "lifted", "measure", "depth", "ms"}) {
+  for (const char* key : {"suite", "trial", "version", "outcome", "inside", "feasible", "in_goal",
+                          "lifted", "measure", "depth", "ms"}) {
     if (line.contains(key)) out[key] = line[key];
   }
   return out;
@@ -197,8 +197,7 @@ ResultsContents ReadResults(const fs::path& file, bool outcomes_only) {
   return contents;
 }
 
-ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manifest,
-                                     bool resume) {
+ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manifest, bool resume) {
   std::error_code error;
   if (!fs::exists(dir, error)) return {};
   if (!fs::is_directory(dir, error)) {

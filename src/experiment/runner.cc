@@ -141,9 +141,9 @@ nlohmann::json TrialJson(const Trial& trial) {
       {"group", trial.group},
       {"kind", std::string(TrialKindName(trial.kind))},
       {"object", trial.object},
-      {"strategy", trial.strategy ? nlohmann::json(std::string(planning::StrategyName(
-                                        *trial.strategy)))
-                                  : nlohmann::json(nullptr)},
+      {"strategy", trial.strategy
+                       ? nlohmann::json(std::string(planning::StrategyName(*trial.strategy)))
+                       : nlohmann::json(nullptr)},
       {"label", trial.strategy ? nlohmann::json(trial.strategy_label()) : nlohmann::json(nullptr)},
       // A depth only where the strategy searches to one chosen depth.
       {"depth", trial.strategy == planning::Strategy::kRrgInfo ? OrNull(trial.depth)
@@ -223,30 +223,31 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
   const world::GraspOutcome outcome = world.GraspAndLift(object.goal(), at);
   const geometry::TablePose measured = model::GoalRegion::Error(settled, at, object.symmetric);
   constexpr const char* kAxisNames[3] = {"x", "y", "theta"};
-  nlohmann::json line = {{"object", object.name},
-          {"seed", trial.seed},
-          {"goal_wrt", object.goal_wrt},
-          {"symmetric", object.symmetric},
-          {"inside", trial.inside},
-          {"axis", outside_axis >= 0 ? nlohmann::json(kAxisNames[outside_axis])
-                                     : nlohmann::json(nullptr)},
-          {"tolerance",
-           {{"x", goal.x_m}, {"y", goal.y_m}, {"theta_deg", geometry::RadToDeg(goal.theta_rad)}}},
-          {"error", io::ToJson(measured)},
-          {"error_ratio",
-           {{"x", std::abs(measured.x_m) / goal.x_m},
-            {"y", std::abs(measured.y_m) / goal.y_m},
-            {"theta", object.symmetric ? nlohmann::json(nullptr)
-                                       : nlohmann::json(std::abs(measured.theta_rad) /
-                                                        goal.theta_rad)}}},
-          {"true_pose", io::ToJson(requested)},
-          {"settled_pose", io::ToJson(settled)},
-          {"at", io::ToJson(at)},
-          {"feasible", outcome.observation.feasible},
-          {"num_contacts", outcome.observation.num_contacts()},
-          {"in_goal", outcome.in_goal.value_or(false)},
-          {"lifted", outcome.lifted},
-          {"wall_ms", MillisecondsSince(start)}};
+  nlohmann::json line = {
+      {"object", object.name},
+      {"seed", trial.seed},
+      {"goal_wrt", object.goal_wrt},
+      {"symmetric", object.symmetric},
+      {"inside", trial.inside},
+      {"axis",
+       outside_axis >= 0 ? nlohmann::json(kAxisNames[outside_axis]) : nlohmann::json(nullptr)},
+      {"tolerance",
+       {{"x", goal.x_m}, {"y", goal.y_m}, {"theta_deg", geometry::RadToDeg(goal.theta_rad)}}},
+      {"error", io::ToJson(measured)},
+      {"error_ratio",
+       {{"x", std::abs(measured.x_m) / goal.x_m},
+        {"y", std::abs(measured.y_m) / goal.y_m},
+        {"theta", object.symmetric
+                      ? nlohmann::json(nullptr)
+                      : nlohmann::json(std::abs(measured.theta_rad) / goal.theta_rad)}}},
+      {"true_pose", io::ToJson(requested)},
+      {"settled_pose", io::ToJson(settled)},
+      {"at", io::ToJson(at)},
+      {"feasible", outcome.observation.feasible},
+      {"num_contacts", outcome.observation.num_contacts()},
+      {"in_goal", outcome.in_goal.value_or(false)},
+      {"lifted", outcome.lifted},
+      {"wall_ms", MillisecondsSince(start)}};
   // Out of the arm's reach: nothing was grasped, which says nothing about the goal region.
   if (!outcome.observation.feasible) {
     line["infeasible_reason"] = outcome.observation.infeasible_reason;
@@ -260,25 +261,26 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
   const EpisodeConfig config = TimingConfig(trial);
   const estimation::Filter filter(hand_, object, *entry.sdf, config.filter);
   const belief::Belief prior = PriorBelief(config);
-  nlohmann::json line = {{"object", object.name},
-                         {"seed", trial.seed},
-                         {"measure", std::string(TimingMeasureName(trial.measure))},
-                         {"depth", nullptr},
-                         {"prior",
-                          {{"mean", io::ToJson(config.prior_mean)},
-                           {"sigma",
-                            {{"x", config.uncertainty.sigma_x_m},
-                             {"y", config.uncertainty.sigma_y_m},
-                             {"theta_deg", geometry::RadToDeg(config.uncertainty.sigma_theta_rad)}}}}},
-                         {"cells_with_mass", static_cast<int>(prior.Support().size())}};
+  nlohmann::json line = {
+      {"object", object.name},
+      {"seed", trial.seed},
+      {"measure", std::string(TimingMeasureName(trial.measure))},
+      {"depth", nullptr},
+      {"prior",
+       {{"mean", io::ToJson(config.prior_mean)},
+        {"sigma",
+         {{"x", config.uncertainty.sigma_x_m},
+          {"y", config.uncertainty.sigma_y_m},
+          {"theta_deg", geometry::RadToDeg(config.uncertainty.sigma_theta_rad)}}}}},
+      {"cells_with_mass", static_cast<int>(prior.Support().size())}};
 
   if (trial.measure == TimingMeasure::kSelect) {
     const planning::CompiledModel& compiled = entry.runner->Compiled(config);
     planning::LookaheadConfig lookahead = config.lookahead;
     lookahead.workspace = config.world.workspace;
-    const planning::RrgInfoPolicy policy(
-        object, filter, compiled, {1.0 - config.target_success, config.max_actions},
-        config.depth, lookahead);
+    const planning::RrgInfoPolicy policy(object, filter, compiled,
+                                         {1.0 - config.target_success, config.max_actions},
+                                         config.depth, lookahead);
     planning::SearchResult search;
     const auto start = Clock::now();
     const planning::Decision decision = policy.Decide(prior, 0, nullptr, &search);
@@ -431,9 +433,8 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
     progress.elapsed_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     const int ran = progress.done - progress.resumed;
     progress.trials_per_s = progress.elapsed_s > 0 ? ran / progress.elapsed_s : 0.0;
-    progress.eta_s = progress.trials_per_s > 0
-                         ? (progress.total - progress.done) / progress.trials_per_s
-                         : -1.0;
+    progress.eta_s =
+        progress.trials_per_s > 0 ? (progress.total - progress.done) / progress.trials_per_s : -1.0;
     progress.last_trial = trial.id;
     // Only what the summary needs: a suite's whole episodes would fill gigabytes.
     lines.push_back(OutcomeOf(line));

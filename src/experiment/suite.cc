@@ -52,18 +52,19 @@ struct SuiteShape {
 SuiteShape ShapeOf(const std::string& name) {
   using planning::Strategy;
   if (name == "fig4" || name == "fig5") {
-    return {PaperObjects(),
-            {Choice(Strategy::kOpenLoop), Choice(Strategy::kRrgGoal), Choice(Strategy::kRrgInfo, 2)},
-            {0.9},
-            kFigureTrials};
+    return {
+        PaperObjects(),
+        {Choice(Strategy::kOpenLoop), Choice(Strategy::kRrgGoal), Choice(Strategy::kRrgInfo, 2)},
+        {0.9},
+        kFigureTrials};
   }
   if (name == "fig6") {
-    return {{kDrill},
-            {Choice(Strategy::kRrgGoal), Choice(Strategy::kRrgInfo, 1),
-             Choice(Strategy::kRrgInfo, 2), Choice(Strategy::kRrgInfo, 3),
-             Choice(Strategy::kRrgInfoEntropy)},
-            {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9},
-            kFigureTrials};
+    return {
+        {kDrill},
+        {Choice(Strategy::kRrgGoal), Choice(Strategy::kRrgInfo, 1), Choice(Strategy::kRrgInfo, 2),
+         Choice(Strategy::kRrgInfo, 3), Choice(Strategy::kRrgInfoEntropy)},
+        {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9},
+        kFigureTrials};
   }
   if (name == "timing") return {{kDrill}, {}, {}, kTimingTrials};
   if (name == "goal-calibration") return {PaperObjects(), {}, {}, kCalibrationTrials};
@@ -111,7 +112,8 @@ void AddSuite(const std::string& name, const std::vector<std::string>& objects,
                       .measure = TimingMeasure::kSelect};
           add(trial, name + "/" + object + "/select-d" + std::to_string(depth), rep);
         }
-        for (TimingMeasure measure : {TimingMeasure::kUpdateContact, TimingMeasure::kUpdateNoContact}) {
+        for (TimingMeasure measure :
+             {TimingMeasure::kUpdateContact, TimingMeasure::kUpdateNoContact}) {
           Trial trial{.kind = TrialKind::kTiming,
                       .object = object,
                       .uncertainty = uncertainty,
@@ -199,12 +201,10 @@ EpisodeConfig Trial::EpisodeConfigFor() const {
   return config;
 }
 
-std::vector<std::string> SuiteNames() {
-  return {std::begin(kSuiteNames), std::end(kSuiteNames)};
-}
+std::vector<std::string> SuiteNames() { return {std::begin(kSuiteNames), std::end(kSuiteNames)}; }
 
 std::vector<std::string> PaperObjects() {
-  return {"bottle", "box",          "can",         "cooler",      "cup",
+  return {"bottle",       "box",     "can",         "cooler",      "cup",
           "giant_teacup", "pitcher", "power_drill", "soap_bottle", "tea_box"};
 }
 
@@ -287,8 +287,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
   for (const std::string& wanted : options.strategies) {
     if (std::none_of(offered_strategies.begin(), offered_strategies.end(),
                      [&](const std::string& label) { return Selects(wanted, label); })) {
-      TACTEX_THROW("suite " << options.name << " has no strategy '" << wanted
-                            << "'; it runs " << Join(offered_strategies));
+      TACTEX_THROW("suite " << options.name << " has no strategy '" << wanted << "'; it runs "
+                            << Join(offered_strategies));
     }
   }
   for (const std::string& object : options.objects) {

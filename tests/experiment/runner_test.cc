@@ -24,11 +24,13 @@ struct Tiny {
 const Tiny& TinyRun() {
   static const Tiny* tiny = [] {
     const model::ObjectLibrary library = model::ObjectLibrary::Default();
-    const Suite figure = MakeSuite(
-        {.name = "fig5", .objects = {"can", "box"}, .strategies = {"open-loop", "rrg-goal"}, .trials = 1},
-        library.names());
-    const Suite calibration = MakeSuite(
-        {.name = "goal-calibration", .objects = {"box"}, .trials = 1}, library.names());
+    const Suite figure = MakeSuite({.name = "fig5",
+                                    .objects = {"can", "box"},
+                                    .strategies = {"open-loop", "rrg-goal"},
+                                    .trials = 1},
+                                   library.names());
+    const Suite calibration =
+        MakeSuite({.name = "goal-calibration", .objects = {"box"}, .trials = 1}, library.names());
     auto* out = new Tiny{figure, {}, std::make_unique<ExperimentRunner>(figure, library)};
     for (const Trial& trial : figure.trials) {
       // One RRG-Goal episode is enough to cover the multi-action path.
@@ -58,7 +60,7 @@ struct Collected {
 };
 
 Collected RunTiny(const std::vector<Trial>& trials, int jobs,
-              std::vector<nlohmann::json> previous = {}) {
+                  std::vector<nlohmann::json> previous = {}) {
   const Tiny& tiny = TinyRun();
   Collected collected;
   RunOptions options;
@@ -183,19 +185,18 @@ TEST(RunnerTest, SummaryGroupsCountSuccessesAndLifts) {
   ASSERT_EQ(groups.size(), tiny.trials.size()) << "one trial per group in the tiny run";
   for (const GroupSummary& group : groups) {
     EXPECT_EQ(group.trials, 1) << group.group;
-    const auto line = std::find_if(
-        TwoWorkers().lines.begin(), TwoWorkers().lines.end(),
-        [&](const nlohmann::json& l) { return l["trial"]["group"] == group.group; });
+    const auto line =
+        std::find_if(TwoWorkers().lines.begin(), TwoWorkers().lines.end(),
+                     [&](const nlohmann::json& l) { return l["trial"]["group"] == group.group; });
     ASSERT_NE(line, TwoWorkers().lines.end());
-    const bool success = group.kind == TrialKind::kEpisode ? (*line)["outcome"]["success"].get<bool>()
-                                                           : (*line)["lifted"].get<bool>();
+    const bool success = group.kind == TrialKind::kEpisode
+                             ? (*line)["outcome"]["success"].get<bool>()
+                             : (*line)["lifted"].get<bool>();
     EXPECT_EQ(group.successes, success ? 1 : 0) << group.group;
   }
 }
 
-TEST(RunnerTest, RefusesZeroJobs) {
-  EXPECT_THROW(RunTiny(TinyRun().trials, 0), Error);
-}
+TEST(RunnerTest, RefusesZeroJobs) { EXPECT_THROW(RunTiny(TinyRun().trials, 0), Error); }
 
 TEST(ResultsTest, TimingKeysAreMsAndNamesEndingInMs) {
   EXPECT_TRUE(IsTimingKey("ms"));

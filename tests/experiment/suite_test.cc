@@ -153,7 +153,8 @@ TEST(SuiteTest, StrategiesAndObjectsNarrowTheSuite) {
   for (const Trial& trial : goal_only.trials) EXPECT_EQ(trial.strategy_label(), "rrg-goal");
   // A bare rrg-info selects every depth, not the entropy variant.
   const Suite info = Make("fig6", 1, {}, {"rrg-info"});
-  EXPECT_EQ(info.strategies, (std::vector<std::string>{"rrg-info-d1", "rrg-info-d2", "rrg-info-d3"}));
+  EXPECT_EQ(info.strategies,
+            (std::vector<std::string>{"rrg-info-d1", "rrg-info-d2", "rrg-info-d3"}));
   EXPECT_EQ(info.trials.size(), 3u * 9u);
   // In `all`, the drill-only suites drop out when the drill is not asked for.
   const Suite all_can = Make("all", 1, {"can"});
@@ -192,8 +193,8 @@ TEST(ShardTest, ParsesIOfNAndRefusesTheRest) {
   EXPECT_EQ(shard.count, 3);
   EXPECT_EQ(shard.ToString(), "2/3");
   EXPECT_EQ(Shard::Parse("0/1").count, 1);
-  for (const char* bad : {"3/2", "2/2", "0/0", "-1/2", "1/-2", "a/b", "1", "1/2/3", "", "/", "1/",
-                          " 1/2", "1/2 "}) {
+  for (const char* bad :
+       {"3/2", "2/2", "0/0", "-1/2", "1/-2", "a/b", "1", "1/2/3", "", "/", "1/", " 1/2", "1/2 "}) {
     EXPECT_THROW(Shard::Parse(bad), Error) << bad;
   }
 }

@@ -18,11 +18,11 @@ namespace tactex::experiment {
 
 /// How far a run has got, for a progress display.
 struct Progress {
-  int done = 0;     ///< Trials finished, those found done when the run started included.
-  int total = 0;    ///< Trials the run was given.
-  int resumed = 0;  ///< Of `done`, those already done when the run started.
-  int episodes = 0;   ///< Episode trials among `done`.
-  int successes = 0;  ///< Of those, the successful ones (outcome.success).
+  int done = 0;               ///< Trials finished, those found done when the run started included.
+  int total = 0;              ///< Trials the run was given.
+  int resumed = 0;            ///< Of `done`, those already done when the run started.
+  int episodes = 0;           ///< Episode trials among `done`.
+  int successes = 0;          ///< Of those, the successful ones (outcome.success).
   double elapsed_s = 0.0;     ///< Since the trials started (after Prepare).
   double trials_per_s = 0.0;  ///< This run's trials per second so far (0 before the first).
   double eta_s = -1.0;        ///< Time left at that rate; negative while unknown.

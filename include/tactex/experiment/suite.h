@@ -44,10 +44,10 @@ struct Trial {
   std::string object;
   /// Episodes and select timings; empty otherwise.
   std::optional<planning::Strategy> strategy;
-  std::optional<int> depth;                ///< RRG-Info's depth (episodes, select timings).
-  std::optional<std::string> uncertainty;  ///< "low" or "high" (episodes, timings).
-  std::optional<double> target_success;    ///< Episodes only.
-  bool inside = false;                     ///< Calibration: aimed inside the goal region.
+  std::optional<int> depth;                        ///< RRG-Info's depth (episodes, select timings).
+  std::optional<std::string> uncertainty;          ///< "low" or "high" (episodes, timings).
+  std::optional<double> target_success;            ///< Episodes only.
+  bool inside = false;                             ///< Calibration: aimed inside the goal region.
   TimingMeasure measure = TimingMeasure::kSelect;  ///< Timing only.
   int repetition = 0;
   uint64_t seed = 0;  ///< TrialSeed(suite seed, id).
