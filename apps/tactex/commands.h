@@ -63,6 +63,7 @@ struct ExperimentOptions {
   uint64_t seed = 1;
   bool resume = false;
   std::string shard = "0/1";
+  std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
 };
 int RunExperiment(const ExperimentOptions& options);
 

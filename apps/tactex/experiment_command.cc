@@ -140,7 +140,8 @@ int RunExperiment(const ExperimentOptions& options) {
                                                          .objects = options.objects,
                                                          .strategies = options.strategies,
                                                          .trials = options.trials,
-                                                         .seed = options.seed},
+                                                         .seed = options.seed,
+                                                         .only = options.only},
                                                         library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);

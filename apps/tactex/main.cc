@@ -118,6 +118,11 @@ int main(int argc, char** argv) {
   experiment_cmd->add_option("--shard", experiment.shard,
                              "Run every N-th trial from the I-th, 0 <= I < N (a cluster job "
                              "array: --shard $SLURM_ARRAY_TASK_ID/N)");
+  experiment_cmd
+      ->add_option("--trial", experiment.only,
+                   "Only these trials, by id (comma-separated), e.g. to rerun one alone: "
+                   "--trial goal-calibration/box/outside/3 (same seed, same result)")
+      ->delimiter(',');
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
 

@@ -76,8 +76,9 @@ std::string Describe(const Manifest& m) {
   std::ostringstream out;
   out << "suite " << m.suite << ", seed " << m.seed << ", shard " << m.shard.ToString()
       << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
-      << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default") << ", tactex "
-      << m.version << " format " << m.results_format;
+      << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
+  if (!m.only.empty()) out << ", only " << Join(m.only);
+  out << ", tactex " << m.version << " format " << m.results_format;
   return out.str();
 }
 
@@ -114,6 +115,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.objects = suite.objects;
   manifest.strategies = suite.strategies;
   manifest.trials_per_group = suite.trials_per_group;
+  manifest.only = suite.only;
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
@@ -127,6 +129,7 @@ nlohmann::json Manifest::ToJson() const {
           {"strategies", strategies},
           {"trials_per_group",
            trials_per_group ? nlohmann::json(*trials_per_group) : nlohmann::json(nullptr)},
+          {"only", only},
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
@@ -142,6 +145,7 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.strategies = json.at("strategies").get<std::vector<std::string>>();
     const nlohmann::json& trials = json.at("trials_per_group");
     if (!trials.is_null()) m.trials_per_group = trials.get<int>();
+    m.only = json.at("only").get<std::vector<std::string>>();
     m.suite_trials = json.at("suite_trials").get<int>();
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();

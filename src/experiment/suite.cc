@@ -299,6 +299,38 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
   }
   if (suite.trials.empty()) TACTEX_THROW("suite " << options.name << " selects no trials");
   for (size_t i = 0; i < suite.trials.size(); ++i) suite.trials[i].index = static_cast<int>(i);
+  if (!options.only.empty()) {
+    // Single trials keep the index they have in the whole list, and so their shard.
+    std::vector<Trial> chosen;
+    for (const std::string& id : options.only) {
+      const auto it = std::find_if(suite.trials.begin(), suite.trials.end(),
+                                   [&](const Trial& trial) { return trial.id == id; });
+      if (it == suite.trials.end()) {
+        TACTEX_THROW("suite " << options.name << " has no trial '" << id << "' (ids look like "
+                              << suite.trials.front().id
+                              << "; --objects, --strategies and --trials narrow the list)");
+      }
+      if (std::none_of(chosen.begin(), chosen.end(),
+                       [&](const Trial& trial) { return trial.id == id; })) {
+        chosen.push_back(*it);
+      }
+    }
+    std::sort(chosen.begin(), chosen.end(),
+              [](const Trial& a, const Trial& b) { return a.index < b.index; });
+    suite.trials = std::move(chosen);
+    used_objects.clear();
+    suite.strategies.clear();
+    for (const Trial& trial : suite.trials) {
+      used_objects.insert(trial.object);
+      const std::string label = trial.strategy_label();
+      if (trial.kind == TrialKind::kEpisode &&
+          std::find(suite.strategies.begin(), suite.strategies.end(), label) ==
+              suite.strategies.end()) {
+        suite.strategies.push_back(label);
+      }
+    }
+    suite.only = options.only;
+  }
   suite.objects.assign(used_objects.begin(), used_objects.end());
   return suite;
 }

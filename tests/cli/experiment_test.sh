@@ -123,6 +123,24 @@ else
   fail "calibration run: $(cat "$work/err")"
 fi
 
+# One trial rerun alone gives the line it gave in the whole run (timings aside).
+id=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["trial"]["id"])' "$work/cal/results.jsonl")
+if "$TACTEX" experiment --suite goal-calibration --objects box --trials 1 --trial "$id" \
+     --out "$work/one" >/dev/null 2>"$work/err" &&
+   python3 -c '
+import json, sys
+def strip(x):
+    if isinstance(x, dict):
+        return {k: strip(v) for k, v in x.items() if not (k == "ms" or k.endswith("_ms"))}
+    return [strip(v) for v in x] if isinstance(x, list) else x
+whole = {json.loads(l)["trial"]["id"]: strip(json.loads(l)) for l in open(sys.argv[1])}
+one = [strip(json.loads(l)) for l in open(sys.argv[2])]
+assert len(one) == 1 and one[0] == whole[one[0]["trial"]["id"]], one' "$work/cal/results.jsonl" "$work/one/results.jsonl"; then
+  pass
+else
+  fail "--trial rerun: $(cat "$work/err")"
+fi
+
 # --- refused: nothing created or changed ---
 fresh="$work/fresh"
 expect_refused "unknown suite" "valid: fig4, fig5, fig6" "$fresh" -- experiment --suite fig7 --out "$fresh"
@@ -136,6 +154,7 @@ expect_refused "shard garbage" "--shard" "$fresh" -- experiment --suite fig5 --s
 expect_refused "zero trials" "--trials" "$fresh" -- experiment --suite fig5 --trials 0 --out "$fresh"
 expect_refused "zero jobs" "--jobs" "$fresh" -- experiment --suite fig5 --jobs 0 --out "$fresh"
 expect_refused "missing suite" "--suite" "$fresh" -- experiment --out "$fresh"
+expect_refused "unknown trial" "has no trial" "$fresh" -- experiment --suite fig5 --trial fig5/can/greedy/t0.90/0 --out "$fresh"
 [ -e "$fresh" ] && fail "a refused run created $fresh"
 
 expect_refused "existing folder without --resume" "pass --resume" "$out" -- "${tiny[@]}" --out "$out"

@@ -187,6 +187,32 @@ TEST(SuiteTest, BadInputIsRefusedWithTheValidChoices) {
   EXPECT_NE(message([] { Make("fig5", -3); }).find("--trials"), std::string::npos);
 }
 
+TEST(SuiteTest, OnlyPicksSingleTrialsThatKeepTheirIndexAndSeed) {
+  const Suite whole = Make("all", 3);
+  const std::vector<std::string> ids = {"goal-calibration/box/outside/2",
+                                        "fig5/can/rrg-goal/t0.90/1"};
+  const Suite picked = MakeSuite({.name = "all", .trials = 3, .only = ids}, Available());
+  ASSERT_EQ(picked.trials.size(), 2u);
+  // In list order, whatever order they were asked in.
+  EXPECT_EQ(picked.trials[0].id, ids[1]);
+  EXPECT_EQ(picked.trials[1].id, ids[0]);
+  for (const Trial& trial : picked.trials) {
+    const Trial* same = Find(whole, trial.id);
+    ASSERT_NE(same, nullptr);
+    EXPECT_EQ(trial.index, same->index) << "and so the same shard";
+    EXPECT_EQ(trial.seed, same->seed);
+  }
+  EXPECT_EQ(picked.objects, (std::vector<std::string>{"box", "can"}));
+  EXPECT_EQ(picked.strategies, (std::vector<std::string>{"rrg-goal"}));
+  EXPECT_EQ(picked.only, ids);
+  EXPECT_THROW(
+      MakeSuite({.name = "fig5", .trials = 3, .only = {"fig5/can/rrg-goal/t0.90/3"}}, Available()),
+      Error)
+      << "repetition 3 is not in a list of 3";
+  EXPECT_THROW(MakeSuite({.name = "fig5", .only = {"goal-calibration/box/outside/2"}}, Available()),
+               Error);
+}
+
 TEST(ShardTest, ParsesIOfNAndRefusesTheRest) {
   const Shard shard = Shard::Parse("2/3");
   EXPECT_EQ(shard.index, 2);

@@ -41,7 +41,8 @@ struct Manifest {
   std::vector<std::string> objects;
   std::vector<std::string> strategies;
   std::optional<int> trials_per_group;  ///< Empty: the suite's defaults.
-  int suite_trials = 0;                 ///< Trials in the whole suite.
+  std::vector<std::string> only;        ///< Trial ids picked one by one (--trial); empty for all.
+  int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.
   std::string version = std::string(TactexVersion());

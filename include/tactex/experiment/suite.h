@@ -39,7 +39,7 @@ struct Trial {
   std::string id;
   /// The trial's group: its id without the repetition ("fig5/can/rrg-info-d2/t0.90").
   std::string group;
-  int index = 0;  ///< Position in the suite's list (what --shard counts).
+  int index = 0;  ///< Position in the suite's whole list (what --shard counts).
   TrialKind kind = TrialKind::kEpisode;
   std::string object;
   /// Episodes and select timings; empty otherwise.
@@ -73,6 +73,9 @@ struct SuiteOptions {
   /// empty for the suite's default (100 for figures, 50 for calibration, 5 for timing).
   std::optional<int> trials;
   uint64_t seed = 1;
+  /// Only the trials with these ids (rerunning single trials); empty for all. Each must be
+  /// in the list the other options give.
+  std::vector<std::string> only;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -84,6 +87,9 @@ struct Suite {
   std::vector<std::string> objects;     ///< The objects its trials use, sorted.
   std::vector<std::string> strategies;  ///< The strategy labels of its episode trials.
   std::optional<int> trials_per_group;  ///< As asked (SuiteOptions::trials).
+  std::vector<std::string> only;        ///< As asked (SuiteOptions::only).
+  /// The trials, in list order. Each one's `index` is its position in the whole list, which
+  /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
 };
 
@@ -104,7 +110,7 @@ std::vector<std::string> PaperObjects();
 /// - goal-calibration: per object, goal grasps aimed inside and just outside the goal region;
 /// - all: the five above, each trial keeping its own suite's id and seed.
 /// @throws tactex::Error for an unknown suite, object or strategy, an object or strategy
-/// the suite does not use, or trials < 1.
+/// the suite does not use, trials < 1, or an `only` id not in the list.
 Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& available_objects);
 
 /// The seed of a trial: DeriveSeed(suite seed, FNV-1a 64 of the id), so it depends on the
