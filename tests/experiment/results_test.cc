@@ -1,9 +1,9 @@
 #include "tactex/experiment/results.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include "tactex/common/error.h"
@@ -17,8 +17,10 @@ namespace fs = std::filesystem;
 class ResultsFolderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::random_device device;
-    root_ = fs::temp_directory_path() / ("tactex-results-test-" + std::to_string(device()));
+    // Unique per process and test, so parallel ctest runs never share a folder.
+    root_ = fs::temp_directory_path() /
+            ("tactex-results-test-" + std::to_string(::getpid()) + "-" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(root_);
   }
   void TearDown() override { fs::remove_all(root_); }
