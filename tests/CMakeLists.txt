@@ -48,6 +48,9 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/figures_test.cc
   experiment/episode_test.cc
   experiment/info_episode_test.cc
+  experiment/suite_test.cc
+  experiment/results_test.cc
+  experiment/runner_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
@@ -68,3 +71,8 @@ add_test(NAME cli_report_tests
 add_test(NAME cli_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
+
+# `tactex experiment` end to end: results files, resume, torn lines, SIGKILL, refusals.
+add_test(NAME cli_experiment_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh)
