@@ -7,23 +7,16 @@
 #include <sstream>
 
 #include "tactex/common/error.h"
+#include "testing/temp_dir.h"
 
 namespace tactex::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh folder under the test's temporary directory, removed at the end.
+// Each test writes under a fresh folder of its own (root_), removed at the end.
 class ResultsFolderTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    // Unique per process and test, so parallel ctest runs never share a folder.
-    root_ = fs::temp_directory_path() /
-            ("tactex-results-test-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
 
   static Manifest ManifestOf(const std::string& suite_name, uint64_t seed = 1,
                              Shard shard = {0, 1}) {
@@ -43,7 +36,8 @@ class ResultsFolderTest : public ::testing::Test {
     return buffer.str();
   }
 
-  fs::path root_;
+  tactex::testing::TempDir temp_;
+  const fs::path& root_ = temp_.path();
 };
 
 TEST_F(ResultsFolderTest, ManifestRoundTripsAndNamesItsDifferences) {
