@@ -144,6 +144,7 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
       observation = world.Execute(*decision.wrt, decision.at);
     }
     step.simulate_ms = MillisecondsSince(start);
+    step.object_after = world.TruePose();
     step.feasible = observation.feasible;
     step.num_contacts = observation.num_contacts();
     for (const auto& motion : observation.motions) {
@@ -242,6 +243,7 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"feasible", step.feasible},
                      {"num_contacts", step.num_contacts},
                      {"contact_sensors", step.contact_sensors},
+                     {"object_after", io::ToJson(step.object_after)},
                      {"map", io::ToJson(step.map)},
                      {"risk", step.risk},
                      {"entropy", step.entropy},

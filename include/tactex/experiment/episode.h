@@ -64,6 +64,9 @@ struct EpisodeStep {
   int num_contacts = 0;
   std::vector<std::string> contact_sensors;
   geometry::TablePose map;  ///< ŵ after the update.
+  /// The object's pose after the action in the simulator: ground truth the policy never
+  /// sees, recorded so that an evaluation can tell estimation errors from pushes.
+  geometry::TablePose object_after;
   double risk = 0.0;        ///< ρ0 after the update.
   double entropy = 0.0;     ///< Nats, after the update.
   bool explained = true;
