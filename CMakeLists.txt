@@ -5,6 +5,7 @@ option(TACTEX_BUILD_TESTS "Build the unit tests" ON)
 option(TACTEX_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(TACTEX_WERROR "Treat warnings as errors (CI)" OFF)
 option(TACTEX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TACTEX_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see `make fuzz`)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -28,8 +29,16 @@ target_compile_options(tactex_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TACTEX
   # Aggregates with default member initializers are meant to be initialized in part
   # (`Decision{.wrt = ..., .reason = ...}`), which GCC's -Wextra reports.
   -Wno-missing-field-initializers)
+# Sanitized builds stop at the first report: UBSan does not recover, so a finding fails the
+# test that triggered it (`make test-sanitize`, `make fuzz`).
 if(TACTEX_SANITIZE)
-  target_compile_options(tactex_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_options(tactex_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(tactex_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(TACTEX_FUZZ)
+  target_compile_options(tactex_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(tactex_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -90,4 +99,7 @@ if(TACTEX_BUILD_TESTS)
 endif()
 if(TACTEX_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(TACTEX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -6,8 +6,15 @@ BUILD_TYPE ?= Release
 # Warnings are errors in CI only (STYLE.md).
 WERROR := $(if $(CI),ON,OFF)
 TACTEX := $(BUILD_DIR)/apps/tactex/tactex
+# Sanitized unit tests (`make test-sanitize`) and fuzzers (`make fuzz`) build apart.
+SANITIZE_DIR ?= build-sanitize
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+# Under the sanitizers: every test but the long statistical episode and planning runs
+# (tactex_sanitize_skip in tests/CMakeLists.txt lists them and says why).
+SANITIZE_CTEST_ARGS ?= -LE sanitize_skip
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test test-sanitize fuzz demo bench clean
 
 all: build
 
@@ -24,6 +31,31 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
+# ASan + UBSan (no recovery) over the library, the unit tests and the CLI tests, Debug at -O1.
+# LeakSanitizer reports leaks at exit; the suppressions (MuJoCo, system libraries) are in
+# tests/sanitizer/lsan.supp with the reason for each.
+test-sanitize: deps
+	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
+	  -DTACTEX_SANITIZE=ON -DTACTEX_BUILD_TESTS=ON -DTACTEX_BUILD_BENCHMARKS=OFF \
+	  -DTACTEX_WERROR=$(WERROR) >/dev/null
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@cd $(SANITIZE_DIR) && \
+	  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS) $(SANITIZE_CTEST_ARGS)
+
+# libFuzzer targets of tests/fuzz, built with clang (ASan + UBSan) and run FUZZ_SECONDS each.
+fuzz:
+	@bash scripts/install-deps.sh
+	@bash scripts/install-fuzz-deps.sh
+	@cmake -S . -B $(FUZZ_DIR) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DTACTEX_FUZZ=ON -DTACTEX_BUILD_TESTS=OFF \
+	  -DTACTEX_BUILD_BENCHMARKS=OFF >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target object_yaml_fuzzer mesh_obj_fuzzer \
+	  mesh_stl_fuzzer mesh_ply_fuzzer cli_options_fuzzer
+	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
+
 demo: build
 	@$(TACTEX) episode --object can --strategy rrg-goal --uncertainty high --seed 1
 
@@ -31,4 +63,4 @@ bench: build
 	@$(BUILD_DIR)/benchmarks/tactex_benchmarks
 
 clean:
-	@rm -rf $(BUILD_DIR)
+	@rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)

@@ -56,7 +56,21 @@ tactex_add_test_binary(tactex_world_tests
   io/json_test.cc
 )
 
+# The fuzz targets' seeds and every input a fuzzer once crashed on, replayed through the same
+# entry points (tests/fuzz/; the fuzzers themselves are built by `make fuzz`).
+tactex_add_test_binary(tactex_fuzz_regression_tests
+  fuzz/fuzz_regression_test.cc
+  fuzz/fuzz_targets.cc
+)
+target_compile_definitions(tactex_fuzz_regression_tests PRIVATE
+  TACTEX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+
 # The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
 add_test(NAME cli_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
+
+# Every row of docs/errors.md: each bad input's message and exit status.
+add_test(NAME errors_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/errors_test.sh)

@@ -1,6 +1,10 @@
 // tactex: task-driven tactile exploration from the command line.
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <cstdint>
 #include <exception>
+#include <string>
+#include <system_error>
 #include <iostream>
 
 #include "commands.h"
@@ -21,6 +25,20 @@ int main(int argc, char** argv) {
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
       "Run `tactex VERB --help` for a verb's options.");
+
+  // CLI11 reads "-1" and "99999999999999999999" into an unsigned seed as 2^64 - 1: a seed
+  // is checked as text first, so that a typo is not silently another seed.
+  const CLI::Validator kSeed(
+      [](std::string& text) -> std::string {
+        uint64_t value = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (text.empty() || error != std::errc() || end != text.data() + text.size()) {
+          return "a seed must be a whole number from 0 to 18446744073709551615, got '" + text +
+                 "'";
+        }
+        return std::string();
+      },
+      "N", "seed");
 
   cli::ObjectsOptions objects;
   CLI::App* objects_cmd =
@@ -45,7 +63,8 @@ int main(int argc, char** argv) {
       "Where the WRT is aimed (the estimate ŵ): X,Y,THETA_DEG; default the true pose");
   simulate_cmd->add_flag("--lift", simulate.lift,
                          "Grasp firmly and lift 10 cm; report in-goal and lifted");
-  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)");
+  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)")
+      ->check(kSeed);
   simulate_cmd->add_option("--json", simulate.json_path,
                            "Write the result as JSON to FILE, or - for stdout");
   simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
@@ -68,7 +87,8 @@ int main(int argc, char** argv) {
                           "SX_CM,SY_CM,STHETA_DEG (default high)");
   episode_cmd->add_option("--target-success", episode.target_success,
                           "Stop touching once the estimated success exceeds P (default 0.9)");
-  episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise");
+  episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise")
+      ->check(kSeed);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
 
@@ -89,8 +109,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // CLI11 calls a misspelt verb "a subcommand is required": name it and the valid ones.
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::string verbs;
+      for (const CLI::App* verb : app.get_subcommands([](CLI::App*) { return true; })) {
+        verbs += (verbs.empty() ? "" : ", ") + verb->get_name();
+      }
+      std::cerr << "tactex: error: unknown verb '" << argv[1] << "'; valid: " << verbs
+                << " (see tactex --help)\n";
+      return 2;
+    }
+    // Bad input of any kind exits 2 (docs/errors.md), not with CLI11's own codes.
     std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
-    return e.get_exit_code() == 0 ? 2 : e.get_exit_code();
+    return 2;
   }
 
   try {

@@ -28,10 +28,13 @@ double NormalMass(double a, double b) {
 }
 
 // Weights for cell offsets −K..K of a Gaussian of `sigma` on cells of `cell_size`: the mass
-// of each offset's cell, cut where a cell starts beyond `truncate` σ, normalized.
-std::vector<double> Kernel(double sigma, double cell_size, double truncate) {
+// of each offset's cell, cut where a cell starts beyond `truncate` σ or `max_reach` cells
+// (the axis's count: farther offsets fall off the grid, or wrap once around), normalized.
+std::vector<double> Kernel(double sigma, double cell_size, double truncate, int max_reach) {
   if (sigma <= 0.0) return {1.0};
-  const int reach = static_cast<int>(std::floor(truncate * sigma / cell_size + 0.5));
+  // In double first: a σ of many cells (a prior of 1e-9 m) overflows an int.
+  const int reach = static_cast<int>(
+      std::min(std::floor(truncate * sigma / cell_size + 0.5), static_cast<double>(max_reach)));
   std::vector<double> weights(2 * reach + 1);
   for (int o = -reach; o <= reach; ++o) {
     weights[o + reach] = NormalMass((o - 0.5) * cell_size / sigma, (o + 0.5) * cell_size / sigma);
@@ -51,7 +54,8 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
   for (int a = 0; a < kNumAxes; ++a) {
     const Axis axis = static_cast<Axis>(a);
     const double sigma = axis == Axis::kTheta ? sigma_m / config.metres_per_radian : sigma_m;
-    const std::vector<double> kernel = Kernel(sigma, grid.cell_size(axis), config.truncate_sigmas);
+    const std::vector<double> kernel =
+        Kernel(sigma, grid.cell_size(axis), config.truncate_sigmas, counts[a]);
     if (kernel.size() == 1) continue;
     const int reach = static_cast<int>(kernel.size() / 2);
     const bool wraps = axis == Axis::kTheta && grid.theta_wraps();

@@ -1,5 +1,6 @@
 #include "tactex/experiment/episode.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -66,17 +67,29 @@ Uncertainty Uncertainty::Parse(std::string_view text) {
   if (text == "low") return Low();
   if (text == "high") return High();
   // "SX_CM,SY_CM,STHETA_DEG" has the shape of a pose; reuse its strict parser.
-  geometry::TablePose sigmas;
+  std::array<double, 3> sigmas;
   try {
-    sigmas = geometry::ParseTablePose(text, "--uncertainty");
+    sigmas = geometry::ParseThreeNumbers(text, "--uncertainty");
   } catch (const Error&) {
     TACTEX_THROW("--uncertainty: expected low, high or SX_CM,SY_CM,STHETA_DEG, got '" << text
                                                                                       << "'");
   }
-  if (!(sigmas.x_m > 0 && sigmas.y_m > 0 && sigmas.theta_rad > 0)) {
+  const auto [x_cm, y_cm, theta_deg] = sigmas;
+  if (!(x_cm > 0 && y_cm > 0 && theta_deg > 0)) {
     TACTEX_THROW("--uncertainty: standard deviations must be > 0, got '" << text << "'");
   }
-  return {sigmas.x_m / 100.0, sigmas.y_m / 100.0, sigmas.theta_rad};
+  // Beyond these the grid's cells are too fine or too coarse for any table (1e-300 cm
+  // crashed the transition model; 1e300 cm never finished).
+  if (x_cm < kMinSigmaCm || x_cm > kMaxSigmaCm || y_cm < kMinSigmaCm || y_cm > kMaxSigmaCm ||
+      theta_deg < kMinSigmaDeg || theta_deg > kMaxSigmaDeg) {
+    TACTEX_THROW("--uncertainty: SX_CM and SY_CM must be in [" << kMinSigmaCm << ", "
+                                                                << kMaxSigmaCm
+                                                                << "] cm and STHETA_DEG in ["
+                                                                << kMinSigmaDeg << ", "
+                                                                << kMaxSigmaDeg << "] deg, got '"
+                                                                << text << "'");
+  }
+  return {x_cm / 100.0, y_cm / 100.0, geometry::DegToRad(theta_deg)};
 }
 
 uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {

@@ -51,7 +51,7 @@ double WrapAngle(double angle_rad) {
   return wrapped;
 }
 
-TablePose ParseTablePose(std::string_view text, std::string_view what) {
+std::array<double, 3> ParseThreeNumbers(std::string_view text, std::string_view what) {
   std::vector<double> numbers;
   size_t start = 0;
   while (start <= text.size()) {
@@ -77,6 +77,19 @@ TablePose ParseTablePose(std::string_view text, std::string_view what) {
     if (!std::isfinite(value)) {
       TACTEX_THROW(what << ": numbers must be finite, got '" << text << "'");
     }
+  }
+  return {numbers[0], numbers[1], numbers[2]};
+}
+
+TablePose ParseTablePose(std::string_view text, std::string_view what) {
+  const std::array<double, 3> numbers = ParseThreeNumbers(text, what);
+  // Finite is not enough: 1e308 degrees overflows to an infinite angle in radians, and a
+  // pose 1e15 m away makes the simulator unstable. Farther than any table is a typo.
+  if (std::abs(numbers[0]) > kMaxTableCoordinateM || std::abs(numbers[1]) > kMaxTableCoordinateM ||
+      std::abs(numbers[2]) > kMaxTableThetaDeg) {
+    TACTEX_THROW(what << ": X and Y must be within +-" << kMaxTableCoordinateM
+                      << " m and THETA_DEG within +-" << kMaxTableThetaDeg << " deg, got '"
+                      << text << "'");
   }
   return {numbers[0], numbers[1], DegToRad(numbers[2])};
 }

@@ -93,7 +93,7 @@ expect_error "NaN pose" "--true-pose" -- simulate --object can --wrt grasp --tru
 expect_error "infinite pose" "--at" -- simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,inf,0
 expect_error "two numbers" "--true-pose" -- simulate --object can --wrt grasp --true-pose 0,0
 expect_error "missing option" "--object" -- simulate --wrt grasp --true-pose 0,0,0
-expect_error "unknown verb" "subcommand" -- frobnicate
+expect_error "unknown verb" "unknown verb 'frobnicate'" -- frobnicate
 expect_error "unknown strategy" "valid: open-loop" -- episode --object can --strategy greedy
 expect_error "bad uncertainty" "--uncertainty" -- episode --object can --uncertainty medium
 expect_error "target success out of range" "target success" -- episode --object can --target-success 1.5

@@ -143,6 +143,18 @@ TEST(TransitionModelTest, MassPushedOffTheGridIsDroppedAndTheRestRenormalized) {
   for (double p : result.belief.probabilities()) EXPECT_TRUE(std::isfinite(p));
 }
 
+// `tactex episode --uncertainty 1,1,1e-8` asked for a kernel of 10^9 cells (and 1e-300 cm
+// overflowed its int reach and crashed): a spread of more cells than the grid holds is cut
+// at the grid's extent.
+TEST(TransitionModelTest, ASpreadOfBillionsOfCellsStaysOnTheGrid) {
+  const TransitionModel model(Box());
+  const PoseGrid grid({0, 0, 0}, {5, 5, 5}, {1e-12, 1e-12, 1e-12});
+  const Belief before = PointMass(grid);
+  const TransitionResult result = model.Apply(before, InfoWrt(), before.Map(), PushOnPlusXFace());
+  EXPECT_NEAR(Sum(result.belief.probabilities()), 1.0, 1e-12);
+  for (double p : result.belief.probabilities()) EXPECT_TRUE(std::isfinite(p));
+}
+
 TEST(TransitionModelTest, ReorientationSendsMostMassToTheTurnedPose) {
   TransitionModelConfig config;
   config.reorient_pivot = ReorientPivot::kCellCenterOfMass;

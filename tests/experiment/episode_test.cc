@@ -111,6 +111,13 @@ TEST(EpisodeTest, BadConfigurationIsRejected) {
   EXPECT_THROW(Uncertainty::Parse("medium"), Error);
   EXPECT_THROW(Uncertainty::Parse("1,nan,3"), Error);
   EXPECT_THROW(Uncertainty::Parse("0,1,3"), Error);
+  // Finite but absurd: 1e-300 cm crashed an episode, 1e300 cm never ended.
+  for (const char* text : {"1e-300,1,1", "1,1e300,1", "1,1,1e-8", "1,1,181", "100.5,1,1"}) {
+    EXPECT_THROW(Uncertainty::Parse(text), Error) << text;
+  }
+  const Uncertainty widest = Uncertainty::Parse("100,0.01,180");
+  EXPECT_DOUBLE_EQ(widest.sigma_x_m, 1.0);
+  EXPECT_DOUBLE_EQ(widest.sigma_y_m, 0.0001);
   const Uncertainty custom = Uncertainty::Parse("2,3,10");
   EXPECT_DOUBLE_EQ(custom.sigma_x_m, 0.02);
   EXPECT_DOUBLE_EQ(custom.sigma_y_m, 0.03);

@@ -99,6 +99,24 @@ TEST(TablePoseTest, ParseTablePoseRejectsMalformedTextNamingTheOption) {
   }
 }
 
+// Found by the cli_options fuzzer: 1e308 degrees is finite but overflows to an infinite
+// angle in radians (tests/fuzz/regressions/cli_options/).
+TEST(TablePoseTest, ParseTablePoseRejectsPosesOffAnyTable) {
+  for (const std::string text : {"1e308,1e308,1e308", "0,0,1e308", "100.5,0,0", "0,-1e16,0",
+                                 "0,0,360.001"}) {
+    SCOPED_TRACE(text);
+    try {
+      ParseTablePose(text, "--at");
+      ADD_FAILURE() << "accepted '" << text << "'";
+    } catch (const Error& error) {
+      EXPECT_NE(std::string(error.what()).find("--at: X and Y must be within"), std::string::npos)
+          << error.what();
+    }
+  }
+  ExpectPoseNear(ParseTablePose("100,-100,-360", "--at"),
+                 TablePose{100.0, -100.0, DegToRad(-360.0)});
+}
+
 TEST(TablePoseTest, ToStringShowsUnits) {
   EXPECT_EQ((TablePose{0.02, -0.01, DegToRad(10.0)}).ToString(),
             "x=0.0200 m, y=-0.0100 m, theta=10.0 deg");

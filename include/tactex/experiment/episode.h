@@ -30,8 +30,15 @@ struct Uncertainty {
 
   static Uncertainty Low();   ///< The paper's Fig. 4: 1 cm, 1 cm, 3°.
   static Uncertainty High();  ///< The paper's Fig. 5: 5 cm, 5 cm, 30°.
-  /// "low", "high", or "SX_CM,SY_CM,STHETA_DEG". @throws tactex::Error otherwise.
+  /// "low", "high", or "SX_CM,SY_CM,STHETA_DEG" with SX_CM and SY_CM in [kMinSigmaCm,
+  /// kMaxSigmaCm] and STHETA_DEG in [kMinSigmaDeg, kMaxSigmaDeg].
+  /// @throws tactex::Error otherwise.
   static Uncertainty Parse(std::string_view text);
+
+  static constexpr double kMinSigmaCm = 0.01;
+  static constexpr double kMaxSigmaCm = 100.0;
+  static constexpr double kMinSigmaDeg = 0.01;
+  static constexpr double kMaxSigmaDeg = 180.0;
 };
 
 /// The deepest lookahead an episode accepts (the paper's deepest; each layer costs ~10×).

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <string>
 #include <string_view>
 
@@ -37,8 +38,17 @@ struct TablePose {
 /// Wraps an angle in radians to (-π, π].
 double WrapAngle(double angle_rad);
 
+/// Parses "A,B,C": three comma-separated finite numbers, as the command line writes a pose.
+/// @throws tactex::Error naming `what` when the text is anything else.
+std::array<double, 3> ParseThreeNumbers(std::string_view text, std::string_view what);
+
+/// The largest |X| and |Y| (metres) and |THETA_DEG| (degrees) ParseTablePose accepts.
+constexpr double kMaxTableCoordinateM = 100.0;
+constexpr double kMaxTableThetaDeg = 360.0;
+
 /// Parses "X,Y,THETA_DEG" (metres, metres, degrees), as on the command line.
-/// @throws tactex::Error naming `what` when the text is not three finite numbers.
+/// @throws tactex::Error naming `what` when the text is not three finite numbers, or |X| or
+/// |Y| is above kMaxTableCoordinateM or |THETA_DEG| above kMaxTableThetaDeg.
 TablePose ParseTablePose(std::string_view text, std::string_view what);
 
 constexpr double kPi = 3.14159265358979323846;

@@ -1,0 +1,249 @@
+#!/usr/bin/env bash
+# Runs every case of the bad-input table in docs/errors.md and checks its exit code and
+# message. The table is the specification: this script reads each row's id, expected
+# message and exit code from it, and runs the case_<id> function below for the command.
+# A row without a case, or a case without a row, fails the test.
+#
+#   TACTEX=build/apps/tactex/tactex bash tests/cli/errors_test.sh [ID...]
+#
+# Error rows (exit != 0): exactly one line on stderr, matching the message. Rows that exit 0
+# (the input is valid but cannot be carried out, or the filter recovered): stdout matches
+# and stderr is empty. In a message, … stands for any text. ERRORS_TEST_PRINT=1 prints what
+# each case gives instead of checking it (for writing a new row).
+set -u
+TACTEX=${TACTEX:?set TACTEX to the tactex binary}
+here="$(cd "$(dirname "$0")" && pwd)"
+DATA="$(cd "$here/../../data" && pwd)"
+DOC=${ERRORS_DOC:-"$here/../../docs/errors.md"}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# Caches (SDF, planner tables) go to a scratch folder, never the user's.
+export TACTEX_CACHE_DIR="$work/cache"
+# MuJoCo writes MUJOCO_LOG.TXT into the working folder on a warning: keep it in the scratch.
+cd "$work" || exit 1
+
+passed=0
+failed=0
+fail() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# A user object folder `$work/<id>/mybox`: the box, renamed.
+object() {  # object ID → prints the folder holding mybox/
+  local dir="$work/lib-$1"
+  mkdir -p "$dir/mybox"
+  cp "$DATA/objects/box/"* "$dir/mybox/"
+  sed -i 's/^name: box/name: mybox/' "$dir/mybox/object.yaml"
+  echo "$dir"
+}
+yaml() { echo "$1/mybox/object.yaml"; }
+# Loads mybox from the folder (only it: `objects` would load every shipped object too).
+load() { run simulate --object mybox --wrt grasp --true-pose 0,0,0 --path "$1"; }
+
+# run ARGS...: runs tactex and checks it against the current row ($id, $want, $code).
+run() {
+  "$TACTEX" "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  local regex
+  regex=$(printf '%s' "$want" | sed -e 's/[][\.*^$(){}+?|]/\\&/g' -e 's/…/.*/g')
+  if [ -n "${ERRORS_TEST_PRINT:-}" ]; then
+    echo "$id [$got] err: $(head -c 300 "$work/err") out: $(grep -E 'infeasible|unexplained|built|SUCCESS|FAILURE' "$work/out" | head -2)"
+    passed=$((passed + 1)); return
+  fi
+  if [ "$got" -ge 128 ]; then fail "$id: crashed with signal $((got - 128)): $*"; return; fi
+  if [ "$got" -ne "$code" ]; then
+    fail "$id: exit $got, expected $code: $* :: $(head -c 400 "$work/err")"
+    return
+  fi
+  if [ "$code" -ne 0 ]; then
+    local lines
+    lines=$(wc -l <"$work/err")
+    if [ "$lines" -ne 1 ]; then fail "$id: $lines lines on stderr: $(head -c 400 "$work/err")"; return; fi
+    if ! grep -qE -- "$regex" "$work/err"; then
+      fail "$id: stderr '$(cat "$work/err")' does not match '$want'"
+      return
+    fi
+  else
+    if [ -s "$work/err" ]; then fail "$id: stderr not empty: $(head -c 400 "$work/err")"; return; fi
+    if ! grep -qE -- "$regex" "$work/out"; then
+      fail "$id: stdout does not match '$want': $(head -c 600 "$work/out")"
+      return
+    fi
+  fi
+  passed=$((passed + 1))
+}
+
+# --- object files (object.yaml and meshes) ---
+case_yaml_malformed() {
+  local d; d=$(object "$id"); printf 'mass_kg: 0.3\n\tbroken: [\n' >>"$(yaml "$d")"; load "$d"
+}
+case_yaml_empty() { local d; d=$(object "$id"); : >"$(yaml "$d")"; load "$d"; }
+case_yaml_not_mapping() { local d; d=$(object "$id"); printf -- '- box\n- can\n' >"$(yaml "$d")"; load "$d"; }
+case_yaml_unknown_field() { local d; d=$(object "$id"); echo 'colour: red' >>"$(yaml "$d")"; load "$d"; }
+case_yaml_duplicate_field() { local d; d=$(object "$id"); echo 'mass_kg: 0.5' >>"$(yaml "$d")"; load "$d"; }
+case_yaml_missing_field() { local d; d=$(object "$id"); sed -i '/^mass_kg:/d' "$(yaml "$d")"; load "$d"; }
+case_yaml_wrong_type() { local d; d=$(object "$id"); sed -i 's/^mass_kg: .*/mass_kg: heavy/' "$(yaml "$d")"; load "$d"; }
+case_yaml_not_finite() { local d; d=$(object "$id"); sed -i 's/^mass_kg: .*/mass_kg: .nan/' "$(yaml "$d")"; load "$d"; }
+case_yaml_out_of_range() {
+  local d; d=$(object "$id"); sed -i 's/tolerance: {x: 0.05,/tolerance: {x: -0.01,/' "$(yaml "$d")"; load "$d"
+  d=$(object "$id-2"); sed -i 's/spread_deg: 12/spread_deg: 200/' "$(yaml "$d")"; load "$d"
+}
+case_yaml_name_mismatch() { local d; d=$(object "$id"); mv "$d/mybox" "$d/otherbox"; run simulate --object otherbox --wrt grasp --true-pose 0,0,0 --path "$d"; }
+case_goal_no_wrt() { local d; d=$(object "$id"); sed -i 's/^  wrt: grasp/  wrt: lift/' "$(yaml "$d")"; load "$d"; }
+case_goal_wrong_kind() { local d; d=$(object "$id"); sed -i 's/^  wrt: grasp/  wrt: end_touch/' "$(yaml "$d")"; load "$d"; }
+case_wrt_unknown_kind() { local d; d=$(object "$id"); sed -i '0,/kind: info/s//kind: poke/' "$(yaml "$d")"; load "$d"; }
+case_wrt_duplicate_name() { local d; d=$(object "$id"); sed -i 's/name: sweep/name: grasp/' "$(yaml "$d")"; load "$d"; }
+case_waypoint_below_table() { local d; d=$(object "$id"); sed -i 's/0.0, -0.001, 0.19\]/0.0, -0.001, -0.01]/' "$(yaml "$d")"; load "$d"; }
+case_waypoint_degenerate() { local d; d=$(object "$id"); sed -i '0,/approach: \[0, 0, -1\]/s//approach: [0, 0, 0]/' "$(yaml "$d")"; load "$d"; }
+case_mesh_missing() { local d; d=$(object "$id"); rm "$d/mybox/mesh.obj"; load "$d"; }
+case_mesh_empty() { local d; d=$(object "$id"); : >"$d/mybox/mesh.obj"; load "$d"; }
+case_mesh_unreadable() { local d; d=$(object "$id"); printf 'v 0 0\nf 1 2 x\n\x00\x01' >"$d/mybox/mesh.obj"; load "$d"; }
+case_mesh_not_finite() { local d; d=$(object "$id"); sed -i '0,/^v /s/^v .*/v nan 0 0/' "$d/mybox/mesh.obj"; load "$d"; }
+case_mesh_wrong_unit() {
+  local d; d=$(object "$id")
+  awk '/^v /{printf "v %g %g %g\n", $2*1000, $3*1000, $4*1000; next} {print}' \
+    "$DATA/objects/box/mesh.obj" >"$d/mybox/mesh.obj"
+  load "$d"
+}
+case_mesh_degenerate() {
+  local d; d=$(object "$id")
+  printf 'v 0 0 0\nv 0.1 0 0\nv 0.2 0 0\nv 0.3 0 0\nf 1 2 3\nf 2 3 4\n' >"$d/mybox/mesh.obj"
+  load "$d"
+}
+case_mesh_unknown_format() {
+  local d; d=$(object "$id"); mv "$d/mybox/mesh.obj" "$d/mybox/mesh.3ds"
+  sed -i 's/^mesh: mesh.obj/mesh: mesh.3ds/' "$(yaml "$d")"; load "$d"
+}
+case_mesh_below_table() { local d; d=$(object "$id"); echo 'mesh_offset_m: [0, 0, -0.05]' >>"$(yaml "$d")"; load "$d"; }
+case_parts_other_object() { local d; d=$(object "$id"); cp "$DATA/objects/can/convex_parts.obj" "$d/mybox/"; load "$d"; }
+case_parts_not_covering() {
+  # Two parts, one at each end of the box: the same bounds as the mesh, but the middle
+  # 10 cm of the box is missing from the simulator's object.
+  local d; d=$(object "$id")
+  python3 - "$d/mybox/convex_parts.obj" <<'PY'
+import sys
+out = []
+base = 1
+for name, (x0, x1) in (("a", (-0.15, -0.05)), ("b", (0.05, 0.15))):
+    out.append("o " + name)
+    for z in (0.0, 0.1):
+        for y in (-0.03, 0.03):
+            for x in (x0, x1):
+                out.append("v %g %g %g" % (x, y, z))
+    for f in ((0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
+              (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)):
+        out.append("f %d %d %d" % tuple(base + i for i in f))
+    base += 8
+open(sys.argv[1], "w").write("\n".join(out) + "\n")
+PY
+  load "$d"
+}
+case_com_outside() { local d; d=$(object "$id"); echo 'center_of_mass: [1, 0, 0.05]' >>"$(yaml "$d")"; load "$d"; }
+case_library_not_folder() { run objects --path "$work/no-such-folder"; }
+case_data_dir_missing() { TACTEX_DATA_DIR="$work/no-data" run objects; }
+case_hand_missing() {
+  mkdir -p "$work/data-$id" && cp -r "$DATA/objects" "$work/data-$id/"
+  TACTEX_DATA_DIR="$work/data-$id" run simulate --object box --wrt grasp --true-pose 0,0,0
+}
+case_cache_corrupt() {
+  # A cache file cut short (a full disk, a killed run) is rebuilt, never trusted.
+  TACTEX_CACHE_DIR="$work/cache-$id" "$TACTEX" episode --object box --strategy open-loop >/dev/null 2>&1
+  local file
+  for file in "$work/cache-$id"/sdf-*.bin; do truncate -s 100 "$file"; done
+  TACTEX_CACHE_DIR="$work/cache-$id" run episode --object box --strategy open-loop
+}
+case_cache_unwritable() {
+  : >"$work/a-file"
+  TACTEX_CACHE_DIR="$work/a-file/cache" run episode --object box --strategy open-loop
+}
+
+# --- command-line options ---
+case_verb_unknown() { run frobnicate; }
+case_option_unknown() { run simulate --object can --wrt grasp --true-pose 0,0,0 --colour red; }
+case_option_missing() { run simulate --wrt grasp --true-pose 0,0,0; }
+case_option_no_value() { run simulate --object can --wrt grasp --true-pose; }
+case_option_not_number() { run episode --object can --target-success high; }
+case_object_unknown() {
+  run simulate --object teapot --wrt grasp --true-pose 0,0,0
+  run episode --object teapot
+}
+case_wrt_unknown() { run simulate --object can --wrt wiggle --true-pose 0,0,0; }
+case_strategy_unknown() { run episode --object can --strategy greedy; }
+case_uncertainty_unknown() { run episode --object can --uncertainty medium; }
+case_uncertainty_malformed() {
+  run episode --object can --uncertainty 1,2
+  run episode --object can --uncertainty 1,nan,3
+}
+case_uncertainty_not_positive() { run episode --object can --uncertainty 0,1,3; }
+case_uncertainty_out_of_range() {
+  run episode --object can --uncertainty 1e-300,1,1
+  run episode --object can --uncertainty 1e300,1,1
+  run episode --object can --uncertainty 1,1,1e-8
+}
+case_depth_out_of_range() {
+  run episode --object can --strategy rrg-info --depth 0
+  run episode --object can --strategy rrg-info --depth 4
+}
+case_target_success_out_of_range() {
+  run episode --object can --target-success 1.5
+  run episode --object can --target-success 0
+  run episode --object can --target-success nan
+}
+case_seed_invalid() {
+  run episode --object can --seed -1
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --seed 99999999999999999999999
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --seed 1.5
+}
+case_pose_not_finite() {
+  run simulate --object can --wrt grasp --true-pose nan,0,0
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,inf,0
+}
+case_pose_wrong_count() {
+  run simulate --object can --wrt grasp --true-pose 0,0
+  run simulate --object can --wrt grasp --true-pose 0,0,0,0
+}
+case_pose_not_number() {
+  run simulate --object can --wrt grasp --true-pose 0.1m,0,0
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --at 1,,2
+}
+case_pose_off_table() {
+  run simulate --object can --wrt grasp --true-pose 1e300,0,0
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --at 0,0,1e308
+}
+case_pose_out_of_reach() { run simulate --object can --wrt grasp --true-pose 0,0,0 --at 2,0,0; }
+case_json_unwritable() { run objects --json "$work/no-such-folder/out.json"; }
+
+# --- observations ---
+case_observation_unexplained() {
+  # The goal WRT of this box comes down 15 cm beside it: the fingertips touch the table,
+  # where no pose the belief allows has a face.
+  local d; d=$(object "$id")
+  sed -i 's/position: \[0.0, -0.001, 0.32\]/position: [0.0, 0.15, 0.32]/; s/position: \[0.0, -0.001, 0.19\]/position: [0.0, 0.15, 0.10]/' "$(yaml "$d")"
+  run episode --object mybox --path "$d" --uncertainty low --seed 1
+}
+
+# --- the table ---
+# Rows: | `id` | input | what happens | `message` | exit |
+rows=$(grep -E '^\| `[a-z_-]+` \|' "$DOC")
+if [ -z "$rows" ]; then echo "FAIL: no rows in $DOC"; exit 1; fi
+declare -A in_doc
+selected=("$@")
+while IFS= read -r row; do
+  id=$(printf '%s' "$row" | awk -F'|' '{print $2}' | tr -d ' `')
+  want=$(printf '%s' "$row" | awk -F'|' '{print $5}' | sed -e 's/^ *`//' -e 's/` *$//')
+  code=$(printf '%s' "$row" | awk -F'|' '{print $6}' | tr -d ' ')
+  in_doc[$id]=1
+  if [ ${#selected[@]} -gt 0 ] && [[ ! " ${selected[*]} " == *" $id "* ]]; then continue; fi
+  fn="case_${id//-/_}"
+  if ! declare -F "$fn" >/dev/null; then fail "$id: a row of docs/errors.md without a case"; continue; fi
+  if ! [[ "$code" =~ ^[0-9]+$ ]] || [ -z "$want" ]; then fail "$id: row lacks a message or exit code"; continue; fi
+  before=$((passed + failed))
+  "$fn"
+  [ $((passed + failed)) -eq "$before" ] && fail "$id: the case ran no command"
+done <<<"$rows"
+for fn in $(declare -F | awk '{print $3}' | grep '^case_'); do
+  id=${fn#case_}
+  id=${id//_/-}
+  [ -n "${in_doc[$id]:-}" ] || fail "$id: a case without a row in docs/errors.md"
+done
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,2 @@
+name: box
+mass_kg: [
