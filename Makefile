@@ -10,9 +10,9 @@ TACTEX := $(BUILD_DIR)/apps/tactex/tactex
 SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
-# Under the sanitizers: every test but the long statistical episode and planning runs
-# (tactex_sanitize_skip in tests/CMakeLists.txt lists them and says why).
-SANITIZE_CTEST_ARGS ?= -LE sanitize_skip
+# Under the sanitizers: every test but the long statistical runs that
+# tests/sanitizer/skip.txt lists, with the reason for each.
+SANITIZE_SKIP := $(shell grep -v -e '^\#' -e '^$$' tests/sanitizer/skip.txt | paste -sd'|')
 
 .PHONY: all deps configure build test test-sanitize fuzz demo bench clean
 
@@ -40,10 +40,10 @@ test-sanitize: deps
 	  -DTACTEX_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@cd $(SANITIZE_DIR) && \
-	  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0 \
+	  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS) $(SANITIZE_CTEST_ARGS)
+	  ctest --output-on-failure -j $(JOBS) -E '$(SANITIZE_SKIP)'
 
 # libFuzzer targets of tests/fuzz, built with clang (ASan + UBSan) and run FUZZ_SECONDS each.
 fuzz:

@@ -14,8 +14,11 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(object_yaml mesh_obj mesh_stl mesh_ply cli_options)
 
-# LeakSanitizer on; UBSan reports are fatal (the build also has -fno-sanitize-recover).
+# LeakSanitizer on, with the suppressions of tests/sanitizer/lsan.supp (leaks inside system
+# libraries, each explained there); UBSan reports are fatal (the build also has
+# -fno-sanitize-recover).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 
 failed=()

@@ -45,6 +45,7 @@ tactex_add_test_binary(tactex_planning_tests
 tactex_add_test_binary(tactex_experiment_tests
   experiment/episode_test.cc
   experiment/info_episode_test.cc
+  experiment/episode_reproducibility_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc

@@ -3,12 +3,54 @@
 #include <charconv>
 #include <cstdint>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <system_error>
-#include <iostream>
 
 #include "commands.h"
 #include "tactex/common/error.h"
+#include "tactex/experiment/episode.h"
+
+namespace {
+
+// Reads the whole of `text` as a number; false for anything else (CLI11 would read "-1"
+// into an unsigned seed as 2^64 - 1, and 1e23 as 2^64 - 1 too).
+template <typename Number>
+bool ReadNumber(const std::string& text, Number* value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return !text.empty() && error == std::errc() && end == text.data() + text.size();
+}
+
+// Number options are checked as text while parsing, so that a bad value is rejected before
+// any work starts (an rrg-info episode compiles its planner tables first, for a minute).
+const CLI::Validator kSeed(
+    [](std::string& text) -> std::string {
+      uint64_t value = 0;
+      if (ReadNumber(text, &value)) return "";
+      return "a seed must be a whole number from 0 to 18446744073709551615, got '" + text + "'";
+    },
+    "N", "seed");
+
+const CLI::Validator kDepth(
+    [](std::string& text) -> std::string {
+      int value = 0;
+      if (ReadNumber(text, &value) && value >= 1 && value <= tactex::experiment::kMaxEpisodeDepth) {
+        return "";
+      }
+      return "depth must be 1 to " + std::to_string(tactex::experiment::kMaxEpisodeDepth) +
+             ", got '" + text + "'";
+    },
+    "D", "depth");
+
+const CLI::Validator kTargetSuccess(
+    [](std::string& text) -> std::string {
+      double value = 0.0;
+      if (ReadNumber(text, &value) && value > 0.0 && value < 1.0) return "";
+      return "target success must be in (0, 1), got '" + text + "'";
+    },
+    "P", "target success");
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace tactex;
@@ -25,20 +67,6 @@ int main(int argc, char** argv) {
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
       "Run `tactex VERB --help` for a verb's options.");
-
-  // CLI11 reads "-1" and "99999999999999999999" into an unsigned seed as 2^64 - 1: a seed
-  // is checked as text first, so that a typo is not silently another seed.
-  const CLI::Validator kSeed(
-      [](std::string& text) -> std::string {
-        uint64_t value = 0;
-        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-        if (text.empty() || error != std::errc() || end != text.data() + text.size()) {
-          return "a seed must be a whole number from 0 to 18446744073709551615, got '" + text +
-                 "'";
-        }
-        return std::string();
-      },
-      "N", "seed");
 
   cli::ObjectsOptions objects;
   CLI::App* objects_cmd =
@@ -78,15 +106,19 @@ int main(int argc, char** argv) {
       ->required();
   episode_cmd->add_option("--strategy", episode.strategy,
                           "open-loop, rrg-goal, rrg-info or rrg-info-entropy (default rrg-goal)");
-  episode_cmd->add_option("--depth", episode.depth,
-                          "Lookahead depth for rrg-info, 1 to 3 (default 1); the first rrg-info "
-                          "episode of an object compiles its planner tables (about a minute, "
-                          "cached)");
+  episode_cmd
+      ->add_option("--depth", episode.depth,
+                   "Lookahead depth for rrg-info, 1 to 3 (default 1); the first rrg-info "
+                   "episode of an object compiles its planner tables (about a minute, "
+                   "cached)")
+      ->check(kDepth);
   episode_cmd->add_option("--uncertainty", episode.uncertainty,
                           "Prior: low (1 cm, 1 cm, 3 deg), high (5 cm, 5 cm, 30 deg), or "
                           "SX_CM,SY_CM,STHETA_DEG (default high)");
-  episode_cmd->add_option("--target-success", episode.target_success,
-                          "Stop touching once the estimated success exceeds P (default 0.9)");
+  episode_cmd
+      ->add_option("--target-success", episode.target_success,
+                   "Stop touching once the estimated success exceeds P (default 0.9)")
+      ->check(kTargetSuccess);
   episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise")
       ->check(kSeed);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");

@@ -107,8 +107,9 @@ std::string DescribeSearch(const SearchResult& result, int depth) {
     }
     if (!others.empty()) out << " (" << others << ")";
   }
-  std::snprintf(number, sizeof(number), "%.0f", result.elapsed_ms);
-  out << ", " << result.nodes_expanded << " nodes, " << number << " ms";
+  // No time here: the reason is part of a reproducible result, and the search's time is
+  // reported in its own field (the episode step's select_ms).
+  out << ", " << result.nodes_expanded << " nodes";
   return out.str();
 }
 

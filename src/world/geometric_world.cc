@@ -698,8 +698,9 @@ Observation GeometricSimulator::Simulate(const PreparedWrt& prepared, const Tabl
             for (const auto& [s, index] : DeepestPerSensor(touches, tree.sensors)) {
               if (hand_.sensors()[s].finger != f) continue;
               const Eigen::Vector3d p = hit_poses[link] * tree.points[touches[index].point];
+              // Clang before 16 cannot capture a structured binding: capture a copy.
               auto it = std::find_if(deepest.begin(), deepest.end(),
-                                     [s](const auto& entry) { return entry.first == s; });
+                                     [sensor = s](const auto& e) { return e.first == sensor; });
               if (it == deepest.end()) {
                 deepest.push_back({s, {link, p}});
                 depth.push_back(touches[index].distance);

@@ -160,7 +160,6 @@ case_verb_unknown() { run frobnicate; }
 case_option_unknown() { run simulate --object can --wrt grasp --true-pose 0,0,0 --colour red; }
 case_option_missing() { run simulate --wrt grasp --true-pose 0,0,0; }
 case_option_no_value() { run simulate --object can --wrt grasp --true-pose; }
-case_option_not_number() { run episode --object can --target-success high; }
 case_object_unknown() {
   run simulate --object teapot --wrt grasp --true-pose 0,0,0
   run episode --object teapot
@@ -181,11 +180,13 @@ case_uncertainty_out_of_range() {
 case_depth_out_of_range() {
   run episode --object can --strategy rrg-info --depth 0
   run episode --object can --strategy rrg-info --depth 4
+  run episode --object can --strategy rrg-info --depth two
 }
 case_target_success_out_of_range() {
   run episode --object can --target-success 1.5
   run episode --object can --target-success 0
   run episode --object can --target-success nan
+  run episode --object can --strategy rrg-info --target-success high
 }
 case_seed_invalid() {
   run episode --object can --seed -1

@@ -62,7 +62,9 @@ void CheckMesh(const geometry::TriangleMesh& mesh) {
   TACTEX_CHECK(!mesh.triangles.empty());
   const int n = static_cast<int>(mesh.vertices.size());
   for (const Eigen::Vector3d& v : mesh.vertices) TACTEX_CHECK(v.allFinite());
-  for (const Eigen::Vector3i& t : mesh.triangles) TACTEX_CHECK(t.minCoeff() >= 0 && t.maxCoeff() < n);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    TACTEX_CHECK(t.minCoeff() >= 0 && t.maxCoeff() < n);
+  }
   TACTEX_CHECK(std::isfinite(mesh.Volume()));
   TACTEX_CHECK(mesh.VolumeCentroid().allFinite());
 }

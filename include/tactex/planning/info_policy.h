@@ -73,7 +73,8 @@ class RrgInfoEntropyPolicy final : public Policy {
 };
 
 /// "lookahead d=2: end_touch 1.412 (grasp 1.601, sweep >= 1.500, reorient infeasible),
-/// 57 nodes, 12 ms": a search's verdict in one line (">=": pruned by its cost).
+/// 57 nodes": a search's verdict in one line (">=": pruned by its cost). Holds no time, so
+/// that the same search gives the same text (SearchResult::elapsed_ms has it).
 std::string DescribeSearch(const SearchResult& result, int depth);
 
 }  // namespace tactex::planning
