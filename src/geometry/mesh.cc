@@ -42,6 +42,27 @@ void AppendNumber(double value, std::string* out) {
   out->append(buffer.data(), result.ptr);
 }
 
+// assimp 5.2's PLY reader never returns on a header without its `end_header` line (found by
+// the mesh_ply fuzzer, tests/fuzz/regressions/mesh_ply/): such a file is refused before
+// assimp sees it. A header is a few lines of text; 1 MiB leaves room for long comments.
+void CheckPlyHeader(const fs::path& path) {
+  constexpr std::streamsize kMaxHeaderBytes = 1 << 20;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(kMaxHeaderBytes, '\0');
+  in.read(head.data(), kMaxHeaderBytes);
+  head.resize(static_cast<size_t>(in.gcount()));
+  for (size_t at = head.find("\nend_header"); at != std::string::npos;
+       at = head.find("\nend_header", at + 1)) {
+    const size_t after = at + 11;
+    if (after == head.size() || head[after] == '\n' || head[after] == '\r' || head[after] == ' ') {
+      return;
+    }
+  }
+  TACTEX_THROW(
+      path.string() << ": cannot be read as a mesh: PLY header has no end_header line in its first "
+                    << kMaxHeaderBytes << " bytes");
+}
+
 // Missing, unreadable and unsupported files are told apart before assimp sees them, so
 // the message says which it is.
 void CheckMeshFile(const fs::path& path) {
@@ -60,6 +81,7 @@ void CheckMeshFile(const fs::path& path) {
                                << "' (expected .obj, .stl or .ply)");
   }
   if (fs::file_size(path, error) == 0 && !error) TACTEX_THROW(path.string() << ": file is empty");
+  if (extension == ".ply") CheckPlyHeader(path);
 }
 
 // Appends the triangles of `mesh`, with its vertices mapped through `transform`, to `out`.
@@ -116,11 +138,26 @@ std::vector<TriangleMesh> ReadParts(const fs::path& path, double scale) {
                                   aiComponent_BONEWEIGHTS);
   // ValidateDataStructure runs before the other steps and rejects out-of-range face
   // indices, which Triangulate and JoinIdenticalVertices would otherwise read past.
-  const unsigned flags = aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
-                         aiProcess_Triangulate | aiProcess_JoinIdenticalVertices;
+  const unsigned read_flags = aiProcess_ValidateDataStructure | aiProcess_RemoveComponent;
   const aiScene* scene = nullptr;
   try {
-    scene = importer.ReadFile(path.string(), flags);
+    scene = importer.ReadFile(path.string(), read_flags);
+    // A face without vertices (a PLY list of length 0) passes validation but aborts
+    // Triangulate on an assertion (found by the mesh_ply fuzzer): refused before it runs.
+    for (unsigned m = 0; scene != nullptr && m < scene->mNumMeshes; ++m) {
+      const aiMesh& mesh = *scene->mMeshes[m];
+      for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+        if (mesh.mFaces[f].mNumIndices == 0) {
+          TACTEX_THROW(path.string()
+                       << ": cannot be read as a mesh: face " << f << " has no vertices");
+        }
+      }
+    }
+    if (scene != nullptr) {
+      scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+    }
+  } catch (const Error&) {
+    throw;
   } catch (const std::exception& e) {
     TACTEX_THROW(path.string() << ": cannot be read as a mesh: " << OneLine(e.what()));
   }

@@ -96,6 +96,11 @@ case_waypoint_degenerate() { local d; d=$(object "$id"); sed -i '0,/approach: \[
 case_mesh_missing() { local d; d=$(object "$id"); rm "$d/mybox/mesh.obj"; load "$d"; }
 case_mesh_empty() { local d; d=$(object "$id"); : >"$d/mybox/mesh.obj"; load "$d"; }
 case_mesh_unreadable() { local d; d=$(object "$id"); printf 'v 0 0\nf 1 2 x\n\x00\x01' >"$d/mybox/mesh.obj"; load "$d"; }
+case_mesh_ply_no_end_header() {
+  local d; d=$(object "$id")
+  printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_hea\n0\n1\n2\n' >"$d/mybox/mesh.ply"
+  sed -i 's/^mesh: mesh.obj/mesh: mesh.ply/' "$(yaml "$d")"; load "$d"
+}
 case_mesh_not_finite() { local d; d=$(object "$id"); sed -i '0,/^v /s/^v .*/v nan 0 0/' "$d/mybox/mesh.obj"; load "$d"; }
 case_mesh_wrong_unit() {
   local d; d=$(object "$id")
