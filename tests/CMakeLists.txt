@@ -51,6 +51,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/suite_test.cc
   experiment/results_test.cc
   experiment/runner_test.cc
+  experiment/episode_reproducibility_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
@@ -67,6 +68,15 @@ add_test(NAME cli_report_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh)
 
+# The fuzz targets' seeds and every input a fuzzer once crashed on, replayed through the same
+# entry points (tests/fuzz/; the fuzzers themselves are built by `make fuzz`).
+tactex_add_test_binary(tactex_fuzz_regression_tests
+  fuzz/fuzz_regression_test.cc
+  fuzz/fuzz_targets.cc
+)
+target_compile_definitions(tactex_fuzz_regression_tests PRIVATE
+  TACTEX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+
 # The CLI, end to end: bad input gives one line on stderr and a non-zero exit.
 add_test(NAME cli_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
@@ -76,3 +86,8 @@ add_test(NAME cli_tests
 add_test(NAME cli_experiment_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh)
+
+# Every row of docs/errors.md: each bad input's message and exit status.
+add_test(NAME errors_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/errors_test.sh)

@@ -1,11 +1,57 @@
 // tactex: task-driven tactile exploration from the command line.
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <cstdint>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <system_error>
 
 #include "commands.h"
 #include "report_command.h"
 #include "tactex/common/error.h"
+#include "tactex/experiment/episode.h"
+
+namespace {
+
+// Reads the whole of `text` as a number; false for anything else (CLI11 would read "-1"
+// into an unsigned seed as 2^64 - 1, and 1e23 as 2^64 - 1 too).
+template <typename Number>
+bool ReadNumber(const std::string& text, Number* value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return !text.empty() && error == std::errc() && end == text.data() + text.size();
+}
+
+// Number options are checked as text while parsing, so that a bad value is rejected before
+// any work starts (an rrg-info episode compiles its planner tables first, for a minute).
+const CLI::Validator kSeed(
+    [](std::string& text) -> std::string {
+      uint64_t value = 0;
+      if (ReadNumber(text, &value)) return "";
+      return "a seed must be a whole number from 0 to 18446744073709551615, got '" + text + "'";
+    },
+    "N", "seed");
+
+const CLI::Validator kDepth(
+    [](std::string& text) -> std::string {
+      int value = 0;
+      if (ReadNumber(text, &value) && value >= 1 && value <= tactex::experiment::kMaxEpisodeDepth) {
+        return "";
+      }
+      return "depth must be 1 to " + std::to_string(tactex::experiment::kMaxEpisodeDepth) +
+             ", got '" + text + "'";
+    },
+    "D", "depth");
+
+const CLI::Validator kTargetSuccess(
+    [](std::string& text) -> std::string {
+      double value = 0.0;
+      if (ReadNumber(text, &value) && value > 0.0 && value < 1.0) return "";
+      return "target success must be in (0, 1), got '" + text + "'";
+    },
+    "P", "target success");
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace tactex;
@@ -47,7 +93,8 @@ int main(int argc, char** argv) {
       "Where the WRT is aimed (the estimate ŵ): X,Y,THETA_DEG; default the true pose");
   simulate_cmd->add_flag("--lift", simulate.lift,
                          "Grasp firmly and lift 10 cm; report in-goal and lifted");
-  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)");
+  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)")
+      ->check(kSeed);
   simulate_cmd->add_option("--json", simulate.json_path,
                            "Write the result as JSON to FILE, or - for stdout");
   simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
@@ -61,39 +108,23 @@ int main(int argc, char** argv) {
       ->required();
   episode_cmd->add_option("--strategy", episode.strategy,
                           "open-loop, rrg-goal, rrg-info or rrg-info-entropy (default rrg-goal)");
-  episode_cmd->add_option("--depth", episode.depth,
-                          "Lookahead depth for rrg-info, 1 to 3 (default 1); the first rrg-info "
-                          "episode of an object compiles its planner tables (about a minute, "
-                          "cached)");
+  episode_cmd
+      ->add_option("--depth", episode.depth,
+                   "Lookahead depth for rrg-info, 1 to 3 (default 1); the first rrg-info "
+                   "episode of an object compiles its planner tables (about a minute, "
+                   "cached)")
+      ->check(kDepth);
   episode_cmd->add_option("--uncertainty", episode.uncertainty,
                           "Prior: low (1 cm, 1 cm, 3 deg), high (5 cm, 5 cm, 30 deg), or "
                           "SX_CM,SY_CM,STHETA_DEG (default high)");
-  episode_cmd->add_option("--target-success", episode.target_success,
-                          "Stop touching once the estimated success exceeds P (default 0.9)");
-  episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise");
+  episode_cmd
+      ->add_option("--target-success", episode.target_success,
+                   "Stop touching once the estimated success exceeds P (default 0.9)")
+      ->check(kTargetSuccess);
+  episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise")
+      ->check(kSeed);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
-
-  cli::ReportOptions report;
-  CLI::App* report_cmd = app.add_subcommand(
-      "report",
-      "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
-      "90% Clopper-Pearson bounds, mean actions with 90% Student-t intervals, timing and\n"
-      "goal-calibration tables) and the paper-style figures fig4/fig5/fig6.png (gnuplot)");
-  report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
-      ->required();
-  report_cmd->add_option("--out", report.out_dir,
-                         "Where to write report.md and the figures (default: the first DIR's "
-                         "report/)");
-  report_cmd->add_flag("--no-figures", report.no_figures,
-                       "Do not run gnuplot; write report.md and the figures' scripts and data");
-  report_cmd->footer(
-      "\nA trial read twice (a resumed run, overlapping shards) counts once. Without gnuplot\n"
-      "report.md is still written, and the exit status is 2 unless --no-figures is given.\n"
-      "See docs/report.md for how to read the tables and figures.\n\n"
-      "Examples:\n"
-      "  tactex report results/\n"
-      "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
 
   cli::DiagnoseOptions diagnose;
   CLI::App* diagnose_cmd = app.add_subcommand(
@@ -148,6 +179,27 @@ int main(int argc, char** argv) {
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
 
+  cli::ReportOptions report;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report",
+      "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
+      "90% Clopper-Pearson bounds, mean actions with 90% Student-t intervals, timing and\n"
+      "goal-calibration tables) and the paper-style figures fig4/fig5/fig6.png (gnuplot)");
+  report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
+      ->required();
+  report_cmd->add_option("--out", report.out_dir,
+                         "Where to write report.md and the figures (default: the first DIR's "
+                         "report/)");
+  report_cmd->add_flag("--no-figures", report.no_figures,
+                       "Do not run gnuplot; write report.md and the figures' scripts and data");
+  report_cmd->footer(
+      "\nA trial read twice (a resumed run, overlapping shards) counts once. Without gnuplot\n"
+      "report.md is still written, and the exit status is 2 unless --no-figures is given.\n"
+      "See docs/report.md for how to read the tables and figures.\n\n"
+      "Examples:\n"
+      "  tactex report results/\n"
+      "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -155,8 +207,18 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // CLI11 calls a misspelt verb "a subcommand is required": name it and the valid ones.
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::string verbs;
+      for (const CLI::App* verb : app.get_subcommands([](CLI::App*) { return true; })) {
+        verbs += (verbs.empty() ? "" : ", ") + verb->get_name();
+      }
+      std::cerr << "tactex: error: unknown verb '" << argv[1] << "'; valid: " << verbs
+                << " (see tactex --help)\n";
+      return 2;
+    }
+    // Bad input of any kind exits 2 (docs/errors.md), not with CLI11's own codes.
     std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
-    // Bad input exits 2 whatever CLI11's own code for it (README, "The command line").
     return 2;
   }
 
