@@ -92,19 +92,22 @@ else
   fail "resume past a torn line: $(cat "$work/err" "$work/stdout")"
 fi
 
-# SIGKILL in the middle of a run, then resume: every trial exactly once.
+# SIGKILL at a random moment of a run (0.5 to 3 s in: loading, between trials or while a
+# line is written), then resume: every trial exactly once, every line parses.
 killed="$work/killed"
+delay="$((RANDOM % 3)).$((RANDOM % 10))"
 "$TACTEX" experiment --suite fig5 --objects can --strategies open-loop --trials 6 --out "$killed" \
   >/dev/null 2>&1 &
 pid=$!
-sleep 2
+sleep 0.5
+sleep "$delay"
 kill -KILL "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 if "$TACTEX" experiment --suite fig5 --objects can --strategies open-loop --trials 6 --out "$killed" \
      --resume >"$work/stdout" 2>"$work/err" && check_lines "$killed/results.jsonl" 6; then
   pass
 else
-  fail "resume after SIGKILL: $(cat "$work/err" "$work/stdout")"
+  fail "resume after SIGKILL $delay s after the first 0.5: $(cat "$work/err" "$work/stdout")"
 fi
 
 # Calibration lines carry inside, in_goal and lifted.
