@@ -48,7 +48,7 @@ test-sanitize: deps
 # libFuzzer targets of tests/fuzz, built with clang (ASan + UBSan) and run FUZZ_SECONDS each.
 fuzz:
 	@bash scripts/install-deps.sh
-	@bash scripts/install-fuzz-deps.sh
+	@bash scripts/install-deps.sh --fuzz
 	@cmake -S . -B $(FUZZ_DIR) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
 	  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DTACTEX_FUZZ=ON -DTACTEX_BUILD_TESTS=OFF \
 	  -DTACTEX_BUILD_BENCHMARKS=OFF >/dev/null

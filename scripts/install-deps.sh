@@ -1,9 +1,14 @@
 #!/usr/bin/env bash
-# Installs every Debian package that tactex's build, tests and benchmarks need.
+# Installs every Debian package that tactex's build, tests and benchmarks need; with
+# --fuzz, instead what `make fuzz` needs beyond them: clang and its runtime libraries
+# (libFuzzer, ASan, UBSan), which `make test` does not.
 # Idempotent and quiet when everything is present; uses sudo when not run as root.
 set -euo pipefail
 
-packages=(
+if [ "${1:-}" = "--fuzz" ]; then
+  packages=(clang libclang-rt-dev)
+else
+  packages=(
   build-essential cmake pkg-config
   libeigen3-dev
   libassimp-dev
@@ -18,6 +23,7 @@ packages=(
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
 )
+fi
 
 missing=()
 for p in "${packages[@]}"; do
