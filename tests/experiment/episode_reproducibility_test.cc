@@ -16,26 +16,14 @@
 
 #include "tactex/experiment/episode.h"
 #include "testing/temp_dir.h"
+#include "testing/shipped.h"
 
 namespace tactex::experiment {
 namespace {
 
-struct Models {
-  model::ObjectModel object;
-  model::HandModel hand;
-  geometry::SignedDistanceField sdf;
-};
+using Models = testing::ShippedScene;
 
-const Models& Box() {
-  static const Models* models = [] {
-    model::ObjectModel object =
-        model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box");
-    model::HandModel hand = model::HandModel::LoadDefault();
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
-    return new Models{std::move(object), std::move(hand), std::move(sdf)};
-  }();
-  return *models;
-}
+const Models& Box() { return testing::Shipped("box"); }
 
 // The planner's cache (EpisodeRunner::Compiled) in a folder of this test, not the user's.
 class ScopedCacheDir {

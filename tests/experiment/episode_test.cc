@@ -5,26 +5,14 @@
 #include <cstdio>
 
 #include "tactex/common/error.h"
+#include "testing/shipped.h"
 
 namespace tactex::experiment {
 namespace {
 
-struct Models {
-  model::ObjectModel object;
-  model::HandModel hand;
-  geometry::SignedDistanceField sdf;
-};
+using Models = testing::ShippedScene;
 
-const Models& Can() {
-  static const Models* models = [] {
-    model::ObjectModel object =
-        model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "can");
-    model::HandModel hand = model::HandModel::LoadDefault();
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
-    return new Models{std::move(object), std::move(hand), std::move(sdf)};
-  }();
-  return *models;
-}
+const Models& Can() { return testing::Shipped("can"); }
 
 EpisodeConfig HighUncertainty(planning::Strategy strategy, uint64_t seed) {
   EpisodeConfig config;

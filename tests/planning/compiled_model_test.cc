@@ -8,27 +8,16 @@
 
 #include "tactex/common/error.h"
 #include "testing/temp_dir.h"
+#include "testing/shipped.h"
 
 namespace tactex::planning {
 namespace {
 
 using geometry::DegToRad;
 
-struct Scene {
-  model::HandModel hand;
-  model::ObjectModel object;
-  geometry::SignedDistanceField sdf;
-};
+using Scene = testing::ShippedScene;
 
-const Scene& LongBox() {
-  static const Scene* scene = [] {
-    model::ObjectModel object =
-        model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box");
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
-    return new Scene{model::HandModel::LoadDefault(), std::move(object), std::move(sdf)};
-  }();
-  return *scene;
-}
+const Scene& LongBox() { return testing::Shipped("box"); }
 
 // A very coarse grid (7 × 7 × 5 cells) keeps every compile here well under a second.
 CompiledModelConfig Coarse() {

@@ -7,6 +7,7 @@
 
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/object_model.h"
+#include "testing/shipped.h"
 
 namespace tactex::planning {
 namespace {
@@ -15,21 +16,9 @@ using belief::PoseGrid;
 using geometry::DegToRad;
 using geometry::TablePose;
 
-struct Scene {
-  model::HandModel hand;
-  model::ObjectModel object;
-  geometry::SignedDistanceField sdf;
-};
+using Scene = testing::ShippedScene;
 
-const Scene& LongBox() {
-  static const Scene* scene = [] {
-    model::ObjectModel object =
-        model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "box");
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
-    return new Scene{model::HandModel::LoadDefault(), std::move(object), std::move(sdf)};
-  }();
-  return *scene;
-}
+const Scene& LongBox() { return testing::Shipped("box"); }
 
 world::GeometricWorldOptions Options() {
   world::GeometricWorldOptions options;
