@@ -1,32 +1,10 @@
 #!/usr/bin/env bash
 # End-to-end checks of the tactex command line: good runs produce the documented JSON, and
-# every kind of bad input gives exactly one line on stderr and a non-zero exit.
+# every kind of bad input gives exactly one line on stderr and exit 2.
 # Run by ctest with TACTEX pointing at the binary.
 set -u
-TACTEX=${TACTEX:?set TACTEX to the tactex binary}
+. "$(dirname "$0")/lib.sh"
 DATA="$(cd "$(dirname "$0")/../../data" && pwd)"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-passed=0
-failed=0
-
-pass() { passed=$((passed + 1)); }
-fail() { failed=$((failed + 1)); echo "FAIL: $*"; }
-
-# expect_error "what" "stderr substring" -- args...
-expect_error() {
-  local what=$1 needle=$2
-  shift 3
-  "$TACTEX" "$@" >"$work/out" 2>"$work/err"
-  local code=$?
-  local lines
-  lines=$(wc -l <"$work/err")
-  if [ "$code" -eq 0 ]; then fail "$what: exit 0"; return; fi
-  if [ "$code" -ge 128 ]; then fail "$what: crashed with signal $((code - 128))"; return; fi
-  if [ "$lines" -ne 1 ]; then fail "$what: $lines lines on stderr: $(cat "$work/err")"; return; fi
-  if ! grep -qF -- "$needle" "$work/err"; then fail "$what: stderr lacks '$needle': $(cat "$work/err")"; return; fi
-  pass
-}
 
 # A user object folder, broken in one way per case.
 make_object() {  # make_object DIR

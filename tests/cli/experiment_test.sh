@@ -4,14 +4,7 @@
 # the file, and survives SIGKILL; bad input exits 2 with one line on stderr and creates or
 # changes no file. Run by ctest with TACTEX pointing at the binary; cheap strategies only.
 set -u
-TACTEX=${TACTEX:?set TACTEX to the tactex binary}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-passed=0
-failed=0
-
-pass() { passed=$((passed + 1)); }
-fail() { failed=$((failed + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib.sh"
 
 # The tiny suite every good run here uses: 2 open-loop episodes of the can.
 tiny=(experiment --suite fig5 --objects can --strategies open-loop --trials 2)
