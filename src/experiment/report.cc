@@ -19,14 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::pair<SuiteKind, std::string_view> kSuiteNames[] = {
-    {SuiteKind::kFig4, "fig4"},
-    {SuiteKind::kFig5, "fig5"},
-    {SuiteKind::kFig6, "fig6"},
-    {SuiteKind::kTiming, "timing"},
-    {SuiteKind::kGoalCalibration, "goal-calibration"},
-};
-
 // The field at a dotted path ("trial.depth"), or nullptr when any part is absent or null.
 const json* Find(const json& root, std::string_view path) {
   const json* node = &root;
@@ -544,25 +536,6 @@ void RenderFindings(std::ostringstream& out, const ResultSet& results) {
 }
 
 }  // namespace
-
-std::string_view SuiteName(SuiteKind suite) {
-  for (const auto& [value, name] : kSuiteNames) {
-    if (value == suite) return name;
-  }
-  return "unknown";
-}
-
-SuiteKind ParseSuite(std::string_view name) {
-  for (const auto& [value, known] : kSuiteNames) {
-    if (known == name) return value;
-  }
-  TACTEX_THROW("unknown suite \"" << name
-                                  << "\" (valid: fig4, fig5, fig6, timing, goal-calibration)");
-}
-
-bool IsEpisodeSuite(SuiteKind suite) {
-  return suite == SuiteKind::kFig4 || suite == SuiteKind::kFig5 || suite == SuiteKind::kFig6;
-}
 
 std::string SourceLine::ToString() const { return file.string() + ":" + std::to_string(line); }
 

@@ -4,13 +4,21 @@
 #include <charconv>
 #include <cstdio>
 #include <set>
+#include <string_view>
+#include <utility>
 
 #include "tactex/common/error.h"
 
 namespace tactex::experiment {
 namespace {
 
-constexpr const char* kSuiteNames[] = {"fig4", "fig5", "fig6", "timing", "goal-calibration"};
+constexpr std::pair<SuiteKind, std::string_view> kSuiteNames[] = {
+    {SuiteKind::kFig4, "fig4"},
+    {SuiteKind::kFig5, "fig5"},
+    {SuiteKind::kFig6, "fig6"},
+    {SuiteKind::kTiming, "timing"},
+    {SuiteKind::kGoalCalibration, "goal-calibration"},
+};
 constexpr const char* kDrill = "power_drill";
 constexpr int kFigureTrials = 100;
 constexpr int kCalibrationTrials = 50;
@@ -201,7 +209,29 @@ EpisodeConfig Trial::EpisodeConfigFor() const {
   return config;
 }
 
-std::vector<std::string> SuiteNames() { return {std::begin(kSuiteNames), std::end(kSuiteNames)}; }
+std::string_view SuiteName(SuiteKind suite) {
+  for (const auto& [value, name] : kSuiteNames) {
+    if (value == suite) return name;
+  }
+  return "unknown";
+}
+
+SuiteKind ParseSuite(std::string_view name) {
+  for (const auto& [value, known] : kSuiteNames) {
+    if (known == name) return value;
+  }
+  TACTEX_THROW("unknown suite \"" << name << "\" (valid: " << Join(SuiteNames()) << ")");
+}
+
+bool IsEpisodeSuite(SuiteKind suite) {
+  return suite == SuiteKind::kFig4 || suite == SuiteKind::kFig5 || suite == SuiteKind::kFig6;
+}
+
+std::vector<std::string> SuiteNames() {
+  std::vector<std::string> names;
+  for (const auto& [value, name] : kSuiteNames) names.emplace_back(name);
+  return names;
+}
 
 std::vector<std::string> PaperObjects() {
   return {"bottle",       "box",     "can",         "cooler",      "cup",

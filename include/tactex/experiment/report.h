@@ -11,19 +11,9 @@
 #include <vector>
 
 #include "tactex/experiment/statistics.h"
+#include "tactex/experiment/suite.h"
 
 namespace tactex::experiment::report {
-
-/// The experiment suites of `tactex experiment` (issue 6): the paper's Figs. 4, 5, 6, the
-/// timing claims, and the calibration of the goal regions.
-enum class SuiteKind { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
-
-/// The suite's name in results lines: "fig4", "fig5", "fig6", "timing", "goal-calibration".
-std::string_view SuiteName(SuiteKind suite);
-/// The suite named `name`. @throws tactex::Error for any other name, listing the valid ones.
-SuiteKind ParseSuite(std::string_view name);
-/// Whether the suite's lines are whole episodes (fig4, fig5 and fig6).
-bool IsEpisodeSuite(SuiteKind suite);
 
 /// Where a results line came from, for messages: "results/fig4.jsonl:17".
 struct SourceLine {

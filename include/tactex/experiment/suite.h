@@ -93,6 +93,18 @@ struct Suite {
   std::vector<Trial> trials;
 };
 
+/// The suites of `tactex experiment`, in the order `all` runs them: the paper's Figs. 4, 5
+/// and 6, its timing claims, and the calibration of the goal regions.
+enum class SuiteKind { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
+
+/// The suite's name in results lines and on the command line: "fig4", "fig5", "fig6",
+/// "timing", "goal-calibration".
+std::string_view SuiteName(SuiteKind suite);
+/// The suite named `name`. @throws tactex::Error for any other name, listing the valid ones.
+SuiteKind ParseSuite(std::string_view name);
+/// Whether the suite's trials are whole episodes (fig4, fig5 and fig6).
+bool IsEpisodeSuite(SuiteKind suite);
+
 /// The suite names, in the order `all` runs them.
 std::vector<std::string> SuiteNames();
 
