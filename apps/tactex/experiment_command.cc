@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <set>
 #include <string>
 
 #include "commands.h"
@@ -149,11 +148,18 @@ int RunExperiment(const ExperimentOptions& options) {
       experiment::ResultsFolder::Check(out, manifest, options.resume);
 
   const std::vector<experiment::Trial> trials = experiment::SelectShard(suite, shard);
-  std::set<std::string> done_ids;
-  for (const nlohmann::json& line : done.lines) done_ids.insert(line["trial"]["id"]);
+  // A bad line of a finished trial is refused now, not after the run.
+  const experiment::ResumePoint resumed = [&] {
+    try {
+      return experiment::FindResumePoint(trials, done.lines);
+    } catch (const Error& e) {
+      TACTEX_THROW((out / experiment::ResultsFolder::kResultsFile).string()
+                   << ": " << e.what() << "; remove or repair that line and resume again");
+    }
+  }();
   std::vector<experiment::Trial> pending;
   for (const experiment::Trial& trial : trials) {
-    if (!done_ids.contains(trial.id)) pending.push_back(trial);
+    if (!resumed.done_ids.contains(trial.id)) pending.push_back(trial);
   }
   const experiment::ExperimentRunner runner(suite, library);
   // Only the tables that the trials still to run need.

@@ -81,6 +81,19 @@ constexpr double kNoContactOffsetM = 0.5;
 // Draws of a true pose for the contact timing until the goal WRT at the prior mean touches.
 constexpr int kContactDraws = 20;
 
+// Counts an episode's outcome in a progress's tallies; trials of other kinds have none.
+void CountOutcome(const Trial& trial, const nlohmann::json& line, int* episodes,
+                  int* successes) {
+  if (trial.kind != TrialKind::kEpisode) return;
+  ++*episodes;
+  const nlohmann::json* success = &line;
+  for (const char* key : {"outcome", "success"}) {
+    success = success->is_object() && success->contains(key) ? &(*success)[key] : nullptr;
+    if (success == nullptr) return;
+  }
+  *successes += success->is_boolean() && success->get<bool>();
+}
+
 }  // namespace
 
 struct ExperimentRunner::ObjectEntry {
@@ -385,41 +398,43 @@ std::vector<GroupSummary> Summarize(const std::vector<Trial>& trials,
   return groups;
 }
 
+ResumePoint FindResumePoint(const std::vector<Trial>& trials,
+                            const std::vector<nlohmann::json>& previous) {
+  std::map<std::string, const Trial*> by_id;
+  for (const Trial& trial : trials) by_id.emplace(trial.id, &trial);
+  ResumePoint point;
+  for (const nlohmann::json& line : previous) {
+    const std::string id = line.at("trial").at("id").get<std::string>();
+    const auto it = by_id.find(id);
+    if (it == by_id.end() || !point.done_ids.insert(id).second) continue;
+    point.lines.push_back(OutcomeOf(line));
+    CountOutcome(*it->second, line, &point.episodes, &point.successes);
+  }
+  // Summarize checks each line's outcome; a bad one is better reported now than at the end.
+  Summarize(trials, point.lines);
+  return point;
+}
+
 RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
                                  const RunOptions& options) const {
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
   const auto start = Clock::now();
-  std::set<std::string> wanted;
-  for (const Trial& trial : trials) wanted.insert(trial.id);
-  std::set<std::string> previous_ids;
-  std::vector<nlohmann::json> lines;
-  for (const nlohmann::json& line : options.previous) {
-    const std::string id = line.at("trial").at("id").get<std::string>();
-    if (wanted.contains(id) && previous_ids.insert(id).second) lines.push_back(OutcomeOf(line));
-  }
+  ResumePoint resumed = FindResumePoint(trials, options.previous);
+  std::vector<nlohmann::json> lines = std::move(resumed.lines);
 
   std::vector<const Trial*> parallel;
   std::vector<const Trial*> exclusive;
   for (const Trial& trial : trials) {
-    if (previous_ids.contains(trial.id)) continue;
+    if (resumed.done_ids.contains(trial.id)) continue;
     (trial.kind == TrialKind::kTiming ? exclusive : parallel).push_back(&trial);
   }
 
   Progress progress;
   progress.total = static_cast<int>(trials.size());
-  progress.resumed = static_cast<int>(previous_ids.size());
+  progress.resumed = static_cast<int>(resumed.done_ids.size());
   progress.done = progress.resumed;
-  const auto count_outcome = [&progress](const nlohmann::json& line) {
-    if (line.at("trial").value("kind", "") != "episode") return;
-    ++progress.episodes;
-    const nlohmann::json* success = &line;
-    for (const char* key : {"outcome", "success"}) {
-      success = success->is_object() && success->contains(key) ? &(*success)[key] : nullptr;
-      if (success == nullptr) return;
-    }
-    progress.successes += success->is_boolean() && success->get<bool>();
-  };
-  for (const nlohmann::json& line : lines) count_outcome(line);
+  progress.episodes = resumed.episodes;
+  progress.successes = resumed.successes;
 
   std::mutex mutex;  // Guards lines, progress and the callbacks.
   std::exception_ptr error;
@@ -429,7 +444,7 @@ RunSummary ExperimentRunner::Run(const std::vector<Trial>& trials,
     const std::lock_guard<std::mutex> lock(mutex);
     if (options.on_result) options.on_result(line);
     ++progress.done;
-    count_outcome(line);
+    CountOutcome(trial, line, &progress.episodes, &progress.successes);
     progress.elapsed_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     const int ran = progress.done - progress.resumed;
     progress.trials_per_s = progress.elapsed_s > 0 ? ran / progress.elapsed_s : 0.0;

@@ -38,9 +38,11 @@ yaml() { echo "$1/mybox/object.yaml"; }
 # Loads mybox from the folder (only it: `objects` would load every shipped object too).
 load() { run simulate --object mybox --wrt grasp --true-pose 0,0,0 --path "$1"; }
 
-# run ARGS...: runs tactex and checks it against the current row ($id, $want, $code).
+# run ARGS...: runs tactex and checks it against the current row ($id, $want, $code). WRAP,
+# when set, is a command (split into words) that runs tactex.
 run() {
-  "$TACTEX" "$@" >"$work/out" 2>"$work/err"
+  # shellcheck disable=SC2086
+  ${WRAP:-} "$TACTEX" "$@" >"$work/out" 2>"$work/err"
   local got=$?
   local regex
   regex=$(printf '%s' "$want" | sed -e 's/[][\.*^$(){}+?|]/\\&/g' -e 's/…/.*/g')
@@ -216,6 +218,42 @@ case_pose_off_table() {
 }
 case_pose_out_of_reach() { run simulate --object can --wrt grasp --true-pose 0,0,0 --at 2,0,0; }
 case_json_unwritable() { run objects --json "$work/no-such-folder/out.json"; }
+
+# --- experiments and results folders ---
+tiny=(experiment --suite fig4 --objects can --strategies open-loop --trials 2)
+# A finished results folder of the tiny suite: `results ID` prints its path.
+results() {
+  local dir="$work/results-$1"
+  "$TACTEX" "${tiny[@]}" --out "$dir" >/dev/null 2>&1 || echo "FAIL: $1: the tiny suite did not run" >&2
+  echo "$dir"
+}
+case_suite_unknown() { run experiment --suite fig7 --out "$work/$id"; }
+case_shard_invalid() { run experiment --suite fig5 --shard 3/2 --out "$work/$id"; }
+case_results_exist() { local r; r=$(results "$id"); run "${tiny[@]}" --out "$r"; }
+case_results_other_run() { local r; r=$(results "$id"); run "${tiny[@]}" --out "$r" --resume --seed 2; }
+case_results_not_results_folder() {
+  mkdir -p "$work/$id"; echo notes >"$work/$id/notes.txt"; run "${tiny[@]}" --out "$work/$id" --resume
+}
+case_results_out_is_file() { echo notes >"$work/$id"; run "${tiny[@]}" --out "$work/$id"; }
+case_results_busy() {
+  # flock(1) holds the lock that a running experiment holds on its results file.
+  local r; r=$(results "$id")
+  WRAP="flock -x $r/results.jsonl" run "${tiny[@]}" --out "$r" --resume
+}
+case_results_bad_line() {
+  local r; r=$(results "$id"); sed -i '1s/"success":[a-z]*/"success":"yes"/' "$r/results.jsonl"
+  run "${tiny[@]}" --out "$r" --resume
+}
+case_report_folder_missing() { run report "$work/no-such-results"; }
+case_report_no_results() { mkdir -p "$work/$id"; run report "$work/$id"; }
+case_report_bad_line() {
+  local r; r=$(results "$id"); sed -i '1s/"success":[a-z]*/"success":"yes"/' "$r/results.jsonl"
+  run report "$r" --out "$work/$id-report"
+}
+case_report_conflicting_duplicate() {
+  local r; r=$(results "$id"); head -1 "$r/results.jsonl" | sed 's/"actions":1/"actions":2/' >>"$r/results.jsonl"
+  run report "$r" --out "$work/$id-report"
+}
 
 # --- observations ---
 case_observation_unexplained() {

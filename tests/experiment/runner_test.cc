@@ -198,6 +198,40 @@ TEST(RunnerTest, SummaryGroupsCountSuccessesAndLifts) {
 
 TEST(RunnerTest, RefusesZeroJobs) { EXPECT_THROW(RunTiny(TinyRun().trials, 0), Error); }
 
+// Resume points need no runner: they are built from the suite's trials and the lines alone.
+Suite TwoOpenLoopTrials() {
+  return MakeSuite({.name = "fig4", .objects = {"can"}, .strategies = {"open-loop"}, .trials = 2},
+                   {"can"});
+}
+
+nlohmann::json EpisodeLine(const std::string& id, const nlohmann::json& success) {
+  return {{"trial", {{"id", id}, {"kind", "episode"}}}, {"outcome", {{"success", success}}}};
+}
+
+TEST(ResumePointTest, KeepsTheFirstLineOfEachTrialOfTheSuite) {
+  const Suite suite = TwoOpenLoopTrials();
+  ASSERT_EQ(suite.trials.size(), 2u);
+  const std::string first = suite.trials[0].id;
+  const ResumePoint point = FindResumePoint(
+      suite.trials, {EpisodeLine(first, true), EpisodeLine(first, false),
+                     EpisodeLine("fig4/can/rrg-goal/t0.90/0", false)});
+  EXPECT_EQ(point.done_ids, std::set<std::string>{first});
+  ASSERT_EQ(point.lines.size(), 1u);
+  EXPECT_EQ(point.lines[0]["outcome"]["success"], true) << "the first line wins";
+  EXPECT_EQ(point.episodes, 1);
+  EXPECT_EQ(point.successes, 1);
+}
+
+TEST(ResumePointTest, RefusesAFinishedTrialWithoutAReadableOutcome) {
+  const Suite suite = TwoOpenLoopTrials();
+  EXPECT_THROW(FindResumePoint(suite.trials, {EpisodeLine(suite.trials[1].id, "yes")}), Error);
+  nlohmann::json no_outcome = EpisodeLine(suite.trials[1].id, true);
+  no_outcome.erase("outcome");
+  EXPECT_THROW(FindResumePoint(suite.trials, {no_outcome}), Error);
+  // A line of a trial the suite does not have is not this run's concern.
+  EXPECT_NO_THROW(FindResumePoint(suite.trials, {EpisodeLine("fig5/box/x/0", "yes")}));
+}
+
 TEST(ResultsTest, TimingKeysAreMsAndNamesEndingInMs) {
   EXPECT_TRUE(IsTimingKey("ms"));
   EXPECT_TRUE(IsTimingKey("select_ms"));

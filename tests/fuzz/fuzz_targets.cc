@@ -10,6 +10,10 @@
 
 #include "tactex/common/error.h"
 #include "tactex/experiment/episode.h"
+#include "tactex/experiment/report.h"
+#include "tactex/experiment/results.h"
+#include "tactex/experiment/runner.h"
+#include "tactex/experiment/suite.h"
 #include "tactex/geometry/mesh.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/object_model.h"
@@ -130,12 +134,62 @@ void FuzzCliOptions(std::span<const uint8_t> data) {
   }
 }
 
+void FuzzResultsFile(std::span<const uint8_t> data) {
+  static const experiment::Suite suite = experiment::MakeSuite(
+      {.name = "fig4", .objects = {"can"}, .strategies = {"open-loop"}, .trials = 2}, {"can"});
+  static const experiment::Manifest manifest = experiment::Manifest::For(suite, {});
+  const fs::path dir = TheScratch().root() / "results";
+  std::error_code ignored;
+  fs::remove_all(dir, ignored);
+  fs::create_directories(dir);
+  const std::string manifest_text = manifest.ToJson().dump(2);
+  WriteFile(dir / experiment::ResultsFolder::kManifestFile,
+            {reinterpret_cast<const uint8_t*>(manifest_text.data()), manifest_text.size()});
+  const fs::path results = dir / experiment::ResultsFolder::kResultsFile;
+  WriteFile(results, data);
+
+  const experiment::ResultsContents before =
+      experiment::ResultsFolder::Check(dir, manifest, /*resume=*/true);
+  for (const nlohmann::json& line : before.lines) {
+    TACTEX_CHECK(line.at("trial").at("id").is_string());
+  }
+  try {
+    const experiment::ResumePoint point = experiment::FindResumePoint(suite.trials, before.lines);
+    TACTEX_CHECK(point.done_ids.size() == point.lines.size());
+    TACTEX_CHECK(point.done_ids.size() <= suite.trials.size());
+    TACTEX_CHECK(point.successes >= 0 && point.successes <= point.episodes);
+  } catch (const Error&) {
+    // A line of one of the suite's trials without a readable outcome.
+  }
+
+  try {
+    const fs::path folders[] = {dir};
+    const experiment::report::ResultSet set = experiment::report::ReadResultFolders(folders);
+    for (const experiment::report::TrialRecord& record : set.records) {
+      TACTEX_CHECK(!record.id.empty());
+    }
+  } catch (const Error&) {
+    // A bad line, named with its file and line number.
+  }
+
+  // An append after whatever the file holds: every earlier complete line stays, and the new
+  // one reads back whole, even after a torn last line.
+  const nlohmann::json appended = {{"suite", "fig4"}, {"trial", {{"id", "fuzz/appended"}}}};
+  experiment::ResultsFolder::Open(dir, manifest, /*resume=*/true)->Append(appended);
+  const experiment::ResultsContents after = experiment::ReadResults(results);
+  TACTEX_CHECK(after.lines.size() == before.lines.size() + 1);
+  TACTEX_CHECK(after.ignored_lines == before.ignored_lines);
+  TACTEX_CHECK(after.lines.back() == appended);
+  TACTEX_CHECK(!after.ends_mid_line);
+}
+
 void RunTarget(std::string_view target, std::span<const uint8_t> data) {
   if (target == "object_yaml") return FuzzObjectYaml(data);
   if (target == "mesh_obj") return FuzzMesh(data, ".obj");
   if (target == "mesh_stl") return FuzzMesh(data, ".stl");
   if (target == "mesh_ply") return FuzzMesh(data, ".ply");
   if (target == "cli_options") return FuzzCliOptions(data);
+  if (target == "results_file") return FuzzResultsFile(data);
   TACTEX_THROW("unknown fuzz target '" << target << "'");
 }
 

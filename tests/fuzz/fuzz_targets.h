@@ -26,9 +26,16 @@ void FuzzMesh(std::span<const uint8_t> data, std::string_view extension);
 /// (--strategy).
 void FuzzCliOptions(std::span<const uint8_t> data);
 
+/// The bytes as the `results.jsonl` of a results folder resumed by `tactex experiment
+/// --suite fig4 --objects can --strategies open-loop --trials 2 --resume`: the folder's check
+/// (experiment::ResultsFolder::Check), the resume point (experiment::FindResumePoint), one
+/// more appended line, which must read back whole after the earlier ones, and the report's
+/// reader (experiment::report::ReadResultFolders).
+void FuzzResultsFile(std::span<const uint8_t> data);
+
 /// The target names, as the folders of tests/fuzz/corpus/ and tests/fuzz/regressions/.
 inline constexpr std::string_view kTargets[] = {"object_yaml", "mesh_obj", "mesh_stl", "mesh_ply",
-                                                "cli_options"};
+                                                "cli_options", "results_file"};
 
 /// Runs the entry point of the target called `target` (one of kTargets).
 void RunTarget(std::string_view target, std::span<const uint8_t> data);

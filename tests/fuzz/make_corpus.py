@@ -155,9 +155,34 @@ def cli_options():
         write("cli_options", "seed_%02d" % i, text)
 
 
+def results_file():
+    # two_trials.jsonl is what `tactex experiment --suite fig4 --objects can --strategies
+    # open-loop --trials 2` wrote (the run the fuzz target resumes); the rest derive from it.
+    folder = CORPUS / "results_file"
+    text = (folder / "two_trials.jsonl").read_text()
+    first, second = text.splitlines()
+    write("results_file", "torn_last_line.jsonl", first + "\n" + second[: len(second) // 2])
+    write("results_file", "no_final_newline.jsonl", first + "\n" + second)
+    write("results_file", "repeated.jsonl", first + "\n" + first + "\n")
+    write("results_file", "blank_and_crlf.jsonl", "\n" + first + "\r\n\n" + second + "\r\n")
+    write("results_file", "other_trial.jsonl",
+          first.replace("fig4/can/open-loop/t0.90/0", "fig4/can/rrg-goal/t0.90/7") + "\n")
+    write("results_file", "success_not_bool.jsonl",
+          first.replace('"success":true', '"success":"yes"') + "\n")
+    write("results_file", "no_outcome.jsonl",
+          first.replace('"outcome":{', '"result":{') + "\n")
+    write("results_file", "kind_not_string.jsonl",
+          first.replace('"kind":"episode"', '"kind":3') + "\n")
+    write("results_file", "id_not_string.jsonl",
+          first.replace('"id":"fig4/can/open-loop/t0.90/0"', '"id":0') + "\n")
+    write("results_file", "not_objects.jsonl", "[]\n1\nnull\n\"x\"\n{}\n")
+    write("results_file", "empty.jsonl", "")
+
+
 if __name__ == "__main__":
     object_yaml()
     mesh_obj()
     mesh_stl()
     mesh_ply()
     cli_options()
+    results_file()

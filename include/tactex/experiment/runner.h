@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,6 +69,22 @@ struct RunOptions {
 /// Lines whose group is not in `trials` are left out; groups are in `trials` order.
 std::vector<GroupSummary> Summarize(const std::vector<Trial>& trials,
                                     const std::vector<nlohmann::json>& lines);
+
+/// Where a resumed run starts: the earlier result lines of some of `trials`.
+struct ResumePoint {
+  std::set<std::string> done_ids;     ///< Trials that need not run again.
+  std::vector<nlohmann::json> lines;  ///< OutcomeOf the first line of each of them.
+  int episodes = 0;                   ///< Episode trials among them.
+  int successes = 0;                  ///< Of those, the successful ones.
+};
+
+/// Picks from `previous` (lines as ReadResults returns them, each with a string trial.id)
+/// the first line of each trial in `trials`; lines of other trials, and repeats, are left
+/// out. Run resumes from this.
+/// @throws tactex::Error when a picked line lacks its outcome or holds it with the wrong
+/// type, before any trial runs, rather than after the whole run in its summary.
+ResumePoint FindResumePoint(const std::vector<Trial>& trials,
+                            const std::vector<nlohmann::json>& previous);
 
 /// Holds what the trials of a suite need (objects, their distance fields, the hand, one
 /// EpisodeRunner per object) and runs trials.
