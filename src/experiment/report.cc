@@ -7,6 +7,8 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -91,6 +93,76 @@ class LineReader {
   const json& root_;
   const SourceLine& source_;
 };
+
+// A table pose {"x", "y", "theta_deg"} as (metres, metres, degrees), or empty when `node`
+// is absent or is not one.
+std::optional<std::array<double, 3>> PoseAt(const json* node) {
+  if (node == nullptr || !node->is_object()) return std::nullopt;
+  std::array<double, 3> pose{};
+  const char* keys[] = {"x", "y", "theta_deg"};
+  for (int i = 0; i < 3; ++i) {
+    const auto it = node->find(keys[i]);
+    if (it == node->end() || !it->is_number() || !std::isfinite(it->get<double>())) {
+      return std::nullopt;
+    }
+    pose[i] = it->get<double>();
+  }
+  return pose;
+}
+
+double WrapDegrees(double degrees) {
+  double wrapped = std::fmod(degrees + 180.0, 360.0);
+  if (wrapped < 0.0) wrapped += 360.0;
+  return wrapped - 180.0;
+}
+
+// Fills the record's failure, displacement and aim error from an episode line's steps.
+void ClassifyFailure(const json& root, TrialRecord& record) {
+  const json* steps = Find(root, "steps");
+  const std::optional<std::array<double, 3>> start = PoseAt(Find(root, "true_pose"));
+  record.failure = record.success ? Failure::kNone : Failure::kUnknown;
+  if (steps == nullptr || !steps->is_array() || steps->empty() || !start) return;
+  const json& last = steps->back();
+  const json* final_flag = Find(last, "final_grasp");
+  const bool final_grasp =
+      final_flag != nullptr && final_flag->is_boolean() && final_flag->get<bool>();
+  // Where the object was after each action before the final grasp (which lifts it).
+  const size_t before_final = final_grasp ? steps->size() - 1 : steps->size();
+  std::array<double, 3> pose = *start;
+  bool poses_known = true;
+  for (size_t i = 0; i < before_final; ++i) {
+    const std::optional<std::array<double, 3>> after = PoseAt(Find((*steps)[i], "object_after"));
+    if (!after) {
+      poses_known = false;
+      break;
+    }
+    pose = *after;
+    record.moved_m =
+        std::max(record.moved_m, std::hypot(pose[0] - (*start)[0], pose[1] - (*start)[1]));
+    record.moved_deg = std::max(record.moved_deg, std::abs(WrapDegrees(pose[2] - (*start)[2])));
+  }
+  const std::optional<std::array<double, 3>> at =
+      final_grasp ? PoseAt(Find(last, "at")) : std::nullopt;
+  if (poses_known && at) {
+    // The goal region bounds the aim error in the object's frame.
+    const double theta = pose[2] * std::numbers::pi / 180.0;
+    const double dx = (*at)[0] - pose[0];
+    const double dy = (*at)[1] - pose[1];
+    record.aim_error = std::array<double, 3>{std::cos(theta) * dx + std::sin(theta) * dy,
+                                             -std::sin(theta) * dx + std::cos(theta) * dy,
+                                             WrapDegrees((*at)[2] - pose[2])};
+  }
+  if (record.success) return;
+  if (!final_grasp) {
+    record.failure = Failure::kActionLimit;
+  } else if (!poses_known || !at) {
+    record.failure = Failure::kUnknown;
+  } else if (record.moved_m > kMovedM || record.moved_deg > kMovedDeg) {
+    record.failure = Failure::kObjectMoved;
+  } else {
+    record.failure = Failure::kMissedGrasp;
+  }
+}
 
 // Timings differ between two runs of the same trial; outcomes must not.
 void DropTimings(json& node) {
@@ -228,6 +300,49 @@ void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& grou
   out << "\n";
 }
 
+// Why the failed episodes of a suite failed, per group with failures (docs/report.md).
+void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
+                    bool by_object, bool by_uncertainty, bool by_target) {
+  const std::vector<FailureRow> rows = SummarizeFailures(results, suite);
+  if (rows.empty()) return;
+  out << "\nWhy episodes failed: at the action limit without a final grasp; after the object "
+         "had moved more than "
+      << Fixed(1000.0 * kMovedM, 0) << " mm or " << Fixed(kMovedDeg, 0)
+      << "° from where it started (pushed by the hand); or a final grasp that missed an "
+         "object that had not moved, with the median aim error of those misses in the "
+         "object's frame.\n\n|";
+  if (by_object) out << " object |";
+  out << " strategy |";
+  if (by_uncertainty) out << " uncertainty |";
+  if (by_target) out << " target |";
+  out << " failed | action limit | object moved | missed grasp | median miss x, y, θ |\n|";
+  if (by_object) out << "---|";
+  out << "---|";
+  if (by_uncertainty) out << "---|";
+  if (by_target) out << "---:|";
+  out << "---:|---:|---:|---:|---|\n";
+  for (const FailureRow& row : rows) {
+    const int failed = row.action_limit + row.object_moved + row.missed_grasp + row.unknown;
+    out << "|";
+    if (by_object) out << " " << Cell(row.key.object) << " |";
+    out << " " << Cell(StrategyLabel(row.key.strategy, row.key.depth)) << " |";
+    if (by_uncertainty) out << " " << Cell(row.key.uncertainty) << " |";
+    if (by_target) out << " " << Target(row.key.target_success) << " |";
+    out << " " << failed << "/" << row.trials;
+    if (row.unknown > 0) out << " (" << row.unknown << " unknown)";
+    out << " | " << row.action_limit << " | " << row.object_moved << " | " << row.missed_grasp
+        << " | ";
+    if (row.median_miss) {
+      const std::array<double, 3>& m = *row.median_miss;
+      out << Fixed(1000.0 * m[0], 1) << " mm, " << Fixed(1000.0 * m[1], 1) << " mm, "
+          << Fixed(m[2], 1) << "°";
+    } else {
+      out << "—";
+    }
+    out << " |\n";
+  }
+}
+
 void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
                         std::span<const FigureFile> figures) {
   const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
@@ -282,6 +397,7 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
         << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
         << MeanWithInterval(g.actions) << " |\n";
   }
+  RenderFailures(out, results, suite, by_object, by_uncertainty, by_target);
   AppendFigure(out, suite, figures);
 }
 
@@ -582,6 +698,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
         TACTEX_THROW(source.ToString() << ": outcome.actions must be >= 0, got " << actions);
       record.actions = static_cast<int>(actions);
       if (reader.Has("wall_ms")) record.wall_ms = reader.Number("wall_ms");
+      ClassifyFailure(root, record);
       break;
     }
     case SuiteKind::kGoalCalibration:
@@ -742,6 +859,50 @@ std::vector<EpisodeGroup> SummarizeEpisodes(const ResultSet& results, SuiteKind 
                                                                y.target_success);
   });
   return groups;
+}
+
+std::vector<FailureRow> SummarizeFailures(const ResultSet& results, SuiteKind suite) {
+  std::map<GroupKey, FailureRow> rows;
+  std::map<GroupKey, std::array<std::vector<double>, 3>> misses;
+  for (const TrialRecord& record : results.records) {
+    if (record.suite != suite) continue;
+    const GroupKey key{record.suite, record.object,      record.strategy,
+                       record.depth, record.uncertainty, record.target_success};
+    FailureRow& row = rows[key];
+    row.key = key;
+    ++row.trials;
+    switch (record.failure) {
+      case Failure::kNone:
+        break;
+      case Failure::kActionLimit:
+        ++row.action_limit;
+        break;
+      case Failure::kObjectMoved:
+        ++row.object_moved;
+        break;
+      case Failure::kMissedGrasp:
+        ++row.missed_grasp;
+        for (int axis = 0; axis < 3; ++axis) {
+          misses[key][axis].push_back(std::abs((*record.aim_error)[axis]));
+        }
+        break;
+      case Failure::kUnknown:
+        ++row.unknown;
+        break;
+    }
+  }
+  std::vector<FailureRow> out;
+  for (const EpisodeGroup& group : SummarizeEpisodes(results, suite)) {
+    FailureRow row = rows.at(group.key);
+    if (row.action_limit + row.object_moved + row.missed_grasp + row.unknown == 0) continue;
+    if (const auto it = misses.find(group.key); it != misses.end()) {
+      std::array<double, 3> median{};
+      for (int axis = 0; axis < 3; ++axis) median[axis] = Quantile(it->second[axis], 0.5);
+      row.median_miss = median;
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results) {

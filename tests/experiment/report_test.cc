@@ -472,5 +472,85 @@ TEST(ReportTest, MarkdownCalibrationTableFlagsAGoalRegionBelowNinetyFivePercent)
   EXPECT_NE(markdown.find("Figures: skipped: test"), std::string::npos);
 }
 
+// An episode line whose steps carry the poses a failure is classified by: the object starts
+// at `start`, is at `after` once each earlier action is done, and the last step is a final
+// grasp at `at` unless `at` is null.
+json StepsLine(const std::string& id, bool success, const json& start,
+               const std::vector<json>& after, const json& at) {
+  json line = EpisodeLine("fig5", id, 0, "box", "rrg-info", 2, success, 3, 1.0, "high");
+  line["true_pose"] = start;
+  json steps = json::array();
+  for (const json& pose : after) {
+    steps.push_back({{"wrt", "end_touch"}, {"final_grasp", false}, {"object_after", pose}});
+  }
+  if (!at.is_null()) {
+    steps.push_back({{"wrt", "grasp"},
+                     {"final_grasp", true},
+                     {"at", at},
+                     // After the lift: far from the table, and not a push.
+                     {"object_after", {{"x", 0.3}, {"y", 0.2}, {"theta_deg", 50.0}}}});
+  }
+  line["steps"] = steps;
+  return line;
+}
+
+json Pose(double x, double y, double theta_deg) {
+  return {{"x", x}, {"y", y}, {"theta_deg", theta_deg}};
+}
+
+TrialRecord Parsed(const json& line) { return ParseResultLine(line.dump(), {"f.jsonl", 1}); }
+
+TEST(ReportTest, AFailedEpisodeIsClassifiedByItsSteps) {
+  const json start = Pose(0.1, 0.0, 90.0);
+  // No final grasp: the action limit.
+  EXPECT_EQ(Parsed(StepsLine("a", false, start, {start, start}, nullptr)).failure,
+            Failure::kActionLimit);
+  // Pushed 8 mm before the final grasp.
+  const TrialRecord moved =
+      Parsed(StepsLine("b", false, start, {Pose(0.108, 0.0, 90.0)}, Pose(0.108, 0.0, 90.0)));
+  EXPECT_EQ(moved.failure, Failure::kObjectMoved);
+  EXPECT_NEAR(moved.moved_m, 0.008, 1e-12);
+  // Turned 5° (across ±180°) before it.
+  EXPECT_EQ(
+      Parsed(StepsLine("c", false, Pose(0, 0, 178), {Pose(0, 0, -177)}, Pose(0, 0, -177))).failure,
+      Failure::kObjectMoved);
+  // Not moved, aimed 4 mm off along world y: along the object's x, which is turned by 90°.
+  const TrialRecord missed =
+      Parsed(StepsLine("d", false, start, {Pose(0.1, 0.001, 90.0)}, Pose(0.1, 0.005, 91.0)));
+  EXPECT_EQ(missed.failure, Failure::kMissedGrasp);
+  ASSERT_TRUE(missed.aim_error.has_value());
+  EXPECT_NEAR((*missed.aim_error)[0], 0.004, 1e-12);
+  EXPECT_NEAR((*missed.aim_error)[1], 0.0, 1e-12);
+  EXPECT_NEAR((*missed.aim_error)[2], 1.0, 1e-12);
+  // A success has no failure; a failure without poses cannot be told.
+  EXPECT_EQ(Parsed(StepsLine("e", true, start, {}, start)).failure, Failure::kNone);
+  json bare = StepsLine("f", false, start, {start}, start);
+  bare.erase("true_pose");
+  EXPECT_EQ(Parsed(bare).failure, Failure::kUnknown);
+}
+
+TEST(ReportTest, MarkdownCountsFailuresByKindWithTheMedianMiss) {
+  TempFolder tmp;
+  const json start = Pose(0.0, 0.0, 0.0);
+  AppendLines(tmp.path() / "fig5.jsonl",
+              {StepsLine("fig5/box/0", false, start, {start}, nullptr),
+               StepsLine("fig5/box/1", false, start, {Pose(0.02, 0, 0)}, Pose(0.02, 0, 0)),
+               StepsLine("fig5/box/2", false, start, {start}, Pose(0.0, 0.003, 2.0)),
+               StepsLine("fig5/box/3", false, start, {start}, Pose(0.0, -0.005, -4.0)),
+               StepsLine("fig5/box/4", true, start, {start}, Pose(0.0, 0.001, 0.0))});
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResultFolders(folders);
+  const std::vector<FailureRow> rows = SummarizeFailures(results, SuiteKind::kFig5);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].trials, 5);
+  EXPECT_EQ(rows[0].action_limit, 1);
+  EXPECT_EQ(rows[0].object_moved, 1);
+  EXPECT_EQ(rows[0].missed_grasp, 2);
+  const std::string markdown = RenderMarkdown(results, {}, "");
+  EXPECT_NE(markdown.find("| box | RRG-Info D=2 | 4/5 | 1 | 1 | 2 | 0.0 mm, 4.0 mm, 3.0° |"),
+            std::string::npos)
+      << markdown;
+}
+
 }  // namespace
 }  // namespace tactex::experiment::report

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <compare>
 #include <cstdint>
 #include <filesystem>
@@ -22,6 +23,20 @@ struct SourceLine {
   /// "FILE:LINE".
   std::string ToString() const;
 };
+
+/// Why an episode that did not succeed failed, from its steps (docs/report.md, "Why
+/// episodes failed").
+enum class Failure {
+  kNone,         ///< It succeeded.
+  kActionLimit,  ///< No final grasp: the risk never fell to δ within the action limit.
+  kObjectMoved,  ///< Before the final grasp the object had moved from where it started by
+                 ///< more than kMovedM or kMovedDeg: the hand pushed it.
+  kMissedGrasp,  ///< A final grasp outside the goal region on an object that had not
+                 ///< moved: the estimate was wrong (for open-loop, the prior's mean).
+  kUnknown,      ///< The line lacks the steps or poses to tell (results of older versions).
+};
+inline constexpr double kMovedM = 0.005;
+inline constexpr double kMovedDeg = 3.0;
 
 /// One finished trial: one line of a results `.jsonl` file, reduced to what the report
 /// uses. Every line has "suite", "version" and "trial" {"id", "index", "object"}; episode
@@ -46,6 +61,15 @@ struct TrialRecord {
   bool lifted = false;
   int actions = 0;
   std::optional<double> wall_ms;  ///< The episode's "wall_ms", when it has one.
+  Failure failure = Failure::kNone;
+  /// The object's largest displacement from its true starting pose (metres, degrees) before
+  /// the final grasp, from the steps' "object_after"; 0 when unknown.
+  double moved_m = 0.0;
+  double moved_deg = 0.0;
+  /// The final grasp's aim minus the object's pose just before it, in the object's frame
+  /// (metres, metres, degrees): what the goal region's tolerances bound. Absent without a
+  /// final grasp or the poses.
+  std::optional<std::array<double, 3>> aim_error;
 
   // goal-calibration: whether the aim error was drawn inside the goal region; "lifted"
   // and "in_goal" above are the grasp's outcome.
@@ -130,6 +154,21 @@ struct CalibrationRow {
   std::optional<ProportionInterval> inside_lifted;   ///< Absent without inside trials.
   std::optional<ProportionInterval> outside_lifted;  ///< Absent without outside trials.
 };
+/// The failures of one group of episodes, by kind.
+struct FailureRow {
+  GroupKey key;
+  int trials = 0;
+  int action_limit = 0;
+  int object_moved = 0;
+  int missed_grasp = 0;
+  int unknown = 0;
+  /// Of the missed grasps, the median absolute aim error per axis (metres, metres,
+  /// degrees); absent without missed grasps.
+  std::optional<std::array<double, 3>> median_miss;
+};
+/// The groups of `suite` with at least one failed episode, in SummarizeEpisodes' order.
+std::vector<FailureRow> SummarizeFailures(const ResultSet& results, SuiteKind suite);
+
 /// The goal-calibration trials per object (name order).
 std::vector<CalibrationRow> SummarizeCalibration(const ResultSet& results);
 
