@@ -153,12 +153,21 @@ void ClassifyFailure(const json& root, TrialRecord& record) {
                                              WrapDegrees((*at)[2] - pose[2])};
   }
   if (record.success) return;
-  if (!final_grasp) {
-    record.failure = Failure::kActionLimit;
-  } else if (!poses_known || !at) {
+  // At the action limit the policies grasp anyway, at whatever risk the belief still has;
+  // open-loop grasps at once without looking at the risk.
+  const json* risk = final_grasp ? Find(last, "risk") : nullptr;
+  const bool over_risk = risk != nullptr && risk->is_number() &&
+                         risk->get<double>() >= 1.0 - record.target_success &&
+                         record.strategy != "open-loop";
+  // A push the bump model does not cover comes first: it explains an action limit too.
+  if (!poses_known) {
     record.failure = Failure::kUnknown;
   } else if (record.moved_m > kMovedM || record.moved_deg > kMovedDeg) {
     record.failure = Failure::kObjectMoved;
+  } else if (!final_grasp || over_risk) {
+    record.failure = Failure::kActionLimit;
+  } else if (!at) {
+    record.failure = Failure::kUnknown;
   } else {
     record.failure = Failure::kMissedGrasp;
   }
@@ -305,17 +314,16 @@ void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind
                     bool by_object, bool by_uncertainty, bool by_target) {
   const std::vector<FailureRow> rows = SummarizeFailures(results, suite);
   if (rows.empty()) return;
-  out << "\nWhy episodes failed: at the action limit without a final grasp; after the object "
-         "had moved more than "
+  out << "\nWhy episodes failed, the first that applies: the object had moved more than "
       << Fixed(1000.0 * kMovedM, 0) << " mm or " << Fixed(kMovedDeg, 0)
-      << "° from where it started (pushed by the hand); or a final grasp that missed an "
-         "object that had not moved, with the median aim error of those misses in the "
-         "object's frame.\n\n|";
+      << "° from where it started before the final grasp (pushed by the hand); the action limit "
+         "came with the risk still at or above δ; or a final grasp missed an object that had "
+         "not moved, with the median aim error of those misses in the object's frame.\n\n|";
   if (by_object) out << " object |";
   out << " strategy |";
   if (by_uncertainty) out << " uncertainty |";
   if (by_target) out << " target |";
-  out << " failed | action limit | object moved | missed grasp | median miss x, y, θ |\n|";
+  out << " failed | object moved | action limit | missed grasp | median miss x, y, θ |\n|";
   if (by_object) out << "---|";
   out << "---|";
   if (by_uncertainty) out << "---|";
@@ -330,7 +338,7 @@ void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind
     if (by_target) out << " " << Target(row.key.target_success) << " |";
     out << " " << failed << "/" << row.trials;
     if (row.unknown > 0) out << " (" << row.unknown << " unknown)";
-    out << " | " << row.action_limit << " | " << row.object_moved << " | " << row.missed_grasp
+    out << " | " << row.object_moved << " | " << row.action_limit << " | " << row.missed_grasp
         << " | ";
     if (row.median_miss) {
       const std::array<double, 3>& m = *row.median_miss;

@@ -502,9 +502,14 @@ TrialRecord Parsed(const json& line) { return ParseResultLine(line.dump(), {"f.j
 
 TEST(ReportTest, AFailedEpisodeIsClassifiedByItsSteps) {
   const json start = Pose(0.1, 0.0, 90.0);
-  // No final grasp: the action limit.
+  // No final grasp, or one at a risk still above δ = 0.1: the action limit.
   EXPECT_EQ(Parsed(StepsLine("a", false, start, {start, start}, nullptr)).failure,
             Failure::kActionLimit);
+  json at_limit = StepsLine("a2", false, start, {start}, start);
+  at_limit["steps"].back()["risk"] = 0.3;
+  EXPECT_EQ(Parsed(at_limit).failure, Failure::kActionLimit);
+  at_limit["steps"].back()["risk"] = 0.05;
+  EXPECT_EQ(Parsed(at_limit).failure, Failure::kMissedGrasp);
   // Pushed 8 mm before the final grasp.
   const TrialRecord moved =
       Parsed(StepsLine("b", false, start, {Pose(0.108, 0.0, 90.0)}, Pose(0.108, 0.0, 90.0)));

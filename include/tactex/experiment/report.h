@@ -24,13 +24,14 @@ struct SourceLine {
   std::string ToString() const;
 };
 
-/// Why an episode that did not succeed failed, from its steps (docs/report.md, "Why
-/// episodes failed").
+/// Why an episode that did not succeed failed, from its steps: the first kind that applies,
+/// in the order below (docs/report.md, "Why episodes failed").
 enum class Failure {
   kNone,         ///< It succeeded.
-  kActionLimit,  ///< No final grasp: the risk never fell to δ within the action limit.
   kObjectMoved,  ///< Before the final grasp the object had moved from where it started by
                  ///< more than kMovedM or kMovedDeg: the hand pushed it.
+  kActionLimit,  ///< The risk never fell below δ: the final grasp came at the action limit
+                 ///< with the risk still at or above δ (or never came).
   kMissedGrasp,  ///< A final grasp outside the goal region on an object that had not
                  ///< moved: the estimate was wrong (for open-loop, the prior's mean).
   kUnknown,      ///< The line lacks the steps or poses to tell (results of older versions).
