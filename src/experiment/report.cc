@@ -731,6 +731,9 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
 
   json stripped = root;
   DropTimings(stripped);
+  // A trial's index is its place in the list it ran from: `--suite fig6` and `--suite all`
+  // run the same fig6 trial at different places.
+  stripped["trial"].erase("index");
   record.fingerprint = stripped.dump();
   return record;
 }

@@ -124,6 +124,20 @@ TEST(ReportTest, MergesFoldersAndDropsRepeatsThatDifferOnlyInTimings) {
   EXPECT_EQ(results.files.size(), 2u);
 }
 
+TEST(ReportTest, TheSameTrialRunFromTwoSuiteListsIsARepeat) {
+  // `--suite all` and `--suite fig6` run the same fig6 trial at different list indices.
+  TempFolder tmp;
+  json from_all = EpisodeLine("fig6", "fig6/d/0", 6000, "power_drill", "rrg-goal", 1, true, 3);
+  json alone = from_all;
+  alone["trial"]["index"] = 0;
+  AppendLines(tmp.Sub("all") / "results.jsonl", {from_all});
+  AppendLines(tmp.Sub("fig6") / "results.jsonl", {alone});
+  const std::vector<std::filesystem::path> folders = {tmp.path() / "all", tmp.path() / "fig6"};
+  const ResultSet results = ReadResultFolders(folders);
+  EXPECT_EQ(results.records.size(), 1u);
+  EXPECT_EQ(results.duplicates, 1);
+}
+
 TEST(ReportTest, TheSameTrialIdInTwoSuitesIsTwoTrials) {
   TempFolder tmp;
   AppendLines(tmp.path() / "a.jsonl",

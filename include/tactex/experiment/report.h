@@ -81,8 +81,8 @@ struct TrialRecord {
   std::string measure;
   double ms = 0.0;
 
-  /// The line's JSON with every timing ("ms" and "*_ms" keys) removed, compact: two lines
-  /// for the same trial must agree on it.
+  /// The line's JSON with every timing ("ms" and "*_ms" keys) and trial.index removed,
+  /// compact: two lines for the same trial must agree on it.
   std::string fingerprint;
 };
 
