@@ -309,9 +309,37 @@ void RenderGlance(std::ostringstream& out, const std::vector<EpisodeGroup>& grou
   out << "\n";
 }
 
+// The columns that tell a suite's groups apart, each shown only where the groups differ in it;
+// the strategy is always shown.
+struct GroupColumns {
+  bool object = true;
+  bool uncertainty = false;
+  bool target = false;
+
+  // The header cells and the rule cells of these columns, after a row's opening "|".
+  void Header(std::ostringstream& out) const {
+    if (object) out << " object |";
+    out << " strategy |";
+    if (uncertainty) out << " uncertainty |";
+    if (target) out << " target |";
+  }
+  void Rule(std::ostringstream& out) const {
+    if (object) out << "---|";
+    out << "---|";
+    if (uncertainty) out << "---|";
+    if (target) out << "---:|";
+  }
+  void Cells(std::ostringstream& out, const GroupKey& key) const {
+    if (object) out << " " << Cell(key.object) << " |";
+    out << " " << Cell(StrategyLabel(key.strategy, key.depth)) << " |";
+    if (uncertainty) out << " " << Cell(key.uncertainty) << " |";
+    if (target) out << " " << Target(key.target_success) << " |";
+  }
+};
+
 // Why the failed episodes of a suite failed, per group with failures (docs/report.md).
 void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
-                    bool by_object, bool by_uncertainty, bool by_target) {
+                    const GroupColumns& columns) {
   const std::vector<FailureRow> rows = SummarizeFailures(results, suite);
   if (rows.empty()) return;
   out << "\nWhy episodes failed, the first that applies: the object had moved more than "
@@ -319,23 +347,14 @@ void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind
       << "° from where it started before the final grasp (pushed by the hand); the action limit "
          "came with the risk still at or above δ; or a final grasp missed an object that had "
          "not moved, with the median aim error of those misses in the object's frame.\n\n|";
-  if (by_object) out << " object |";
-  out << " strategy |";
-  if (by_uncertainty) out << " uncertainty |";
-  if (by_target) out << " target |";
+  columns.Header(out);
   out << " failed | object moved | action limit | missed grasp | median miss x, y, θ |\n|";
-  if (by_object) out << "---|";
-  out << "---|";
-  if (by_uncertainty) out << "---|";
-  if (by_target) out << "---:|";
+  columns.Rule(out);
   out << "---:|---:|---:|---:|---|\n";
   for (const FailureRow& row : rows) {
     const int failed = row.action_limit + row.object_moved + row.missed_grasp + row.unknown;
     out << "|";
-    if (by_object) out << " " << Cell(row.key.object) << " |";
-    out << " " << Cell(StrategyLabel(row.key.strategy, row.key.depth)) << " |";
-    if (by_uncertainty) out << " " << Cell(row.key.uncertainty) << " |";
-    if (by_target) out << " " << Target(row.key.target_success) << " |";
+    columns.Cells(out, row.key);
     out << " " << failed << "/" << row.trials;
     if (row.unknown > 0) out << " (" << row.unknown << " unknown)";
     out << " | " << row.object_moved << " | " << row.action_limit << " | " << row.missed_grasp
@@ -384,28 +403,21 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
 
   if (suite != SuiteKind::kFig6) RenderGlance(out, groups, by_uncertainty, by_target);
 
+  const GroupColumns columns{
+      .object = by_object, .uncertainty = by_uncertainty, .target = by_target};
   out << "|";
-  if (by_object) out << " object |";
-  out << " strategy |";
-  if (by_uncertainty) out << " uncertainty |";
-  if (by_target) out << " target |";
+  columns.Header(out);
   out << " successes | rate | 90% CI | lifted | mean actions ± 90% CI |\n|";
-  if (by_object) out << "---|";
-  out << "---|";
-  if (by_uncertainty) out << "---|";
-  if (by_target) out << "---:|";
+  columns.Rule(out);
   out << "---:|---:|---|---:|---|\n";
   for (const EpisodeGroup& g : groups) {
     out << "|";
-    if (by_object) out << " " << Cell(g.key.object) << " |";
-    out << " " << Cell(StrategyLabel(g.key.strategy, g.key.depth)) << " |";
-    if (by_uncertainty) out << " " << Cell(g.key.uncertainty) << " |";
-    if (by_target) out << " " << Target(g.key.target_success) << " |";
+    columns.Cells(out, g.key);
     out << " " << g.success.successes << "/" << g.success.trials << " | " << Percent(g.success.rate)
         << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
         << MeanWithInterval(g.actions) << " |\n";
   }
-  RenderFailures(out, results, suite, by_object, by_uncertainty, by_target);
+  RenderFailures(out, results, suite, columns);
   AppendFigure(out, suite, figures);
 }
 
