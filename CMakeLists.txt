@@ -71,6 +71,7 @@ set(TACTEX_SOURCES
   src/planning/diagnostics.cc
   # world
   src/world/scene.cc
+  src/world/simulated_world.cc
   src/world/workspace.cc
   src/world/mujoco_world.cc
   src/world/geometric_world.cc

@@ -3,14 +3,16 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "tactex/experiment/episode.h"
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/planning/diagnostics.h"
-#include "tactex/world/mujoco_world.h"
+#include "tactex/world/simulated_world.h"
 
 namespace tactex::cli {
 namespace {
@@ -97,17 +99,24 @@ int RunSimulate(const SimulateOptions& options) {
   const model::HandModel hand = model::HandModel::LoadDefault();
   const geometry::TablePose at = options.at.value_or(options.true_pose);
 
-  world::MujocoWorld world(object, hand, options.true_pose, options.seed);
-  const geometry::TablePose settled = world.TruePose();
+  experiment::EpisodeConfig config;
+  config.world_kind = world::ParseWorldKind(options.world);
+  // The geometric world touches the estimator's own geometry; MuJoCo needs no distance field.
+  std::optional<geometry::SignedDistanceField> sdf;
+  if (config.world_kind == world::WorldKind::kGeometric) sdf = experiment::LoadObjectSdf(object);
+  const std::unique_ptr<world::SimulatedWorld> world = experiment::MakeWorld(
+      config, object, hand, sdf ? &*sdf : nullptr, options.true_pose, options.seed);
+  const geometry::TablePose settled = world->TruePose();
   estimation::Observation observation;
   world::GraspOutcome outcome;
   if (options.lift) {
-    outcome = world.GraspAndLift(wrt, at);
+    outcome = world->GraspAndLift(wrt, at);
     observation = outcome.observation;
   } else {
-    observation = world.Execute(wrt, at);
+    observation = world->Execute(wrt, at);
   }
-  const world::ActionTruth& truth = world.last_truth();
+  const world::ActionTruth& truth = world->last_truth();
+  const bool in_goal = experiment::InGoal(object, truth, at, observation.feasible);
   const geometry::TablePose moved{
       truth.object_after.x_m - truth.object_before.x_m,
       truth.object_after.y_m - truth.object_before.y_m,
@@ -118,6 +127,7 @@ int RunSimulate(const SimulateOptions& options) {
   nlohmann::json result = {{"object", object.name},
                            {"wrt", wrt.name},
                            {"seed", options.seed},
+                           {"world", options.world},
                            {"true_pose", io::ToJson(options.true_pose)},
                            {"at", io::ToJson(at)},
                            {"feasible", observation.feasible},
@@ -130,7 +140,7 @@ int RunSimulate(const SimulateOptions& options) {
                            {"wall_ms", wall_ms}};
   if (!observation.feasible) result["infeasible_reason"] = observation.infeasible_reason;
   if (options.lift) {
-    result["outcome"] = {{"in_goal", outcome.in_goal.value_or(false)}, {"lifted", outcome.lifted}};
+    result["outcome"] = {{"in_goal", in_goal}, {"lifted", outcome.lifted}};
   }
 
   if (options.json_path) {
@@ -144,16 +154,23 @@ int RunSimulate(const SimulateOptions& options) {
     return 0;
   }
   PrintObservation(observation, hand, hand.max_flex_rad());
-  std::printf("  object moved by dx=%+.1f mm, dy=%+.1f mm, dtheta=%+.1f deg%s\n", 1000 * moved.x_m,
+  // A grasp's motion and topple are judged once the hand has closed, before the lift; the
+  // drop after it is not the grasp's doing.
+  std::printf("  object moved%s by dx=%+.1f mm, dy=%+.1f mm, dtheta=%+.1f deg%s\n",
+              options.lift ? " (by the grasp, before the lift)" : "", 1000 * moved.x_m,
               1000 * moved.y_m, RadToDeg(moved.theta_rad),
               truth.object_toppled ? " and toppled over" : "");
   if (truth.unsensed_contacts > 0) {
-    std::printf("  the hand touched the object on unsensed surfaces for %.0f ms\n",
-                1000.0 * truth.unsensed_contacts * world.options().timestep_s);
+    if (config.world_kind == world::WorldKind::kMujoco) {
+      std::printf("  the hand touched the object on unsensed surfaces for %.0f ms\n",
+                  1000.0 * truth.unsensed_contacts * config.world.timestep_s);
+    } else {
+      std::printf("  unsensed surfaces stopped %d motion%s\n", truth.unsensed_contacts,
+                  truth.unsensed_contacts == 1 ? "" : "s");
+    }
   }
   if (options.lift) {
-    std::printf("  grasp: %s the goal region; the object %s\n",
-                outcome.in_goal.value_or(false) ? "inside" : "outside",
+    std::printf("  grasp: %s the goal region; the object %s\n", in_goal ? "inside" : "outside",
                 outcome.lifted ? "came up with the hand (lifted)" : "was not lifted");
   }
   std::printf("  (%.1f s simulated in %.0f ms)\n", truth.sim_seconds, wall_ms);
@@ -167,6 +184,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.uncertainty = experiment::Uncertainty::Parse(options.uncertainty);
   config.target_success = options.target_success;
   config.seed = options.seed;
+  config.world_kind = world::ParseWorldKind(options.world);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
   const model::HandModel hand = model::HandModel::LoadDefault();
@@ -177,10 +195,12 @@ int RunEpisode(const EpisodeOptions& options) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sdf_start)
           .count();
   const experiment::EpisodeRunner runner(object, hand, sdf);
+  // Run compiles the planner's tables on first use, inside its compile_ms and wall_ms.
+  const experiment::EpisodeResult result = runner.Run(config);
   std::string planner_note;
   if (config.strategy == planning::Strategy::kRrgInfo ||
       config.strategy == planning::Strategy::kRrgInfoEntropy) {
-    const planning::CompiledModel& compiled = runner.Compiled(config);
+    const planning::CompiledModel& compiled = runner.Compiled(config);  // held since Run
     char note[160];
     std::snprintf(note, sizeof(note),
                   compiled.loaded_from_cache
@@ -190,7 +210,6 @@ int RunEpisode(const EpisodeOptions& options) {
                   compiled.loaded_from_cache ? compiled.load_ms : compiled.compile_ms);
     planner_note = note;
   }
-  const experiment::EpisodeResult result = runner.Run(config);
 
   if (options.json_path) {
     nlohmann::json json = experiment::ToJson(result);
@@ -199,9 +218,10 @@ int RunEpisode(const EpisodeOptions& options) {
     if (*options.json_path == "-") return 0;
   }
   const experiment::Uncertainty& u = config.uncertainty;
-  std::printf("%s, %s, seed %llu: prior at %s with sigma %.1f cm, %.1f cm, %.0f deg\n",
+  std::printf("%s, %s, seed %llu, %s world: prior at %s with sigma %.1f cm, %.1f cm, %.0f deg\n",
               object.name.c_str(), options.strategy.c_str(),
-              static_cast<unsigned long long>(config.seed), config.prior_mean.ToString().c_str(),
+              static_cast<unsigned long long>(config.seed), options.world.c_str(),
+              config.prior_mean.ToString().c_str(),
               100 * u.sigma_x_m, 100 * u.sigma_y_m, RadToDeg(u.sigma_theta_rad));
   std::printf("true pose %s; target success %.0f%% (risk threshold %.2f)%s\n",
               result.true_pose.ToString().c_str(), 100 * config.target_success,

@@ -17,7 +17,7 @@ struct ObjectsOptions {
 };
 int RunObjects(const ObjectsOptions& options);
 
-/// `tactex simulate`: one action in MuJoCo.
+/// `tactex simulate`: one action in a simulated world.
 struct SimulateOptions {
   std::vector<std::filesystem::path> extra_roots;
   std::string object;
@@ -26,11 +26,12 @@ struct SimulateOptions {
   std::optional<geometry::TablePose> at;  ///< ŵ; the true pose when absent.
   bool lift = false;
   uint64_t seed = 1;
+  std::string world = "mujoco";  ///< --world mujoco|geometric
   std::optional<std::string> json_path;
 };
 int RunSimulate(const SimulateOptions& options);
 
-/// `tactex episode`: one tactile localization and grasp episode in MuJoCo.
+/// `tactex episode`: one tactile localization and grasp episode in a simulated world.
 struct EpisodeOptions {
   std::vector<std::filesystem::path> extra_roots;
   std::string object;
@@ -39,6 +40,7 @@ struct EpisodeOptions {
   std::string uncertainty = "high";
   double target_success = 0.9;
   uint64_t seed = 1;
+  std::string world = "mujoco";  ///< --world mujoco|geometric
   std::optional<std::string> json_path;
 };
 int RunEpisode(const EpisodeOptions& options);
@@ -64,6 +66,7 @@ struct ExperimentOptions {
   bool resume = false;
   std::string shard = "0/1";
   std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
+  std::string world = "mujoco";   ///< --world mujoco|geometric
 };
 int RunExperiment(const ExperimentOptions& options);
 

@@ -140,7 +140,9 @@ int RunExperiment(const ExperimentOptions& options) {
                                                          .strategies = options.strategies,
                                                          .trials = options.trials,
                                                          .seed = options.seed,
-                                                         .only = options.only},
+                                                         .only = options.only,
+                                                         .world = world::ParseWorldKind(
+                                                             options.world)},
                                                         library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);

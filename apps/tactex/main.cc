@@ -11,6 +11,7 @@
 #include "report_command.h"
 #include "tactex/common/error.h"
 #include "tactex/experiment/episode.h"
+#include "tactex/world/simulated_world.h"
 
 namespace {
 
@@ -51,37 +52,40 @@ const CLI::Validator kTargetSuccess(
     },
     "P", "target success");
 
-}  // namespace
+const CLI::Validator kWorld(
+    [](std::string& text) -> std::string {
+      try {
+        tactex::world::ParseWorldKind(text);
+        return "";
+      } catch (const tactex::Error& e) {
+        return e.what();
+      }
+    },
+    "mujoco|geometric", "world");
 
-int main(int argc, char** argv) {
-  using namespace tactex;
-  CLI::App app{
-      "tactex: a robot hand with contact sensors localizes an object on a table by touching it,\n"
-      "and grasps it once the risk of a failed grasp is low enough.\n"
-      "Poses are X,Y,THETA_DEG in metres and degrees, in the table's frame."};
-  app.require_subcommand(1);
-  app.footer(
-      "\nExamples:\n"
-      "  tactex objects\n"
-      "  tactex simulate --object can --wrt grasp --true-pose 0.02,0,15 --at 0,0,0 --lift\n"
-      "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
-      "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
-      "  tactex diagnose --object box\n"
-      "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
-      "Run `tactex VERB --help` for a verb's options.");
+constexpr const char* kWorldHelp =
+    "Where the robot acts: mujoco (physics, the default) or geometric (the estimator's own "
+    "geometry; the object never moves when touched: fast, for tests and questions that are "
+    "not about physics)";
 
-  cli::ObjectsOptions objects;
+// The verbs, each with its options. Each Add*Verb registers one verb on `app`; its options
+// are written into `options` while parsing.
+
+CLI::App* AddObjectsVerb(CLI::App& app, tactex::cli::ObjectsOptions& objects) {
   CLI::App* objects_cmd =
       app.add_subcommand("objects", "List the objects, their WRTs and goal tolerances");
   objects_cmd->add_option("--path", objects.extra_roots,
                           "Also load objects from this folder (one subfolder per object)");
   objects_cmd->add_option("--json", objects.json_path,
                           "Write the list as JSON to FILE, or - for stdout");
+  return objects_cmd;
+}
 
-  cli::SimulateOptions simulate;
-  std::string true_pose_text, at_text;
+// Poses are read after parsing (ParseTablePose), from `true_pose_text` and `at_text`.
+CLI::App* AddSimulateVerb(CLI::App& app, tactex::cli::SimulateOptions& simulate,
+                          std::string& true_pose_text, std::string& at_text) {
   CLI::App* simulate_cmd = app.add_subcommand(
-      "simulate", "Execute one WRT in the MuJoCo simulator and report what the sensors felt");
+      "simulate", "Execute one WRT in the simulator and report what the sensors felt");
   simulate_cmd->add_option("--object", simulate.object, "Object name (see `tactex objects`)")
       ->required();
   simulate_cmd->add_option("--wrt", simulate.wrt, "WRT name (see `tactex objects`)")->required();
@@ -95,15 +99,19 @@ int main(int argc, char** argv) {
                          "Grasp firmly and lift 10 cm; report in-goal and lifted");
   simulate_cmd->add_option("--seed", simulate.seed, "Seed of the sensor noise (default 1)")
       ->check(kSeed);
+  simulate_cmd->add_option("--world", simulate.world, kWorldHelp)->check(kWorld);
   simulate_cmd->add_option("--json", simulate.json_path,
                            "Write the result as JSON to FILE, or - for stdout");
   simulate_cmd->add_option("--path", simulate.extra_roots, "Also load objects from this folder");
+  return simulate_cmd;
+}
 
-  cli::EpisodeOptions episode;
+CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   CLI::App* episode_cmd = app.add_subcommand(
       "episode",
       "Localize an object by touch and grasp it: a true pose is drawn from the prior, the\n"
-      "policy acts in MuJoCo, and each step shows the belief's MAP, risk and entropy");
+      "policy acts in MuJoCo (or the geometric world), and each step shows the belief's MAP,\n"
+      "risk and entropy");
   episode_cmd->add_option("--object", episode.object, "Object name (see `tactex objects`)")
       ->required();
   episode_cmd->add_option("--strategy", episode.strategy,
@@ -123,10 +131,13 @@ int main(int argc, char** argv) {
       ->check(kTargetSuccess);
   episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise")
       ->check(kSeed);
+  episode_cmd->add_option("--world", episode.world, kWorldHelp)->check(kWorld);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
+  return episode_cmd;
+}
 
-  cli::DiagnoseOptions diagnose;
+CLI::App* AddDiagnoseVerb(CLI::App& app, tactex::cli::DiagnoseOptions& diagnose) {
   CLI::App* diagnose_cmd = app.add_subcommand(
       "diagnose",
       "Report whether the goal WRT alone tells every pose outside the goal set from the true\n"
@@ -135,8 +146,10 @@ int main(int argc, char** argv) {
       ->required();
   diagnose_cmd->add_option("--json", diagnose.json_path, "Write the report as JSON to FILE, or -");
   diagnose_cmd->add_option("--path", diagnose.extra_roots, "Also load objects from this folder");
+  return diagnose_cmd;
+}
 
-  cli::ExperimentOptions experiment;
+CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& experiment) {
   CLI::App* experiment_cmd = app.add_subcommand(
       "experiment",
       "Run a suite of trials (the paper's figures, timing, goal calibration) on J workers,\n"
@@ -176,10 +189,13 @@ int main(int argc, char** argv) {
                    "Only these trials, by id (comma-separated), e.g. to rerun one alone: "
                    "--trial goal-calibration/box/outside/3 (same seed, same result)")
       ->delimiter(',');
+  experiment_cmd->add_option("--world", experiment.world, kWorldHelp)->check(kWorld);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
+  return experiment_cmd;
+}
 
-  cli::ReportOptions report;
+CLI::App* AddReportVerb(CLI::App& app, tactex::cli::ReportOptions& report) {
   CLI::App* report_cmd = app.add_subcommand(
       "report",
       "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
@@ -199,6 +215,58 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  tactex report results/\n"
       "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
+  return report_cmd;
+}
+
+// CLI11's parse errors as one line and exit status 2 (docs/errors.md).
+int ParseErrorExit(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  // CLI11 calls a misspelt verb "a subcommand is required": name it and the valid ones.
+  if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+    std::string verbs;
+    for (const CLI::App* verb : app.get_subcommands([](CLI::App*) { return true; })) {
+      verbs += (verbs.empty() ? "" : ", ") + verb->get_name();
+    }
+    std::cerr << "tactex: error: unknown verb '" << argv[1] << "'; valid: " << verbs
+              << " (see tactex --help)\n";
+    return 2;
+  }
+  // Bad input of any kind exits 2 (docs/errors.md), not with CLI11's own codes.
+  std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tactex;
+  CLI::App app{
+      "tactex: a robot hand with contact sensors localizes an object on a table by touching it,\n"
+      "and grasps it once the risk of a failed grasp is low enough.\n"
+      "Poses are X,Y,THETA_DEG in metres and degrees, in the table's frame."};
+  app.require_subcommand(1);
+  app.footer(
+      "\nExamples:\n"
+      "  tactex objects\n"
+      "  tactex simulate --object can --wrt grasp --true-pose 0.02,0,15 --at 0,0,0 --lift\n"
+      "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
+      "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
+      "  tactex diagnose --object box\n"
+      "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
+      "Run `tactex VERB --help` for a verb's options.");
+
+  cli::ObjectsOptions objects;
+  cli::SimulateOptions simulate;
+  std::string true_pose_text, at_text;
+  cli::EpisodeOptions episode;
+  cli::DiagnoseOptions diagnose;
+  cli::ExperimentOptions experiment;
+  cli::ReportOptions report;
+  const CLI::App* objects_cmd = AddObjectsVerb(app, objects);
+  const CLI::App* simulate_cmd = AddSimulateVerb(app, simulate, true_pose_text, at_text);
+  const CLI::App* episode_cmd = AddEpisodeVerb(app, episode);
+  const CLI::App* diagnose_cmd = AddDiagnoseVerb(app, diagnose);
+  const CLI::App* experiment_cmd = AddExperimentVerb(app, experiment);
+  const CLI::App* report_cmd = AddReportVerb(app, report);
 
   try {
     app.parse(argc, argv);
@@ -207,19 +275,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // CLI11 calls a misspelt verb "a subcommand is required": name it and the valid ones.
-    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
-      std::string verbs;
-      for (const CLI::App* verb : app.get_subcommands([](CLI::App*) { return true; })) {
-        verbs += (verbs.empty() ? "" : ", ") + verb->get_name();
-      }
-      std::cerr << "tactex: error: unknown verb '" << argv[1] << "'; valid: " << verbs
-                << " (see tactex --help)\n";
-      return 2;
-    }
-    // Bad input of any kind exits 2 (docs/errors.md), not with CLI11's own codes.
-    std::cerr << "tactex: error: " << e.what() << " (see tactex --help)\n";
-    return 2;
+    return ParseErrorExit(app, e, argc, argv);
   }
 
   try {

@@ -119,10 +119,10 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const Uncertainty& u = config.uncertainty;
   const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
       config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
-  belief::Belief belief = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m, u.sigma_y_m,
-                                                       u.sigma_theta_rad, grid);
+  const belief::Belief prior = belief::Belief::FromGaussian(
+      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, grid);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
-  result.true_pose = belief.Sample(pose_rng);
+  result.true_pose = prior.Sample(pose_rng);
 
   const estimation::Filter filter(hand_, object_, sdf_, config.filter);
   const auto compile_start = Clock::now();
@@ -130,15 +130,25 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
       UsesLookahead(config.strategy) ? &Compiled(config) : nullptr;
   result.compile_ms = MillisecondsSince(compile_start);
   const std::unique_ptr<planning::Policy> policy = MakePolicy(config, object_, filter, compiled);
-  world::MujocoWorld world(object_, hand_, result.true_pose, DeriveSeed(config.seed, 2),
-                           config.world);
+  const std::unique_ptr<world::SimulatedWorld> world =
+      MakeWorld(config, object_, hand_, &sdf_, result.true_pose, DeriveSeed(config.seed, 2));
+  RunPolicyLoop(prior, *policy, filter, *world, *world, result);
+  result.wall_ms = MillisecondsSince(episode_start);
+  return result;
+}
 
+// Decide, act, update, until the policy makes the final grasp. Only `truth` knows where the
+// object is: the policy and the filter see `world`'s observations alone.
+void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::Policy& policy,
+                                  const estimation::Filter& filter, world::World& world,
+                                  const world::GroundTruth& truth, EpisodeResult& result) const {
+  belief::Belief belief = prior;
   std::optional<planning::Decision> last;
   while (true) {
     EpisodeStep step;
     auto start = Clock::now();
     const planning::Decision decision =
-        policy->Decide(belief, result.actions, last ? &*last : nullptr);
+        policy.Decide(belief, result.actions, last ? &*last : nullptr);
     step.select_ms = MillisecondsSince(start);
     step.candidates = decision.candidates;
     step.nodes_expanded = decision.nodes_expanded;
@@ -157,7 +167,7 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
       observation = world.Execute(*decision.wrt, decision.at);
     }
     step.simulate_ms = MillisecondsSince(start);
-    step.object_after = world.TruePose();
+    step.object_after = truth.last_truth().object_after;
     step.feasible = observation.feasible;
     step.num_contacts = observation.num_contacts();
     for (const auto& motion : observation.motions) {
@@ -174,10 +184,10 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
       step.risk = planning::Risk(belief, object_);
       step.entropy = belief.Entropy();
       result.steps.push_back(step);
-      result.in_goal = grasp.in_goal.value_or(false);
+      result.in_goal = InGoal(object_, truth.last_truth(), decision.at, observation.feasible);
       result.lifted = grasp.lifted;
       result.success = result.in_goal;
-      break;
+      return;
     }
 
     ++result.actions;
@@ -194,17 +204,50 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
     result.steps.push_back(step);
     last = decision;
   }
-  result.wall_ms = MillisecondsSince(episode_start);
-  return result;
+}
+
+world::GeometricWorldOptions EpisodeConfig::DefaultGeometricWorld() {
+  world::GeometricWorldOptions options;
+  const world::MujocoWorldOptions mujoco;
+  options.fingertip_location_noise_m = mujoco.fingertip_location_noise_m;
+  options.fingertip_normal_noise_rad = mujoco.fingertip_normal_noise_rad;
+  return options;
+}
+
+std::unique_ptr<world::SimulatedWorld> MakeWorld(const EpisodeConfig& config,
+                                                 const model::ObjectModel& object,
+                                                 const model::HandModel& hand,
+                                                 const geometry::SignedDistanceField* sdf,
+                                                 const geometry::TablePose& true_pose,
+                                                 uint64_t seed) {
+  switch (config.world_kind) {
+    case world::WorldKind::kMujoco:
+      return std::make_unique<world::MujocoWorld>(object, hand, true_pose, seed, config.world);
+    case world::WorldKind::kGeometric:
+      if (sdf == nullptr) TACTEX_THROW("the geometric world needs the object's distance field");
+      return std::make_unique<world::GeometricWorld>(object, hand, *sdf, true_pose, seed,
+                                                     config.geometric_world);
+  }
+  TACTEX_THROW("unknown world " << static_cast<int>(config.world_kind));
+}
+
+bool InGoal(const model::ObjectModel& object, const world::ActionTruth& truth,
+            const geometry::TablePose& at, bool feasible) {
+  return feasible && object.goal_region.Contains(truth.object_before, at, object.symmetric);
 }
 
 planning::CompiledModelConfig EpisodeRunner::CompiledConfig(const EpisodeConfig& config) const {
   const Uncertainty& u = config.uncertainty;
   planning::CompiledModelConfig compiled_config = planning::CompiledModelConfigFor(
       {u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad}, config.belief, config.filter);
-  // The nominal observations start where the simulator's actions do.
-  compiled_config.world.start_position_m = config.world.start_position_m;
-  compiled_config.world.transit_height_m = config.world.transit_height_m;
+  // The nominal observations start where the world's actions do.
+  if (config.world_kind == world::WorldKind::kGeometric) {
+    compiled_config.world.start_position_m = config.geometric_world.start_position_m;
+    compiled_config.world.transit_height_m = config.geometric_world.transit_height_m;
+  } else {
+    compiled_config.world.start_position_m = config.world.start_position_m;
+    compiled_config.world.transit_height_m = config.world.transit_height_m;
+  }
   return compiled_config;
 }
 
@@ -274,6 +317,7 @@ nlohmann::json ToJson(const EpisodeResult& result) {
           {"strategy", std::string(planning::StrategyName(config.strategy))},
           {"depth", config.depth},
           {"seed", config.seed},
+          {"world", std::string(world::WorldKindName(config.world_kind))},
           {"target_success", config.target_success},
           {"true_pose", io::ToJson(result.true_pose)},
           {"prior",

@@ -78,8 +78,32 @@ std::string Describe(const Manifest& m) {
       << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
       << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
   if (!m.only.empty()) out << ", only " << Join(m.only);
-  out << ", tactex " << m.version << " format " << m.results_format;
+  out << ", world " << m.world << ", tactex " << m.version << " format " << m.results_format;
   return out.str();
+}
+
+// A run must learn that its folder cannot be made before it spends minutes compiling
+// planner tables: make the folders that are missing, then remove them again.
+void ProbeCreatable(const fs::path& dir) {
+  std::vector<fs::path> missing;
+  std::error_code error;
+  for (fs::path p = fs::absolute(dir, error); !p.empty() && !fs::exists(p, error);
+       p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(dir, error);
+  if (error) TACTEX_THROW("--out " << dir.string() << ": cannot create: " << error.message());
+  for (const fs::path& p : missing) fs::remove(p, error);  // deepest first
+}
+
+// An existing folder must take a new file (a read-only mount, a folder of another user).
+void ProbeWritable(const fs::path& dir) {
+  const fs::path probe = dir / (".tactex-probe-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) TACTEX_THROW("--out " << dir.string() << ": cannot write there: " << Errno());
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 }  // namespace
@@ -116,6 +140,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.strategies = suite.strategies;
   manifest.trials_per_group = suite.trials_per_group;
   manifest.only = suite.only;
+  manifest.world = std::string(world::WorldKindName(suite.world));
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
@@ -130,6 +155,7 @@ nlohmann::json Manifest::ToJson() const {
           {"trials_per_group",
            trials_per_group ? nlohmann::json(*trials_per_group) : nlohmann::json(nullptr)},
           {"only", only},
+          {"world", world},
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
@@ -146,6 +172,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     const nlohmann::json& trials = json.at("trials_per_group");
     if (!trials.is_null()) m.trials_per_group = trials.get<int>();
     m.only = json.at("only").get<std::vector<std::string>>();
+    // Folders written before the geometric world existed ran in MuJoCo.
+    m.world = json.value("world", std::string(world::WorldKindName(world::WorldKind::kMujoco)));
     m.suite_trials = json.at("suite_trials").get<int>();
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();
@@ -203,10 +231,14 @@ ResultsContents ReadResults(const fs::path& file, bool outcomes_only) {
 
 ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manifest, bool resume) {
   std::error_code error;
-  if (!fs::exists(dir, error)) return {};
+  if (!fs::exists(dir, error)) {
+    ProbeCreatable(dir);
+    return {};
+  }
   if (!fs::is_directory(dir, error)) {
     TACTEX_THROW("--out " << dir.string() << " exists and is not a folder");
   }
+  ProbeWritable(dir);
   const fs::path manifest_path = dir / kManifestFile;
   if (!fs::exists(manifest_path, error)) {
     if (fs::is_empty(dir, error)) return {};

@@ -16,7 +16,6 @@
 #include "tactex/experiment/results.h"
 #include "tactex/io/json.h"
 #include "tactex/planning/info_policy.h"
-#include "tactex/world/mujoco_world.h"
 
 namespace tactex::experiment {
 namespace {
@@ -103,7 +102,7 @@ struct ExperimentRunner::ObjectEntry {
 };
 
 ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library)
-    : hand_(model::HandModel::LoadDefault()) {
+    : hand_(model::HandModel::LoadDefault()), world_kind_(suite.world) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
     entry->object = std::make_unique<model::ObjectModel>(library.Load(name));
@@ -136,8 +135,7 @@ void ExperimentRunner::Prepare(const std::vector<Trial>& trials,
     if (!NeedsCompiledModel(trial)) continue;
     const std::string uncertainty = trial.uncertainty.value_or("high");
     if (!done.insert({trial.object, uncertainty}).second) continue;
-    const EpisodeConfig config =
-        trial.kind == TrialKind::kEpisode ? trial.EpisodeConfigFor() : TimingConfig(trial);
+    const EpisodeConfig config = ConfigFor(trial);
     const EpisodeRunner& episodes = runner(trial.object);
     if (note && !episodes.HasCompiled(config)) {
       note("compiling planner tables for " + trial.object + " (" + uncertainty +
@@ -191,8 +189,21 @@ nlohmann::json ExperimentRunner::RunTrial(const Trial& trial, int threads) const
   return line;
 }
 
+EpisodeConfig ExperimentRunner::WorldConfig() const {
+  EpisodeConfig config;
+  config.world_kind = world_kind_;
+  return config;
+}
+
+EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
+  EpisodeConfig config =
+      trial.kind == TrialKind::kEpisode ? trial.EpisodeConfigFor() : TimingConfig(trial);
+  config.world_kind = world_kind_;
+  return config;
+}
+
 nlohmann::json ExperimentRunner::RunEpisode(const Trial& trial, int threads) const {
-  EpisodeConfig config = trial.EpisodeConfigFor();
+  EpisodeConfig config = ConfigFor(trial);
   if (threads > 0) {
     config.filter.observation.num_threads = threads;
     config.lookahead.num_threads = threads;
@@ -222,9 +233,11 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
     error[outside_axis] = sign * ratio * tolerance[outside_axis];
   }
 
-  world::MujocoWorld world(object, hand_, requested, DeriveSeed(trial.seed, 2));
+  const std::unique_ptr<world::SimulatedWorld> world =
+      MakeWorld(WorldConfig(), object, hand_, Entry(trial.object).sdf.get(), requested,
+                DeriveSeed(trial.seed, 2));
   // The error is taken from where the object settled, which is what the goal region judges.
-  const geometry::TablePose settled = world.TruePose();
+  const geometry::TablePose settled = world->TruePose();
   geometry::TablePose at;
   if (object.symmetric) {
     // Aimed at θ = 0 as the policies aim symmetric objects; the error is then in the world's
@@ -233,7 +246,9 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
   } else {
     at = settled.Compose({error[0], error[1], error[2]});
   }
-  const world::GraspOutcome outcome = world.GraspAndLift(object.goal(), at);
+  const world::GraspOutcome outcome = world->GraspAndLift(object.goal(), at);
+  const bool in_goal =
+      InGoal(object, world->last_truth(), at, outcome.observation.feasible);
   const geometry::TablePose measured = model::GoalRegion::Error(settled, at, object.symmetric);
   constexpr const char* kAxisNames[3] = {"x", "y", "theta"};
   nlohmann::json line = {
@@ -258,7 +273,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
       {"at", io::ToJson(at)},
       {"feasible", outcome.observation.feasible},
       {"num_contacts", outcome.observation.num_contacts()},
-      {"in_goal", outcome.in_goal.value_or(false)},
+      {"in_goal", in_goal},
       {"lifted", outcome.lifted},
       {"wall_ms", MillisecondsSince(start)}};
   // Out of the arm's reach: nothing was grasped, which says nothing about the goal region.
@@ -271,7 +286,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
 nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
   const ObjectEntry& entry = Entry(trial.object);
   const model::ObjectModel& object = *entry.object;
-  const EpisodeConfig config = TimingConfig(trial);
+  const EpisodeConfig config = ConfigFor(trial);
   const estimation::Filter filter(hand_, object, *entry.sdf, config.filter);
   const belief::Belief prior = PriorBelief(config);
   nlohmann::json line = {
@@ -328,9 +343,9 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
     for (draws = 1; draws <= kContactDraws; ++draws) {
       std::mt19937_64 pose_rng(DeriveSeed(trial.seed, 2 * draws + 1));
       true_pose = prior.Sample(pose_rng);
-      world::MujocoWorld world(object, hand_, true_pose, DeriveSeed(trial.seed, 2 * draws + 2),
-                               config.world);
-      observation = world.Execute(wrt, at);
+      observation = MakeWorld(config, object, hand_, entry.sdf.get(), true_pose,
+                              DeriveSeed(trial.seed, 2 * draws + 2))
+                        ->Execute(wrt, at);
       if (observation.num_contacts() > 0) break;
     }
     if (observation.num_contacts() == 0) {
@@ -340,8 +355,8 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
   } else {
     true_pose = {config.prior_mean.x_m + kNoContactOffsetM, config.prior_mean.y_m,
                  config.prior_mean.theta_rad};
-    world::MujocoWorld world(object, hand_, true_pose, DeriveSeed(trial.seed, 2), config.world);
-    observation = world.Execute(wrt, at);
+    observation = MakeWorld(config, object, hand_, entry.sdf.get(), true_pose, DeriveSeed(trial.seed, 2))
+                      ->Execute(wrt, at);
     draws = 1;
   }
   const auto start = Clock::now();

@@ -273,7 +273,10 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
     }
   }
 
-  Suite suite{.name = options.name, .seed = options.seed, .trials_per_group = options.trials};
+  Suite suite{.name = options.name,
+              .seed = options.seed,
+              .trials_per_group = options.trials,
+              .world = options.world};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

@@ -762,6 +762,26 @@ void GeometricWorld::set_true_pose(const TablePose& pose) {
 }
 
 Observation GeometricWorld::Execute(const model::Wrt& wrt, const TablePose& at) {
+  last_truth_ = ActionTruth{};
+  last_truth_.object_before = true_pose_;
+  Observation observation = Simulate(wrt, at);
+  last_truth_.object_after = true_pose_;
+  return observation;
+}
+
+GraspOutcome GeometricWorld::GraspAndLift(const model::Wrt& wrt, const TablePose& at) {
+  last_truth_ = ActionTruth{};
+  last_truth_.object_before = true_pose_;
+  GraspOutcome outcome;
+  outcome.observation = Simulate(wrt, at);
+  last_truth_.object_after = true_pose_;
+  outcome.lifted = outcome.observation.feasible &&
+                   object_.goal_region.Contains(last_truth_.object_before, at, object_.symmetric) &&
+                   FingersInContact(outcome.observation, simulator_.hand()) >= 2;
+  return outcome;
+}
+
+Observation GeometricWorld::Simulate(const model::Wrt& wrt, const TablePose& at) {
   if (!at.IsFinite()) TACTEX_THROW("WRT parameterization must be finite, got " << at.ToString());
   last_trace_ = GeometricTrace{};
   if (simulator_.options().check_workspace) {
@@ -779,6 +799,10 @@ Observation GeometricWorld::Execute(const model::Wrt& wrt, const TablePose& at) 
   }
   const PreparedWrt prepared = simulator_.Prepare(wrt);
   Observation observation = simulator_.Simulate(prepared, at, true_pose_, &last_trace_, &rng_);
+  last_truth_.unsensed_contacts =
+      last_trace_.arm_blocked +
+      static_cast<int>(std::count(last_trace_.finger_blocked.begin(),
+                                  last_trace_.finger_blocked.end(), true));
   if (wrt.kind == model::WrtKind::kReorient &&
       FingersInContact(observation, simulator_.hand()) >= 2) {
     // Carried: turned about the vertical through the centre of mass at `at`.
@@ -790,20 +814,6 @@ Observation GeometricWorld::Execute(const model::Wrt& wrt, const TablePose& at) 
     true_pose_ = TablePose::FromIsometry(turn * true_pose_.ToIsometry());
   }
   return observation;
-}
-
-GraspOutcome GeometricWorld::GraspAndLift(const model::Wrt& wrt, const TablePose& at) {
-  const TablePose before = true_pose_;
-  GraspOutcome outcome;
-  outcome.observation = Execute(wrt, at);
-  if (!outcome.observation.feasible) {
-    outcome.in_goal = false;
-    return outcome;
-  }
-  outcome.in_goal = object_.goal_region.Contains(before, at, object_.symmetric);
-  outcome.lifted =
-      *outcome.in_goal && FingersInContact(outcome.observation, simulator_.hand()) >= 2;
-  return outcome;
 }
 
 int FingersInContact(const Observation& observation, const model::HandModel& hand) {

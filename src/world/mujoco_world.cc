@@ -38,6 +38,12 @@ int RequireId(const mjModel* model, mjtObj type, const std::string& name) {
   return id;
 }
 
+// The object on the table at one moment: where it is and whether it fell over.
+struct ObjectState {
+  TablePose pose;
+  bool toppled = false;
+};
+
 // A target of the arm's Cartesian servo: where the palm should be and how fast it moves.
 struct ArmTarget {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -101,15 +107,14 @@ class MujocoWorld::Impl {
   double ObjectHeight() const { return data_->xipos[3 * object_body_ + 2]; }
 
   double sim_time() const { return data_->time; }
-  bool GoalContains(const TablePose& true_pose, const TablePose& at) const {
-    return object_.goal_region.Contains(true_pose, at, object_.symmetric);
-  }
   int unsensed_steps() const { return unsensed_steps_; }
 
   // Runs one action: guarded move, closing, then (for a grasp) squeeze and lift, or (for a
-  // re-orientation) carry and turn; then open and retract. Returns the observation.
+  // re-orientation) carry and turn; then open and retract. Returns the observation. For a
+  // grasp and lift, `held` receives the object's pose and tilt once the hand has squeezed
+  // it, before the lift, and `lifted` whether it rose with the hand at the lift's top.
   Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift,
-                  bool* lifted) {
+                  bool* lifted, ObjectState* held) {
     Observation observation;
     for (int i = 0; i < estimation::kNumMotions; ++i) {
       observation.motions[i].motion = static_cast<Motion>(i);
@@ -137,6 +142,7 @@ class MujocoWorld::Impl {
       if (wrt.kind == model::WrtKind::kReorient && !grasp_and_lift) {
         CarryAndTurn(wrt, at);
       } else {
+        if (held != nullptr) *held = {ObjectPose(), ObjectToppled()};
         Lift(options_.lift_height_m);
         if (lifted != nullptr) {
           *lifted = ObjectHeight() - height_before >= options_.lifted_threshold_m;
@@ -598,7 +604,7 @@ Observation MujocoWorld::Execute(const model::Wrt& wrt, const TablePose& at) {
   const double t0 = impl_->sim_time();
   last_truth_ = ActionTruth{};
   last_truth_.object_before = impl_->ObjectPose();
-  Observation observation = impl_->Run(wrt, at, /*grasp_and_lift=*/false, nullptr);
+  Observation observation = impl_->Run(wrt, at, /*grasp_and_lift=*/false, nullptr, nullptr);
   last_truth_.object_after = impl_->ObjectPose();
   last_truth_.object_toppled = impl_->ObjectToppled();
   last_truth_.unsensed_contacts = impl_->unsensed_steps();
@@ -613,13 +619,12 @@ GraspOutcome MujocoWorld::GraspAndLift(const model::Wrt& wrt, const TablePose& a
   last_truth_.object_before = impl_->ObjectPose();
   GraspOutcome outcome;
   bool lifted = false;
-  outcome.observation = impl_->Run(wrt, at, /*grasp_and_lift=*/true, &lifted);
+  // An infeasible grasp never reaches the lift: the object stays where it is.
+  ObjectState held{impl_->ObjectPose(), impl_->ObjectToppled()};
+  outcome.observation = impl_->Run(wrt, at, /*grasp_and_lift=*/true, &lifted, &held);
   outcome.lifted = outcome.observation.feasible && lifted;
-  // The goal region is judged from the truth before the grasp moved anything.
-  outcome.in_goal = outcome.observation.feasible &&
-                    impl_->GoalContains(last_truth_.object_before, at);
-  last_truth_.object_after = impl_->ObjectPose();
-  last_truth_.object_toppled = impl_->ObjectToppled();
+  last_truth_.object_after = held.pose;
+  last_truth_.object_toppled = held.toppled;
   last_truth_.unsensed_contacts = impl_->unsensed_steps();
   last_truth_.sim_seconds = impl_->sim_time() - t0;
   return outcome;

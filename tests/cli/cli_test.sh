@@ -29,7 +29,7 @@ else
 fi
 
 if "$TACTEX" simulate --object can --wrt grasp --true-pose 0,0,0 --lift --json "$work/lift.json" >/dev/null 2>"$work/err" &&
-   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["outcome"]["in_goal"] is True and d["outcome"]["lifted"] is True, d["outcome"]; c=[c for m in d["motions"] for c in m["contacts"]]; assert c; assert all(c["kind"] in ("fingertip","pad") and len(c["location"]) == 3 for c in c); assert all((c["normal"] is None) == (c["kind"] == "pad") for c in c)' "$work/lift.json"; then
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["outcome"]["in_goal"] is True and d["outcome"]["lifted"] is True, d["outcome"]; assert d["object_toppled"] is False, "a lifted can is not toppled"; c=[c for m in d["motions"] for c in m["contacts"]]; assert c; assert all(c["kind"] in ("fingertip","pad") and len(c["location"]) == 3 for c in c); assert all((c["normal"] is None) == (c["kind"] == "pad") for c in c)' "$work/lift.json"; then
   pass
 else
   fail "simulate --lift: $(cat "$work/err")"
@@ -40,6 +40,16 @@ if "$TACTEX" episode --object can --strategy rrg-goal --uncertainty high --seed 
   pass
 else
   fail "episode --json: $(cat "$work/err")"
+fi
+
+# The geometric world: the same episode loop, an object that never moves when touched.
+if "$TACTEX" episode --object box --strategy rrg-goal --seed 3 --world geometric --json - >"$work/geo.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["world"] == "geometric", d["world"]; t=d["true_pose"]; assert d["steps"] and all(s["object_after"] == t for s in d["steps"]), "the object moved"; assert any(s["num_contacts"] > 0 for s in d["steps"])' "$work/geo.json" &&
+   "$TACTEX" simulate --object can --wrt grasp --true-pose 0,0,0 --lift --world geometric --json - >"$work/geosim.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["world"] == "geometric"; assert d["outcome"]["in_goal"] is True, d["outcome"]; assert d["object_moved"] == {"x": 0.0, "y": 0.0, "theta_deg": 0.0}' "$work/geosim.json"; then
+  pass
+else
+  fail "--world geometric: $(cat "$work/err")"
 fi
 
 # The planner: RRG-Info's values per step, and the box's diagnosis (the paper, III-D).

@@ -195,6 +195,11 @@ case_target_success_out_of_range() {
   run episode --object can --target-success nan
   run episode --object can --strategy rrg-info --target-success high
 }
+case_world_unknown() {
+  run episode --object can --world moon
+  run simulate --object can --wrt grasp --true-pose 0,0,0 --world ""
+  run "${tiny[@]}" --world MuJoCo --out "$work/$id"
+}
 case_seed_invalid() {
   run episode --object can --seed -1
   run simulate --object can --wrt grasp --true-pose 0,0,0 --seed 99999999999999999999999
@@ -235,6 +240,11 @@ case_results_not_results_folder() {
   mkdir -p "$work/$id"; echo notes >"$work/$id/notes.txt"; run "${tiny[@]}" --out "$work/$id" --resume
 }
 case_results_out_is_file() { echo notes >"$work/$id"; run "${tiny[@]}" --out "$work/$id"; }
+case_results_out_uncreatable() {
+  # RRG-Info compiles planner tables for minutes: the folder is checked before that.
+  echo notes >"$work/$id"
+  run experiment --suite fig5 --objects can --strategies rrg-info-d2 --trials 1 --out "$work/$id/sub"
+}
 case_results_busy() {
   # flock(1) holds the lock that a running experiment holds on its results file.
   local r; r=$(results "$id")

@@ -52,6 +52,47 @@ TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
   EXPECT_LE(open_loop_successes, rrg_successes - 8);
 }
 
+TEST(EpisodeTest, RunsInTheGeometricWorldWhereTouchesNeverMoveTheObject) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgGoal, 4);
+  config.world_kind = world::WorldKind::kGeometric;
+  const EpisodeResult result = runner.Run(config);
+  ASSERT_FALSE(result.steps.empty());
+  int contacts = 0;
+  for (const EpisodeStep& step : result.steps) {
+    EXPECT_EQ(step.object_after.x_m, result.true_pose.x_m);
+    EXPECT_EQ(step.object_after.y_m, result.true_pose.y_m);
+    EXPECT_EQ(step.object_after.theta_rad, result.true_pose.theta_rad);
+    contacts += step.num_contacts;
+  }
+  EXPECT_GT(contacts, 0) << "the grasp touches the can";
+  EXPECT_EQ(ToJson(result)["world"], "geometric");
+  // The same seed gives the same episode in this world too.
+  nlohmann::json again = ToJson(runner.Run(config));
+  nlohmann::json first = ToJson(result);
+  for (nlohmann::json* json : {&first, &again}) {
+    json->erase("wall_ms");
+    json->erase("compile_ms");
+    for (nlohmann::json& step : (*json)["steps"]) {
+      for (const char* key : {"select_ms", "update_ms", "simulate_ms"}) step.erase(key);
+    }
+  }
+  EXPECT_EQ(first, again);
+}
+
+TEST(EpisodeTest, MakeWorldRefusesAGeometricWorldWithoutADistanceField) {
+  const Models& can = Can();
+  EpisodeConfig config;
+  config.world_kind = world::WorldKind::kGeometric;
+  try {
+    MakeWorld(config, can.object, can.hand, nullptr, {0.0, 0.0, 0.0}, 1);
+    FAIL() << "no exception";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "the geometric world needs the object's distance field");
+  }
+}
+
 TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
   const Models& can = Can();
   const EpisodeRunner runner(can.object, can.hand, can.sdf);

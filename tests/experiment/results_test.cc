@@ -157,6 +157,35 @@ TEST_F(ResultsFolderTest, OnlyNewOrEmptyFoldersStartARun) {
   EXPECT_THROW(ResultsFolder::Check(root_ / "file", ManifestOf("fig5"), false), Error);
 }
 
+TEST_F(ResultsFolderTest, AFolderThatCannotBeMadeIsRefusedByTheCheckAndLeavesNothing) {
+  std::ofstream(root_ / "file") << "x";
+  try {
+    ResultsFolder::Check(root_ / "file" / "results", ManifestOf("fig5"), false);
+    FAIL() << "no exception";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--out " + (root_ / "file" / "results").string() + ": cannot create: Not a directory");
+  }
+  // A folder that can be made passes, and the check leaves no trace of its probe.
+  EXPECT_NO_THROW(ResultsFolder::Check(root_ / "a" / "b" / "c", ManifestOf("fig5"), false));
+  EXPECT_FALSE(fs::exists(root_ / "a"));
+  const fs::path empty = root_ / "empty";
+  fs::create_directories(empty);
+  EXPECT_NO_THROW(ResultsFolder::Check(empty, ManifestOf("fig5"), false));
+  EXPECT_TRUE(fs::is_empty(empty));
+}
+
+TEST_F(ResultsFolderTest, TheManifestNamesTheWorldAndAnOldOneRanInMujoco) {
+  Manifest geometric = ManifestOf("fig5");
+  geometric.world = "geometric";
+  const std::optional<std::string> difference = ManifestOf("fig5").Difference(geometric);
+  ASSERT_TRUE(difference);
+  EXPECT_NE(difference->find("world geometric"), std::string::npos) << *difference;
+  nlohmann::json old = ManifestOf("fig5").ToJson();
+  old.erase("world");
+  EXPECT_EQ(Manifest::FromJson(old).world, "mujoco");
+}
+
 TEST_F(ResultsFolderTest, ReadingSkipsWhatIsNotAResultLine) {
   const fs::path file = root_ / "results.jsonl";
   std::ofstream(file) << "{\"trial\": {\"id\": \"a\"}}\n\n[1, 2]\n{\"trial\": 3}\nnot json\n"

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "tactex/common/error.h"
+#include "tactex/experiment/episode.h"
 #include "tactex/estimation/observation_model.h"
 #include "world/test_objects.h"
 
@@ -230,10 +231,11 @@ TEST(GeometricWorldTest, TheGoalGraspAtTheTruePoseIsInTheGoalAndLifts) {
   const TablePose pose{0.0, 0.01, 0.1};
   GeometricWorld world(scene.object, Hand(), scene.sdf, pose);
   const GraspOutcome good = world.GraspAndLift(scene.object.goal(), pose);
-  EXPECT_TRUE(good.in_goal.value_or(false));
+  EXPECT_TRUE(experiment::InGoal(scene.object, world.last_truth(), pose, good.observation.feasible));
   EXPECT_TRUE(good.lifted);
   const GraspOutcome bad = world.GraspAndLift(scene.object.goal(), {0.0, 0.04, 0.1});
-  EXPECT_FALSE(bad.in_goal.value_or(true));
+  EXPECT_FALSE(experiment::InGoal(scene.object, world.last_truth(), {0.0, 0.04, 0.1},
+                                  bad.observation.feasible));
 }
 
 TEST(GeometricWorldTest, BadOptionsAreRejected) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tactex/common/error.h"
+#include "tactex/experiment/episode.h"
 #include "world/test_objects.h"
 
 namespace tactex::world {
@@ -102,7 +103,7 @@ TEST(MujocoWorldTest, CanGoalGraspAtTheTruePoseLiftsTheCan) {
   const GraspOutcome outcome = world.GraspAndLift(can.goal(), pose);
   ASSERT_TRUE(outcome.observation.feasible) << outcome.observation.infeasible_reason;
   EXPECT_GT(outcome.observation.num_contacts(), 0);
-  EXPECT_TRUE(outcome.in_goal.value_or(false));
+  EXPECT_TRUE(experiment::InGoal(can, world.last_truth(), pose, outcome.observation.feasible));
   EXPECT_TRUE(outcome.lifted);
 }
 
@@ -169,7 +170,9 @@ TEST_P(EveryObjectTest, GoalWrtAtTheTruePoseEndsInTheGoalRegionAndLifts) {
   MujocoWorld world(object, Hand(), pose, 21);
   const GraspOutcome outcome = world.GraspAndLift(object.goal(), pose);
   ASSERT_TRUE(outcome.observation.feasible) << outcome.observation.infeasible_reason;
-  EXPECT_TRUE(outcome.in_goal.value_or(false));
+  EXPECT_TRUE(experiment::InGoal(object, world.last_truth(), pose, outcome.observation.feasible));
+  // Judged once the hand has closed, before the lift: the drop afterwards is not a topple.
+  EXPECT_FALSE(world.last_truth().object_toppled);
   EXPECT_TRUE(outcome.lifted);
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tactex/experiment/episode.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
@@ -148,9 +149,10 @@ TEST_P(ObjectSetTest, GoalAtTheTruePoseEndsInTheGoalRegionAndLifts) {
   const model::ObjectModel& o = object();
   const TablePose pose{0.03, -0.02, DegToRad(15)};
   MujocoWorld world(o, Hand(), pose, 31);
-  const GraspOutcome outcome = world.GraspAndLift(o.goal(), world.TruePose());
+  const TablePose at = world.TruePose();
+  const GraspOutcome outcome = world.GraspAndLift(o.goal(), at);
   ASSERT_TRUE(outcome.observation.feasible) << outcome.observation.infeasible_reason;
-  EXPECT_TRUE(outcome.in_goal.value_or(false));
+  EXPECT_TRUE(experiment::InGoal(o, world.last_truth(), at, outcome.observation.feasible));
   EXPECT_TRUE(outcome.lifted);
 }
 

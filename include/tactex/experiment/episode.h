@@ -18,7 +18,9 @@
 #include "tactex/planning/compiled_model.h"
 #include "tactex/planning/lookahead.h"
 #include "tactex/planning/policy.h"
+#include "tactex/world/geometric_world.h"
 #include "tactex/world/mujoco_world.h"
+#include "tactex/world/simulated_world.h"
 
 namespace tactex::experiment {
 
@@ -56,10 +58,17 @@ struct EpisodeConfig {
   int max_actions = 10;
   belief::BeliefConfig belief;
   estimation::FilterConfig filter;
+  /// The simulator the episode runs in, and its options (each world reads only its own).
+  world::WorldKind world_kind = world::WorldKind::kMujoco;
   world::MujocoWorldOptions world;
+  world::GeometricWorldOptions geometric_world = DefaultGeometricWorld();
   /// The search of RRG-Info and RRG-Info-Entropy; its depth, leaves, threshold and
   /// workspace are set from the fields above (depth, strategy, target_success, world).
   planning::LookaheadConfig lookahead;
+
+  /// The geometric world of an episode: GeometricWorldOptions' defaults, with the fingertip
+  /// noise that MujocoWorld's sensors have (an episode's readings are never noise-free).
+  static world::GeometricWorldOptions DefaultGeometricWorld();
 };
 
 /// One action of an episode and the belief after it.
@@ -104,8 +113,10 @@ struct EpisodeResult {
 };
 
 /// Runs episodes of one object: draws a true pose from the prior, lets the policy act in a
-/// fresh MujocoWorld, updates the belief with the filter after every action, and ends with
-/// the final grasp. Holds references to the models, which must outlive it; const and so
+/// fresh simulated world (EpisodeConfig::world_kind), updates the belief with the filter
+/// after every action, and ends with the final grasp. The policy loop sees the world only
+/// as a world::World; the world's truth (world::GroundTruth) only records where each action
+/// left the object and judges the final grasp. Holds references to the models, which must outlive it; const and so
 /// usable from several threads at once.
 class EpisodeRunner {
  public:
@@ -124,6 +135,9 @@ class EpisodeRunner {
 
  private:
   planning::CompiledModelConfig CompiledConfig(const EpisodeConfig& config) const;
+  void RunPolicyLoop(const belief::Belief& prior, const planning::Policy& policy,
+                     const estimation::Filter& filter, world::World& world,
+                     const world::GroundTruth& truth, EpisodeResult& result) const;
 
   const model::ObjectModel& object_;
   const model::HandModel& hand_;
@@ -131,6 +145,23 @@ class EpisodeRunner {
   mutable std::mutex compiled_mutex_;
   mutable std::map<uint64_t, std::unique_ptr<planning::CompiledModel>> compiled_;
 };
+
+/// The world an episode runs in: `config.world_kind` with its options, the object at
+/// `true_pose`, sensor noise from `seed`. `sdf` is the object's distance field, which the
+/// geometric world needs (MuJoCo collides the object's convex parts instead).
+/// @throws tactex::Error as the world's constructor, or for a geometric world without `sdf`.
+std::unique_ptr<world::SimulatedWorld> MakeWorld(const EpisodeConfig& config,
+                                                 const model::ObjectModel& object,
+                                                 const model::HandModel& hand,
+                                                 const geometry::SignedDistanceField* sdf,
+                                                 const geometry::TablePose& true_pose,
+                                                 uint64_t seed);
+
+/// The paper's success criterion, judged from the truth: the final grasp at `at` was
+/// feasible and the object's true pose before it (truth.object_before) lay in the goal
+/// region.
+bool InGoal(const model::ObjectModel& object, const world::ActionTruth& truth,
+            const geometry::TablePose& at, bool feasible);
 
 /// The estimator's SDF of an object (2.5 mm), from the on-disk cache when it is there.
 geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,

@@ -42,6 +42,7 @@ struct Manifest {
   std::vector<std::string> strategies;
   std::optional<int> trials_per_group;  ///< Empty: the suite's defaults.
   std::vector<std::string> only;        ///< Trial ids picked one by one (--trial); empty for all.
+  std::string world = "mujoco";         ///< The simulator (world::WorldKindName).
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.

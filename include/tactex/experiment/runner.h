@@ -95,7 +95,7 @@ ResumePoint FindResumePoint(const std::vector<Trial>& trials,
 class ExperimentRunner {
  public:
   /// Loads the objects of `suite` from `library`, the default hand, and each object's SDF
-  /// (from the cache, or built and cached). @throws tactex::Error for an object that fails
+  /// (from the cache, or built and cached). Its trials run in `suite.world`. @throws tactex::Error for an object that fails
   /// to load.
   ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library);
   ~ExperimentRunner();
@@ -130,8 +130,13 @@ class ExperimentRunner {
   nlohmann::json RunEpisode(const Trial& trial, int threads) const;
   nlohmann::json RunCalibration(const Trial& trial) const;
   nlohmann::json RunTiming(const Trial& trial) const;
+  // The config of an episode or timing trial, in the suite's world.
+  EpisodeConfig ConfigFor(const Trial& trial) const;
+  // The defaults, in the suite's world (calibration trials).
+  EpisodeConfig WorldConfig() const;
 
   model::HandModel hand_;
+  world::WorldKind world_kind_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };
 

@@ -76,6 +76,8 @@ struct SuiteOptions {
   /// Only the trials with these ids (rerunning single trials); empty for all. Each must be
   /// in the list the other options give.
   std::vector<std::string> only;
+  /// The simulator every trial runs in (not part of a trial's id or seed).
+  world::WorldKind world = world::WorldKind::kMujoco;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -88,6 +90,7 @@ struct Suite {
   std::vector<std::string> strategies;  ///< The strategy labels of its episode trials.
   std::optional<int> trials_per_group;  ///< As asked (SuiteOptions::trials).
   std::vector<std::string> only;        ///< As asked (SuiteOptions::only).
+  world::WorldKind world = world::WorldKind::kMujoco;  ///< As asked (SuiteOptions::world).
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;

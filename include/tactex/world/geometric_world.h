@@ -14,7 +14,7 @@
 #include "tactex/model/object_model.h"
 #include "tactex/model/wrt.h"
 #include "tactex/world/workspace.h"
-#include "tactex/world/world.h"
+#include "tactex/world/simulated_world.h"
 
 namespace tactex::world {
 
@@ -154,8 +154,10 @@ class GeometricSimulator {
 /// oracle of the planner's nominal observations. The object stays where it is when touched;
 /// a re-orientation WRT that holds it with at least two fingers turns it about the vertical
 /// through its centre of mass at the WRT's parameterization by Wrt::reorient_rad, as
-/// MujocoWorld's carry does. Not thread-safe (it holds the true pose and a generator).
-class GeometricWorld final : public World {
+/// MujocoWorld's carry does. Its truth (GroundTruth) counts as unsensed contacts the
+/// motions that an unsensed surface stopped, and takes no simulated time. Not thread-safe
+/// (it holds the true pose and a generator).
+class GeometricWorld final : public SimulatedWorld {
  public:
   /// @throws tactex::Error as GeometricSimulator, or when the pose is not finite.
   GeometricWorld(const model::ObjectModel& object, const model::HandModel& hand,
@@ -167,10 +169,12 @@ class GeometricWorld final : public World {
   /// @throws tactex::Error when `at` is not finite.
   estimation::Observation Execute(const model::Wrt& wrt, const geometry::TablePose& at) override;
 
-  /// Executes `wrt` at `at`; in_goal from the object's goal region and the true pose;
-  /// lifted when the grasp is in the goal and at least two fingers touch (a geometric
-  /// stand-in for a hold).
+  /// Executes `wrt` at `at`; lifted when the grasp is in the goal region and at least two
+  /// fingers touch (a geometric stand-in for a hold).
   GraspOutcome GraspAndLift(const model::Wrt& wrt, const geometry::TablePose& at) override;
+
+  geometry::TablePose TruePose() const override { return true_pose_; }
+  const ActionTruth& last_truth() const override { return last_truth_; }
 
   const geometry::TablePose& true_pose() const { return true_pose_; }
   void set_true_pose(const geometry::TablePose& pose);
@@ -178,11 +182,14 @@ class GeometricWorld final : public World {
   const GeometricSimulator& simulator() const { return simulator_; }
 
  private:
+  estimation::Observation Simulate(const model::Wrt& wrt, const geometry::TablePose& at);
+
   const model::ObjectModel& object_;
   GeometricSimulator simulator_;
   geometry::TablePose true_pose_;
   std::mt19937_64 rng_;
   GeometricTrace last_trace_;
+  ActionTruth last_truth_;
 };
 
 /// The number of fingers with at least one contact reading in an observation (the arm's

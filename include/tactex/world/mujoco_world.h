@@ -11,7 +11,7 @@
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/world/workspace.h"
-#include "tactex/world/world.h"
+#include "tactex/world/simulated_world.h"
 
 namespace tactex::world {
 
@@ -47,21 +47,12 @@ struct MujocoWorldOptions {
   Workspace workspace;
 };
 
-/// What the simulator knows and the estimator must not: for reports and experiments only.
-struct ActionTruth {
-  geometry::TablePose object_before;
-  geometry::TablePose object_after;
-  bool object_toppled = false;     ///< The object's z axis tilted more than 20°.
-  int unsensed_contacts = 0;       ///< Hand-object contacts that no sensor noticed (steps).
-  double sim_seconds = 0.0;
-};
-
 /// The physics ground truth (DESIGN.md, "Honest simulation"): a MuJoCo scene of table,
 /// object (a free body colliding as its convex parts) and the Barrett hand driven by a
 /// Cartesian servo. Contacts are decided by MuJoCo, the object moves when it is bumped,
 /// readings carry noise from the seeded generator, and unsensed surfaces stay silent.
 /// Not thread-safe; make one per thread.
-class MujocoWorld final : public World {
+class MujocoWorld final : public SimulatedWorld {
  public:
   /// @throws tactex::Error when the scene does not compile or the pose is not finite.
   MujocoWorld(const model::ObjectModel& object, const model::HandModel& hand,
@@ -74,10 +65,8 @@ class MujocoWorld final : public World {
   estimation::Observation Execute(const model::Wrt& wrt, const geometry::TablePose& at) override;
   GraspOutcome GraspAndLift(const model::Wrt& wrt, const geometry::TablePose& at) override;
 
-  /// The object's true pose now (ground truth).
-  geometry::TablePose TruePose() const;
-  /// What the simulator saw during the last Execute or GraspAndLift.
-  const ActionTruth& last_truth() const { return last_truth_; }
+  geometry::TablePose TruePose() const override;
+  const ActionTruth& last_truth() const override { return last_truth_; }
   const MujocoWorldOptions& options() const { return options_; }
 
  private:

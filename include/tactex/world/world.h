@@ -1,25 +1,22 @@
 #pragma once
 
-#include <optional>
-
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/wrt.h"
 
 namespace tactex::world {
 
-/// The outcome of a final grasp and lift.
+/// The outcome of a final grasp and lift, as the robot itself can tell it. Whether the grasp
+/// was in the goal region needs the truth, so experiment/ judges it (GroundTruth).
 struct GraspOutcome {
   estimation::Observation observation;  ///< What the grasp itself observed.
-  /// Whether the true object pose was in the goal region relative to the grasp's
-  /// parameterization; a world that cannot know the truth (a real robot) leaves it empty.
-  std::optional<bool> in_goal;
-  bool lifted = false;  ///< The object came up with the hand.
+  bool lifted = false;                  ///< The object came up with the hand.
 };
 
 /// Where actions are executed: a simulator, or one day a real robot. The estimator and the
 /// planner see the world only through what these calls return (DESIGN.md); nothing in them
-/// reads a simulator's state.
+/// reads a simulator's state. A simulator's truth is a separate interface (GroundTruth,
+/// simulated_world.h) that only experiment/ holds.
 class World {
  public:
   virtual ~World() = default;

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <string_view>
+
+#include "tactex/geometry/table_pose.h"
+#include "tactex/world/world.h"
+
+namespace tactex::world {
+
+/// What a simulator saw during one action and the estimator must not: for experiments and
+/// reports only (DESIGN.md, "Honest simulation").
+struct ActionTruth {
+  geometry::TablePose object_before;
+  /// Where the action left the object. For a grasp and lift: where the object was once the
+  /// hand had closed on it, before the lift (what the grasp did to it; the drop after the
+  /// lift is not the grasp's doing).
+  geometry::TablePose object_after;
+  /// The object's z axis tilted more than 20°, judged at the moment object_after is taken.
+  bool object_toppled = false;
+  int unsensed_contacts = 0;  ///< Hand-object contacts that no sensor noticed (steps).
+  double sim_seconds = 0.0;
+};
+
+/// The truth of a simulated world. Held by experiment/ alone — to record where each action
+/// left the object and to judge a final grasp — and never given to the estimator or the
+/// planner, which see a world only as a World (docs/architecture.md).
+class GroundTruth {
+ public:
+  virtual ~GroundTruth() = default;
+  /// The object's true pose now.
+  virtual geometry::TablePose TruePose() const = 0;
+  /// What the simulator saw during the last Execute or GraspAndLift.
+  virtual const ActionTruth& last_truth() const = 0;
+};
+
+/// A world whose truth is known: a simulator. Experiments run in one; a real robot is a
+/// World only.
+class SimulatedWorld : public World, public GroundTruth {};
+
+/// Which simulator an episode or experiment runs in: MuJoCo physics (the ground truth of
+/// the paper's experiments), or the geometric world, in which the object does not move
+/// when touched (fast: for tests, and for questions that are not about physics).
+enum class WorldKind { kMujoco, kGeometric };
+
+/// "mujoco", "geometric".
+std::string_view WorldKindName(WorldKind kind);
+/// @throws tactex::Error listing the valid names.
+WorldKind ParseWorldKind(std::string_view name);
+
+}  // namespace tactex::world
