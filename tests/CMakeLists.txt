@@ -91,3 +91,8 @@ add_test(NAME cli_experiment_tests
 add_test(NAME errors_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/errors_test.sh)
+
+# Which module may include which (docs/architecture.md): a wrong include fails here.
+add_test(NAME include_directions_tests
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_directions_test.py
+          ${PROJECT_SOURCE_DIR})

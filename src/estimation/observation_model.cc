@@ -10,7 +10,7 @@
 #include <tuple>
 #include <utility>
 
-#include "estimation/parallel_for.h"
+#include "tactex/common/parallel_for.h"
 #include "tactex/common/error.h"
 
 namespace tactex::estimation {
@@ -618,7 +618,7 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
     }
   }
   // The motions' trees, side by side (each depends only on its points).
-  internal::ParallelFor(static_cast<int>(prepared.paths.size()), config_.num_threads, 1,
+  ParallelFor(static_cast<int>(prepared.paths.size()), config_.num_threads, 1,
                         [&](int begin, int end, int) {
                           for (int p = begin; p < end; ++p) {
                             BuildSweptTree(swept_points[p], swept_configurations[p],
@@ -838,7 +838,7 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
   };
 
   std::vector<Scratch> scratch(config_.num_threads);
-  internal::ParallelFor(
+  ParallelFor(
       static_cast<int>(poses.size()), config_.num_threads, kCellsPerChunk,
       [&](int chunk_begin, int chunk_end, int worker) {
         // (One thread gets the whole range as one chunk.)

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "estimation/parallel_for.h"
+#include "tactex/common/parallel_for.h"
 #include "tactex/common/error.h"
 
 namespace tactex::planning {
@@ -142,7 +142,7 @@ InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
     const world::PreparedWrt prepared = simulator.Prepare(object.wrts[w]);
     const NominalObservation centred =
         ToNominal(simulator.Simulate(prepared, identity, identity), identity);
-    estimation::internal::ParallelFor(
+    ParallelFor(
         n, std::max(1, config.num_threads), 16, [&](int begin, int end, int /*worker*/) {
           for (int d = begin; d < end; ++d) {
             const NominalObservation j_seen_from_k =

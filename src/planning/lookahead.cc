@@ -6,7 +6,7 @@
 #include <numeric>
 #include <optional>
 
-#include "estimation/parallel_for.h"
+#include "tactex/common/parallel_for.h"
 #include "tactex/common/error.h"
 #include "tactex/planning/nominal_observations.h"
 
@@ -430,7 +430,7 @@ SearchResult LookaheadSearch::Search(const Belief& belief) const {
       const size_t first = posteriors.size();
       posteriors.resize(first + to_update.size());
       std::vector<Stats> update_stats(to_update.size());
-      estimation::internal::ParallelFor(static_cast<int>(to_update.size()), config_.num_threads, 1,
+      ParallelFor(static_cast<int>(to_update.size()), config_.num_threads, 1,
                                         [&](int begin, int end, int /*worker*/) {
                                           for (int t = begin; t < end; ++t) {
                                             posteriors[first + t] =
@@ -481,7 +481,7 @@ SearchResult LookaheadSearch::Search(const Belief& belief) const {
     }
     std::vector<double> values(tasks.size(), 0.0);
     std::vector<Stats> task_stats(tasks.size());
-    estimation::internal::ParallelFor(
+    ParallelFor(
         static_cast<int>(tasks.size()), config_.num_threads, 1,
         [&](int begin, int end, int /*worker*/) {
           for (int t = begin; t < end; ++t) {

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "estimation/parallel_for.h"
+#include "tactex/common/parallel_for.h"
 #include "tactex/common/error.h"
 
 namespace tactex::planning {
@@ -150,7 +150,7 @@ NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, con
   table.observations.resize(relative_grid.num_cells());
   const world::PreparedWrt prepared = simulator.Prepare(wrt);
   const TablePose identity{0.0, 0.0, 0.0};
-  estimation::internal::ParallelFor(relative_grid.num_cells(), std::max(1, num_threads),
+  ParallelFor(relative_grid.num_cells(), std::max(1, num_threads),
                                     kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
                                       for (int r = begin; r < end; ++r) {
                                         const estimation::Observation observation =
@@ -170,7 +170,7 @@ std::vector<NominalObservation> NominalObservationsAt(const world::GeometricSimu
                                                       std::span<const int> cells, int num_threads) {
   std::vector<NominalObservation> out(cells.size());
   const world::PreparedWrt prepared = simulator.Prepare(wrt);
-  estimation::internal::ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads),
+  ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads),
                                     kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
                                       for (int n = begin; n < end; ++n) {
                                         const estimation::Observation observation =

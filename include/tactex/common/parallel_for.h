@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-namespace tactex::estimation::internal {
+namespace tactex {
 
 /// Calls fn(begin, end, worker) over chunks of [0, n) on `num_threads` threads (the caller's
 /// thread is worker 0). Chunks are handed out dynamically, so each item must be computed
@@ -47,4 +47,4 @@ void ParallelFor(int n, int num_threads, int chunk, Fn&& fn) {
   if (error) std::rethrow_exception(error);
 }
 
-}  // namespace tactex::estimation::internal
+}  // namespace tactex
