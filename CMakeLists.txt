@@ -49,10 +49,13 @@ set(TACTEX_SOURCES
   src/geometry/table_pose.cc
   src/geometry/mesh.cc
   src/geometry/signed_distance_field.cc
+  src/geometry/rigid_motion.cc
   # model
   src/model/hand_model.cc
   src/model/wrt.cc
   src/model/object_model.cc
+  src/model/workspace.cc
+  src/model/motion_plan.cc
   # belief
   src/belief/pose_grid.cc
   src/belief/belief.cc
@@ -60,6 +63,7 @@ set(TACTEX_SOURCES
   src/estimation/observation_model.cc
   src/estimation/transition_model.cc
   src/estimation/filter.cc
+  src/estimation/geometric_simulator.cc
   # planning
   src/planning/risk.cc
   src/planning/policy.cc
@@ -71,7 +75,6 @@ set(TACTEX_SOURCES
   src/planning/diagnostics.cc
   # world
   src/world/scene.cc
-  src/world/workspace.cc
   src/world/mujoco_world.cc
   src/world/geometric_world.cc
   # io

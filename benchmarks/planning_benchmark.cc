@@ -29,7 +29,7 @@
 #include "tactex/planning/compiled_model.h"
 #include "tactex/planning/diagnostics.h"
 #include "tactex/planning/lookahead.h"
-#include "tactex/world/geometric_world.h"
+#include "tactex/estimation/geometric_simulator.h"
 
 namespace tactex::planning {
 namespace {
@@ -169,10 +169,10 @@ BENCHMARK(BM_LoadCompiledModel)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)
 
 void BM_NominalObservation(benchmark::State& state) {
   const Models& drill = Load("power_drill");
-  world::GeometricWorldOptions options;
+  estimation::GeometricSimulatorOptions options;
   options.record_swept_paths = false;
-  const world::GeometricSimulator simulator(drill.hand, drill.object, drill.sdf, options);
-  const world::PreparedWrt grasp = simulator.Prepare(drill.object.goal());
+  const estimation::GeometricSimulator simulator(drill.hand, drill.object, drill.sdf, options);
+  const estimation::PreparedWrt grasp = simulator.Prepare(drill.object.goal());
   std::mt19937_64 rng(1);
   std::normal_distribution<double> offset(0.0, 0.05);
   for (auto _ : state) {

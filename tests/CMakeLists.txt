@@ -17,11 +17,14 @@ tactex_add_test_binary(tactex_geometry_tests
   geometry/table_pose_test.cc
   geometry/mesh_test.cc
   geometry/signed_distance_field_test.cc
+  geometry/rigid_motion_test.cc
 )
 tactex_add_test_binary(tactex_model_tests
   model/hand_model_test.cc
   model/wrt_test.cc
   model/object_model_test.cc
+  model/workspace_test.cc
+  model/motion_plan_test.cc
 )
 tactex_add_test_binary(tactex_belief_tests
   belief/pose_grid_test.cc
@@ -31,6 +34,7 @@ tactex_add_test_binary(tactex_estimation_tests
   estimation/observation_model_test.cc
   estimation/transition_model_test.cc
   estimation/filter_test.cc
+  estimation/geometric_simulator_test.cc
 )
 tactex_add_test_binary(tactex_planning_tests
   planning/risk_test.cc
@@ -55,9 +59,9 @@ tactex_add_test_binary(tactex_experiment_tests
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
-  world/workspace_test.cc
   world/mujoco_world_test.cc
   world/geometric_world_test.cc
+  world/world_agreement_test.cc
   world/object_set_test.cc
   world/ycb_objects_test.cc
   io/json_test.cc

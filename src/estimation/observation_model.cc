@@ -12,11 +12,13 @@
 
 #include "estimation/parallel_for.h"
 #include "tactex/common/error.h"
+#include "tactex/geometry/rigid_motion.h"
 
 namespace tactex::estimation {
 namespace {
 
 using geometry::kPi;
+using geometry::RotationAngle;
 using model::HandConfiguration;
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2π) / 2
@@ -24,11 +26,6 @@ constexpr int kCellsPerChunk = 16;
 // A link pose that changes by less than this (metres or radians) along a finger motion is
 // static: it does not belong to the motion's moving part.
 constexpr double kStaticLinkTolerance = 1e-7;
-
-double RotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  const double cosine = std::clamp(0.5 * ((a.transpose() * b).trace() - 1.0), -1.0, 1.0);
-  return std::acos(cosine);
-}
 
 // log G(d; 0, σ²) with σ² = variance.
 double LogGaussian(double d, double variance) {
@@ -43,11 +40,7 @@ bool IsFinite(const HandConfiguration& config) {
 
 HandConfiguration Interpolate(const HandConfiguration& a, const HandConfiguration& b, double t) {
   HandConfiguration c;
-  const Eigen::Quaterniond qa(a.hand_in_world.linear());
-  const Eigen::Quaterniond qb(b.hand_in_world.linear());
-  c.hand_in_world.linear() = qa.slerp(t, qb).toRotationMatrix();
-  c.hand_in_world.translation() =
-      (1.0 - t) * a.hand_in_world.translation() + t * b.hand_in_world.translation();
+  c.hand_in_world = geometry::Interpolate(a.hand_in_world, b.hand_in_world, t);
   c.spread_rad = (1.0 - t) * a.spread_rad + t * b.spread_rad;
   for (int f = 0; f < model::kNumFingers; ++f) {
     c.flex_rad[f] = (1.0 - t) * a.flex_rad[f] + t * b.flex_rad[f];

@@ -203,8 +203,7 @@ planning::CompiledModelConfig EpisodeRunner::CompiledConfig(const EpisodeConfig&
   planning::CompiledModelConfig compiled_config = planning::CompiledModelConfigFor(
       {u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad}, config.belief, config.filter);
   // The nominal observations start where the simulator's actions do.
-  compiled_config.world.start_position_m = config.world.start_position_m;
-  compiled_config.world.transit_height_m = config.world.transit_height_m;
+  compiled_config.world.motion = config.world.motion;
   return compiled_config;
 }
 

@@ -384,9 +384,9 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
   for (double s : config.prior_sigma) h.Double(s);
   for (int c : config.belief.counts) h.Int(c);
   h.Double(config.belief.span_sigmas);
-  const world::GeometricWorldOptions& w = config.world;
-  h.Vector(w.start_position_m);
-  h.Double(w.transit_height_m);
+  const estimation::GeometricSimulatorOptions& w = config.world;
+  h.Vector(w.motion.start_position_m);
+  h.Double(w.motion.transit_height_m);
   h.Int(w.include_transit);
   h.Int(w.table);
   h.Int(static_cast<int>(w.arm_unsensed));
@@ -417,9 +417,9 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
     h.Double(o.path_spacing_rad);
     h.Double(o.penetration_sample_spacing_m);
     h.Double(o.max_penetration_sigmas);
-    h.Double(w.path_sample_spacing_m);
-    h.Double(w.path_sample_spacing_rad);
-    h.Double(w.finger_sample_spacing_rad);
+    h.Double(w.motion.path_sample_spacing_m);
+    h.Double(w.motion.path_sample_spacing_rad);
+    h.Double(w.motion.finger_sample_spacing_rad);
   }
   h.Double(config.likelihood_step_nats);
   return h.value();
@@ -440,13 +440,13 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
   model.relative_grid = RelativeGridFor(grid);
   const belief::PoseGrid& relative = model.relative_grid;
 
-  world::GeometricWorldOptions world_options = config.world;
+  estimation::GeometricSimulatorOptions world_options = config.world;
   world_options.record_swept_paths = false;
   world_options.fingertip_location_noise_m = 0.0;
   world_options.fingertip_normal_noise_rad = 0.0;
-  const world::GeometricSimulator simulator(hand, object, sdf, world_options);
+  const estimation::GeometricSimulator simulator(hand, object, sdf, world_options);
   world_options.record_swept_paths = true;
-  const world::GeometricSimulator path_simulator(hand, object, sdf, world_options);
+  const estimation::GeometricSimulator path_simulator(hand, object, sdf, world_options);
   const std::array<double, 3> cells = {grid.cell_size(belief::Axis::kX),
                                        grid.cell_size(belief::Axis::kY),
                                        grid.cell_size(belief::Axis::kTheta)};

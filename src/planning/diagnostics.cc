@@ -126,11 +126,11 @@ InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
     pairs += outside[d];
   }
 
-  world::GeometricWorldOptions options = config.world;
+  estimation::GeometricSimulatorOptions options = config.world;
   options.record_swept_paths = false;
   options.fingertip_location_noise_m = 0.0;
   options.fingertip_normal_noise_rad = 0.0;
-  const world::GeometricSimulator simulator(hand, object, sdf, options);
+  const estimation::GeometricSimulator simulator(hand, object, sdf, options);
   const double threshold = config.informative_below;
 
   // I^k (the action at the true pose k = identity, the object at j = offset) and I^j (the
@@ -139,7 +139,7 @@ InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
   std::vector<std::vector<double>> at_true(num_wrts, std::vector<double>(n));
   std::vector<std::vector<double>> at_other(num_wrts, std::vector<double>(n));
   for (size_t w = 0; w < num_wrts; ++w) {
-    const world::PreparedWrt prepared = simulator.Prepare(object.wrts[w]);
+    const estimation::PreparedWrt prepared = simulator.Prepare(object.wrts[w]);
     const NominalObservation centred =
         ToNominal(simulator.Simulate(prepared, identity, identity), identity);
     estimation::internal::ParallelFor(

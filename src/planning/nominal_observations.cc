@@ -143,12 +143,12 @@ int RelativeIndexer::operator()(int cell) const {
   return theta_offset_[k] + v * rel_nx_ + u;
 }
 
-NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, const model::Wrt& wrt,
+NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator, const model::Wrt& wrt,
                                  const PoseGrid& relative_grid, int num_threads) {
   const auto start = std::chrono::steady_clock::now();
   NominalTable table{relative_grid, {}, 0.0};
   table.observations.resize(relative_grid.num_cells());
-  const world::PreparedWrt prepared = simulator.Prepare(wrt);
+  const estimation::PreparedWrt prepared = simulator.Prepare(wrt);
   const TablePose identity{0.0, 0.0, 0.0};
   estimation::internal::ParallelFor(relative_grid.num_cells(), std::max(1, num_threads),
                                     kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
@@ -164,12 +164,12 @@ NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, con
   return table;
 }
 
-std::vector<NominalObservation> NominalObservationsAt(const world::GeometricSimulator& simulator,
+std::vector<NominalObservation> NominalObservationsAt(const estimation::GeometricSimulator& simulator,
                                                       const model::Wrt& wrt, const TablePose& at,
                                                       const PoseGrid& grid,
                                                       std::span<const int> cells, int num_threads) {
   std::vector<NominalObservation> out(cells.size());
-  const world::PreparedWrt prepared = simulator.Prepare(wrt);
+  const estimation::PreparedWrt prepared = simulator.Prepare(wrt);
   estimation::internal::ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads),
                                     kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
                                       for (int n = begin; n < end; ++n) {

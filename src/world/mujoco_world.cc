@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "tactex/common/error.h"
+#include "tactex/geometry/rigid_motion.h"
+#include "tactex/model/motion_plan.h"
 #include "world/scene.h"
 
 namespace tactex::world {
@@ -17,6 +19,8 @@ using estimation::ContactReading;
 using estimation::Motion;
 using estimation::MotionObservation;
 using estimation::Observation;
+using geometry::Interpolate;
+using geometry::PerturbDirection;
 using geometry::TablePose;
 using model::HandConfiguration;
 using model::SensorKind;
@@ -45,30 +49,14 @@ struct ArmTarget {
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
 };
 
-Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.translation() = (1.0 - t) * a.translation() + t * b.translation();
-  const Eigen::Quaterniond qa(a.linear());
-  const Eigen::Quaterniond qb(b.linear());
-  pose.linear() = qa.slerp(t, qb).toRotationMatrix();
-  return pose;
-}
-
-double RotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return Eigen::AngleAxisd(a.transpose() * b).angle();
-}
-
-// A unit vector rotated by a random angle ~ |N(0, sigma)| about a random perpendicular axis.
-Eigen::Vector3d PerturbDirection(const Eigen::Vector3d& direction, double sigma_rad,
-                                 std::mt19937_64& rng) {
-  if (sigma_rad <= 0.0) return direction;
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d random(normal(rng), normal(rng), normal(rng));
-  Eigen::Vector3d axis = direction.cross(random);
-  if (axis.norm() < 1e-9) return direction;
-  axis.normalize();
-  const double angle = sigma_rad * normal(rng);
-  return (Eigen::AngleAxisd(angle, axis) * direction).normalized();
+// The servo's turn from a to b, in radians, which times a move. It is the angle of Eigen's
+// angle-axis of aᵀb, not geometry::RotationAngle (the acos of the trace, which the
+// estimator and the geometric simulator use): the two differ in the last bits, and through
+// the servo's velocities such a difference grows into visibly different physics (a
+// fingertip normal 2° apart, a carried cup turned 4° less), so the servo keeps the formula
+// its trajectories were recorded with.
+double ServoTurnAngle(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
 }
 
 }  // namespace
@@ -110,17 +98,11 @@ class MujocoWorld::Impl {
   // re-orientation) carry and turn; then open and retract. Returns the observation.
   Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift,
                   bool* lifted) {
-    Observation observation;
-    for (int i = 0; i < estimation::kNumMotions; ++i) {
-      observation.motions[i].motion = static_cast<Motion>(i);
-    }
     const std::vector<Eigen::Isometry3d> waypoints = wrt.Instantiate(at);
-    if (auto reason = options_.workspace.CheckPath(waypoints)) {
-      observation.feasible = false;
-      observation.infeasible_reason = "WRT '" + wrt.name + "' at " + at.ToString() +
-                                      " leaves the workspace: " + *reason;
-      return observation;
+    if (auto reason = model::InfeasibleReason(wrt, at, waypoints, options_.workspace)) {
+      return estimation::InfeasibleObservation(*reason);
     }
+    Observation observation = estimation::LabelledObservation();
     unsensed_steps_ = 0;
     ResetHandToStart();
     spread_target_ = wrt.spread_rad;
@@ -221,17 +203,9 @@ class MujocoWorld::Impl {
     for (int i = 0; i < 6; ++i) data_->qvel[hand_dof_ + i] = 0.0;
   }
 
-  Eigen::Isometry3d StartPose() const {
-    Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
-    start.translation() = options_.start_position_m;
-    // Approach pointing down, finger 3 toward +y.
-    start.linear() = Eigen::AngleAxisd(geometry::kPi, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    return start;
-  }
-
   void ResetHandToStart() {
     mj_forward(model_.get(), data_.get());
-    SetHandPose(StartPose());
+    SetHandPose(model::StartPose(options_.motion));
     // Open fingers, the distal joints already on their coupling.
     for (int f = 0; f < model::kNumFingers; ++f) {
       data_->qpos[flex_qpos_[f]] = 0.0;
@@ -386,15 +360,36 @@ class MujocoWorld::Impl {
     return false;
   }
 
-  // Follows the path start → above the first waypoint → the waypoints, stopping at the first
-  // sensed contact. The transit belongs to the motion: it is swept too.
+  // Sets the servo's feed-forward velocities for a straight move a → b at `speed_mps` (or
+  // slower, so that the palm turns at most arm_turn_speed_radps) and returns its steps.
+  int StartServoSegment(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
+                        double speed_mps) {
+    const double distance = (b.translation() - a.translation()).norm();
+    const double duration = std::max(
+        {distance / speed_mps, ServoTurnAngle(a, b) / options_.arm_turn_speed_radps, 1e-3});
+    const Eigen::AngleAxisd turn(b.linear() * a.linear().transpose());
+    arm_target_.linear_velocity = (b.translation() - a.translation()) / duration;
+    arm_target_.angular_velocity = turn.angle() * turn.axis() / duration;
+    return std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
+  }
+
+  double SegmentSpeed(model::ArmSegment segment) const {
+    switch (segment) {
+      case model::ArmSegment::kTransit:
+        return options_.transit_speed_mps;
+      case model::ArmSegment::kDescent:
+        return options_.descent_speed_mps;
+      case model::ArmSegment::kWrt:
+        break;
+    }
+    return options_.arm_speed_mps;
+  }
+
+  // Follows the action's arm path (model::PlanArmPath) from where the palm is, stopping at
+  // the first sensed contact. The transit belongs to the motion: it is swept too.
   void GuardedArmMove(const std::vector<Eigen::Isometry3d>& waypoints, MotionObservation* arm) {
-    std::vector<Eigen::Isometry3d> path;
-    path.push_back(BodyPose(palm_body_));
-    Eigen::Isometry3d above = waypoints.front();
-    above.translation().z() = std::max(above.translation().z(), options_.transit_height_m);
-    path.push_back(above);
-    path.insert(path.end(), waypoints.begin(), waypoints.end());
+    const model::ArmPath plan = model::PlanArmPath(BodyPose(palm_body_), waypoints, options_.motion);
+    const std::vector<Eigen::Isometry3d>& path = plan.poses;
 
     arm->swept_path.push_back(MeasuredConfiguration());
     Eigen::Isometry3d last_sample = arm->swept_path.back().hand_in_world;
@@ -402,24 +397,12 @@ class MujocoWorld::Impl {
     for (size_t seg = 0; seg + 1 < path.size() && !stopped; ++seg) {
       const Eigen::Isometry3d& a = path[seg];
       const Eigen::Isometry3d& b = path[seg + 1];
-      const double distance = (b.translation() - a.translation()).norm();
-      const double angle = RotationAngle(a.linear(), b.linear());
-      const double speed = seg == 0   ? options_.transit_speed_mps
-                           : seg == 1 ? options_.descent_speed_mps
-                                      : options_.arm_speed_mps;
-      const double duration =
-          std::max({distance / speed, angle / options_.arm_turn_speed_radps, 1e-3});
-      const int steps = std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
-      const Eigen::AngleAxisd turn(b.linear() * a.linear().transpose());
-      arm_target_.linear_velocity = (b.translation() - a.translation()) / duration;
-      arm_target_.angular_velocity = turn.angle() * turn.axis() / duration;
+      const int steps = StartServoSegment(a, b, SegmentSpeed(plan.segments[seg]));
       for (int i = 1; i <= steps; ++i) {
         arm_target_.pose = Interpolate(a, b, static_cast<double>(i) / steps);
         Step();
         const HandConfiguration now = MeasuredConfiguration();
-        if ((now.hand_in_world.translation() - last_sample.translation()).norm() >=
-                options_.path_sample_spacing_m ||
-            RotationAngle(now.hand_in_world.linear(), last_sample.linear()) >= 0.05) {
+        if (model::ArmSampleDue(last_sample, now.hand_in_world, options_.motion)) {
           arm->swept_path.push_back(now);
           last_sample = now.hand_in_world;
         }
@@ -465,7 +448,7 @@ class MujocoWorld::Impl {
         if (!active[f]) continue;
         MotionObservation& motion = observation->motions[f + 1];
         const double flex = data_->qpos[flex_qpos_[f]];
-        if (std::abs(flex - last_sample[f]) >= options_.finger_sample_spacing_rad) {
+        if (model::FingerSampleDue(last_sample[f], flex, options_.motion)) {
           motion.swept_path.push_back(MeasuredConfiguration());
           last_sample[f] = flex;
         }
@@ -498,14 +481,7 @@ class MujocoWorld::Impl {
 
   void MoveArmTo(const Eigen::Isometry3d& goal, double speed_mps) {
     const Eigen::Isometry3d start = arm_target_.pose;
-    const double distance = (goal.translation() - start.translation()).norm();
-    const double angle = RotationAngle(start.linear(), goal.linear());
-    const double duration =
-        std::max({distance / speed_mps, angle / options_.arm_turn_speed_radps, 1e-3});
-    const int steps = std::max(1, static_cast<int>(std::ceil(duration / options_.timestep_s)));
-    const Eigen::AngleAxisd turn(goal.linear() * start.linear().transpose());
-    arm_target_.linear_velocity = (goal.translation() - start.translation()) / duration;
-    arm_target_.angular_velocity = turn.angle() * turn.axis() / duration;
+    const int steps = StartServoSegment(start, goal, speed_mps);
     for (int i = 1; i <= steps; ++i) {
       arm_target_.pose = Interpolate(start, goal, static_cast<double>(i) / steps);
       Step();
@@ -551,7 +527,7 @@ class MujocoWorld::Impl {
     back.translation() -= 0.18 * back.linear().col(2);
     MoveArmTo(back, 0.2);
     Eigen::Isometry3d up = arm_target_.pose;
-    up.translation().z() = std::max(up.translation().z(), options_.transit_height_m);
+    up.translation().z() = std::max(up.translation().z(), options_.motion.transit_height_m);
     MoveArmTo(up, 0.3);
     ResetHandToStart();
     HoldArm(kSettleSeconds);

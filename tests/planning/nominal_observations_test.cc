@@ -20,8 +20,8 @@ using Scene = testing::ShippedScene;
 
 const Scene& LongBox() { return testing::Shipped("box"); }
 
-world::GeometricWorldOptions Options() {
-  world::GeometricWorldOptions options;
+estimation::GeometricSimulatorOptions Options() {
+  estimation::GeometricSimulatorOptions options;
   options.record_swept_paths = false;
   return options;
 }
@@ -75,7 +75,7 @@ TEST(NominalObservationsTest, ToObservationRoundTripsThroughTheWorld) {
 
 TEST(NominalObservationsTest, TheTableGivesWhatDirectSimulationGivesAtEveryBeliefCell) {
   const Scene& scene = LongBox();
-  const world::GeometricSimulator simulator(scene.hand, scene.object, scene.sdf, Options());
+  const estimation::GeometricSimulator simulator(scene.hand, scene.object, scene.sdf, Options());
   // A coarse belief (9 × 9 × 7 cells over ±3σ of 3 cm, 3 cm, 20°) keeps the test fast.
   const TablePose mean{0.02, -0.01, 0.0};
   const PoseGrid grid = PoseGrid::ForPrior(mean, 0.03, 0.03, DegToRad(20), {{9, 9, 7}});
@@ -121,11 +121,11 @@ TEST(NominalObservationsTest, TheTableGivesWhatDirectSimulationGivesAtEveryBelie
 
 TEST(NominalObservationsTest, TheGoalGraspSeesTheSameContactsWhereverTheBoxSitsAlongItsLength) {
   const Scene& scene = LongBox();
-  const world::GeometricSimulator simulator(scene.hand, scene.object, scene.sdf, Options());
-  const world::PreparedWrt grasp = simulator.Prepare(scene.object.goal());
-  const world::PreparedWrt end_touch = simulator.Prepare(scene.object.FindWrt("end_touch"));
+  const estimation::GeometricSimulator simulator(scene.hand, scene.object, scene.sdf, Options());
+  const estimation::PreparedWrt grasp = simulator.Prepare(scene.object.goal());
+  const estimation::PreparedWrt end_touch = simulator.Prepare(scene.object.FindWrt("end_touch"));
   const TablePose at{0, 0, 0};
-  const auto nominal = [&](const world::PreparedWrt& wrt, double x) {
+  const auto nominal = [&](const estimation::PreparedWrt& wrt, double x) {
     return ToNominal(simulator.Simulate(wrt, at, {x, 0.004, 0.0}), at);
   };
   const NominalObservation centred = nominal(grasp, 0.0);

@@ -195,9 +195,9 @@ TEST(ObservationClustersTest, TheDrillAtHighUncertaintyKeepsAboutFiftyClustersPe
   const model::ObjectModel object =
       model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "power_drill");
   const geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
-  world::GeometricWorldOptions options;
+  estimation::GeometricSimulatorOptions options;
   options.record_swept_paths = false;
-  const world::GeometricSimulator simulator(hand, object, sdf, options);
+  const estimation::GeometricSimulator simulator(hand, object, sdf, options);
   const std::array<double, 3> sigma = {0.05, 0.05, DegToRad(30)};
   const belief::PoseGrid grid =
       belief::PoseGrid::ForPrior({0, 0, 0}, sigma[0], sigma[1], sigma[2], {{15, 15, 13}});

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tactex/common/error.h"
-#include "world/test_objects.h"
+#include "testing/test_objects.h"
 
 namespace tactex::world {
 namespace {

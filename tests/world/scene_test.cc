@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "tactex/common/error.h"
-#include "world/test_objects.h"
+#include "testing/test_objects.h"
 
 namespace tactex::world {
 namespace {

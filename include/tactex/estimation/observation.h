@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tactex/model/hand_model.h"
@@ -56,5 +57,21 @@ struct Observation {
     return n;
   }
 };
+
+/// An observation whose four motions are labelled (kArm, kFinger1, ...) and hold nothing
+/// yet: what a world fills in as it executes an action.
+inline Observation LabelledObservation() {
+  Observation observation;
+  for (int m = 0; m < kNumMotions; ++m) observation.motions[m].motion = static_cast<Motion>(m);
+  return observation;
+}
+
+/// The observation of an action that did not run (nothing moved), and why.
+inline Observation InfeasibleObservation(std::string reason) {
+  Observation observation = LabelledObservation();
+  observation.feasible = false;
+  observation.infeasible_reason = std::move(reason);
+  return observation;
+}
 
 }  // namespace tactex::estimation

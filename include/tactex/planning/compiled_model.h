@@ -14,7 +14,7 @@
 #include "tactex/model/object_model.h"
 #include "tactex/planning/nominal_observations.h"
 #include "tactex/planning/observation_clusters.h"
-#include "tactex/world/geometric_world.h"
+#include "tactex/estimation/geometric_simulator.h"
 
 namespace tactex::planning {
 
@@ -27,7 +27,7 @@ struct CompiledModelConfig {
   std::array<double, 3> prior_sigma = {0.05, 0.05, geometry::DegToRad(30.0)};
   belief::BeliefConfig belief;
   /// The geometric world that makes the nominal observations (swept paths are never recorded).
-  world::GeometricWorldOptions world;
+  estimation::GeometricSimulatorOptions world;
   ObservationReductionConfig reduction;
   /// The observation model whose contact factors the likelihood tables hold; set it to the
   /// filter's (its num_threads is only used while compiling).

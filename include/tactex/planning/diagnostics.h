@@ -9,7 +9,7 @@
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/planning/nominal_observations.h"
-#include "tactex/world/geometric_world.h"
+#include "tactex/estimation/geometric_simulator.h"
 
 namespace tactex::planning {
 
@@ -25,7 +25,7 @@ struct DiagnosticsConfig {
   /// A WRT tells j from k when I ≤ this (I = 1 means the observation distributions are
   /// the same; the paper's condition is I ≠ 1).
   double informative_below = 0.99;
-  world::GeometricWorldOptions world;
+  estimation::GeometricSimulatorOptions world;
   int num_threads = 2;
 };
 

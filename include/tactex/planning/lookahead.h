@@ -10,7 +10,7 @@
 #include "tactex/model/wrt.h"
 #include "tactex/planning/compiled_model.h"
 #include "tactex/planning/observation_clusters.h"
-#include "tactex/world/workspace.h"
+#include "tactex/model/workspace.h"
 
 namespace tactex::planning {
 
@@ -60,7 +60,7 @@ struct LookaheadConfig {
   /// Threads over the root's branches (each branch's subtree runs on one thread).
   int num_threads = 2;
   /// WRTs whose instantiated waypoints leave it are not candidates.
-  world::Workspace workspace;
+  model::Workspace workspace;
   /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
   /// root clustering's); the rest were applied when compiling.
   ObservationReductionConfig reduction;

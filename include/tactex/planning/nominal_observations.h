@@ -10,7 +10,7 @@
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/wrt.h"
-#include "tactex/world/geometric_world.h"
+#include "tactex/estimation/geometric_simulator.h"
 
 namespace tactex::planning {
 
@@ -88,12 +88,12 @@ struct NominalTable {
 /// the geometric simulator (the estimator's SDF and hand samples, never MuJoCo), the WRT
 /// parameterized at the identity and the object at each relative pose. Deterministic; the
 /// same for any thread count.
-NominalTable ComputeNominalTable(const world::GeometricSimulator& simulator, const model::Wrt& wrt,
+NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator, const model::Wrt& wrt,
                                  const belief::PoseGrid& relative_grid, int num_threads = 2);
 
 /// The nominal observations of τ(at) for the object at the canonical pose of each of `cells`
 /// of `grid`, computed directly (no table): the reference the table is checked against.
-std::vector<NominalObservation> NominalObservationsAt(const world::GeometricSimulator& simulator,
+std::vector<NominalObservation> NominalObservationsAt(const estimation::GeometricSimulator& simulator,
                                                       const model::Wrt& wrt,
                                                       const geometry::TablePose& at,
                                                       const belief::PoseGrid& grid,

@@ -9,8 +9,9 @@
 
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
+#include "tactex/model/motion_plan.h"
 #include "tactex/model/object_model.h"
-#include "tactex/world/workspace.h"
+#include "tactex/model/workspace.h"
 #include "tactex/world/world.h"
 
 namespace tactex::world {
@@ -24,8 +25,9 @@ struct MujocoWorldOptions {
   double descent_speed_mps = 0.20;     ///< Palm speed from there down to the first waypoint.
   double arm_turn_speed_radps = 0.8;   ///< Palm turning speed along a guarded move.
   double finger_speed_radps = 1.2;     ///< Flexion speed while closing.
-  double transit_height_m = 0.45;  ///< Start and transit height: fingertips hang 16 cm lower.
-  Eigen::Vector3d start_position_m = Eigen::Vector3d(0.0, -0.30, 0.45);
+  /// The start pose, transit and swept-path spacings: every world's (the geometric
+  /// world's simulator has the same struct).
+  model::MotionPlanOptions motion;
   double pad_threshold_n = 0.3;        ///< A pad fires above this normal force.
   double fingertip_threshold_n = 0.3;  ///< A fingertip fires above this contact force.
   /// Simulated sensor noise (the real sensor's, smaller than the estimator's model σ).
@@ -33,8 +35,6 @@ struct MujocoWorldOptions {
   double fingertip_normal_noise_rad = 0.17;  // ~10°
   double lift_height_m = 0.10;
   double lifted_threshold_m = 0.05;    ///< The object rose at least this much with the hand.
-  double path_sample_spacing_m = 0.005;  ///< Swept-path samples along the arm's motion.
-  double finger_sample_spacing_rad = 0.05;
   /// The arm's Cartesian servo: stiffness, damping and the largest force and torque it
   /// exerts (a guarded move pushes an object it meets on an unsensed surface, but never
   /// crushes it).
@@ -44,7 +44,7 @@ struct MujocoWorldOptions {
   double arm_rot_stiffness_nmprad = 40.0;
   double arm_rot_damping_nmsprad = 1.5;
   double arm_max_torque_nm = 6.0;
-  Workspace workspace;
+  model::Workspace workspace;
 };
 
 /// What the simulator knows and the estimator must not: for reports and experiments only.

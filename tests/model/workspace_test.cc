@@ -1,16 +1,16 @@
-#include "tactex/world/workspace.h"
+#include "tactex/model/workspace.h"
 
 #include <gtest/gtest.h>
 
 #include "tactex/model/wrt.h"
 
-namespace tactex::world {
+namespace tactex::model {
 namespace {
 
 Eigen::Isometry3d Hand(const Eigen::Vector3d& position, const Eigen::Vector3d& approach) {
   const Eigen::Vector3d side = std::abs(approach.z()) > 0.9 ? Eigen::Vector3d::UnitY()
                                                             : Eigen::Vector3d::UnitZ();
-  return model::HandPoseFromApproach(position, approach, side);
+  return HandPoseFromApproach(position, approach, side);
 }
 
 TEST(WorkspaceTest, TopDownGraspInFrontOfTheRobotIsReachable) {
@@ -43,4 +43,4 @@ TEST(WorkspaceTest, CheckPathNamesTheFirstUnreachableWaypoint) {
 }
 
 }  // namespace
-}  // namespace tactex::world
+}  // namespace tactex::model

@@ -1,10 +1,10 @@
-#include "tactex/world/workspace.h"
+#include "tactex/model/workspace.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace tactex::world {
+namespace tactex::model {
 
 std::optional<std::string> Workspace::CheckReachable(const Eigen::Isometry3d& hand_in_world) const {
   char reason[160];
@@ -44,4 +44,4 @@ std::optional<std::string> Workspace::CheckPath(std::span<const Eigen::Isometry3
   return std::nullopt;
 }
 
-}  // namespace tactex::world
+}  // namespace tactex::model

@@ -5,7 +5,7 @@
 #include <span>
 #include <string>
 
-namespace tactex::world {
+namespace tactex::model {
 
 /// Where the robot can put its hand, relative to its base (an arm standing at the table's
 /// near edge). A hand pose is reachable when the palm is within `reach_radius_m` of the
@@ -28,4 +28,4 @@ struct Workspace {
   std::optional<std::string> CheckPath(std::span<const Eigen::Isometry3d> hand_in_world) const;
 };
 
-}  // namespace tactex::world
+}  // namespace tactex::model
