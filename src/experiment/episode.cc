@@ -209,8 +209,8 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
 world::GeometricWorldOptions EpisodeConfig::DefaultGeometricWorld() {
   world::GeometricWorldOptions options;
   const world::MujocoWorldOptions mujoco;
-  options.fingertip_location_noise_m = mujoco.fingertip_location_noise_m;
-  options.fingertip_normal_noise_rad = mujoco.fingertip_normal_noise_rad;
+  options.simulator.fingertip_location_noise_m = mujoco.fingertip_location_noise_m;
+  options.simulator.fingertip_normal_noise_rad = mujoco.fingertip_normal_noise_rad;
   return options;
 }
 
@@ -241,13 +241,9 @@ planning::CompiledModelConfig EpisodeRunner::CompiledConfig(const EpisodeConfig&
   planning::CompiledModelConfig compiled_config = planning::CompiledModelConfigFor(
       {u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad}, config.belief, config.filter);
   // The nominal observations start where the world's actions do.
-  if (config.world_kind == world::WorldKind::kGeometric) {
-    compiled_config.world.start_position_m = config.geometric_world.start_position_m;
-    compiled_config.world.transit_height_m = config.geometric_world.transit_height_m;
-  } else {
-    compiled_config.world.start_position_m = config.world.start_position_m;
-    compiled_config.world.transit_height_m = config.world.transit_height_m;
-  }
+  compiled_config.world.motion = config.world_kind == world::WorldKind::kGeometric
+                                     ? config.geometric_world.simulator.motion
+                                     : config.world.motion;
   return compiled_config;
 }
 

@@ -4,7 +4,7 @@
 
 #include "tactex/common/error.h"
 #include "tactex/experiment/episode.h"
-#include "world/test_objects.h"
+#include "testing/test_objects.h"
 
 namespace tactex::world {
 namespace {
