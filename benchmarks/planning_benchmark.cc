@@ -89,9 +89,10 @@ const Drill& LoadedDrill() {
   return *drill;
 }
 
-void RunSearch(benchmark::State& state, LookaheadConfig config) {
+void RunSearch(benchmark::State& state, LookaheadObjective objective, LookaheadConfig config) {
   const Drill& drill = LoadedDrill();
-  const LookaheadSearch search(drill.models->object, *drill.filter, drill.compiled, config);
+  const LookaheadSearch search(drill.models->object, *drill.filter, drill.compiled, objective,
+                               world::Workspace{}, config);
   SearchResult result;
   for (auto _ : state) {
     result = search.Search(*drill.prior);
@@ -105,9 +106,8 @@ void RunSearch(benchmark::State& state, LookaheadConfig config) {
 
 void BM_FirstActionPowerDrill(benchmark::State& state) {
   LookaheadConfig config;
-  config.depth = static_cast<int>(state.range(0));
   config.num_threads = 2;
-  RunSearch(state, config);
+  RunSearch(state, {.depth = static_cast<int>(state.range(0))}, config);
 }
 BENCHMARK(BM_FirstActionPowerDrill)
     ->Arg(1)
@@ -120,7 +120,7 @@ void BM_FirstActionPowerDrillFilterUpdates(benchmark::State& state) {
   LookaheadConfig config;
   config.update = BeliefUpdate::kFilter;
   config.num_threads = 2;
-  RunSearch(state, config);
+  RunSearch(state, {}, config);
 }
 BENCHMARK(BM_FirstActionPowerDrillFilterUpdates)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -22,12 +22,6 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-planning::LookaheadConfig Lookahead(const EpisodeConfig& config) {
-  planning::LookaheadConfig lookahead = config.lookahead;
-  lookahead.workspace = config.world.workspace;
-  return lookahead;
-}
-
 // `compiled` is needed by the RRG-Info strategies only.
 std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
                                              const model::ObjectModel& object,
@@ -39,12 +33,15 @@ std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
       return std::make_unique<planning::OpenLoopPolicy>(object);
     case planning::Strategy::kRrgGoal:
       return std::make_unique<planning::RrgGoalPolicy>(object, rule);
+    // The search's WRTs must be reachable where the simulator's arm stands.
     case planning::Strategy::kRrgInfo:
-      return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
-                                                       config.depth, Lookahead(config));
+      return std::make_unique<planning::RrgInfoPolicy>(
+          object, filter, *compiled, rule, planning::LeafValue::kRisk, config.depth,
+          config.world.workspace, config.lookahead);
     case planning::Strategy::kRrgInfoEntropy:
-      return std::make_unique<planning::RrgInfoEntropyPolicy>(object, filter, *compiled, rule,
-                                                              Lookahead(config));
+      return std::make_unique<planning::RrgInfoPolicy>(
+          object, filter, *compiled, rule, planning::LeafValue::kEntropy, 1,
+          config.world.workspace, config.lookahead);
   }
   TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
 }
@@ -144,7 +141,8 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
     step.nodes_expanded = decision.nodes_expanded;
     step.wrt = decision.wrt->name;
     step.at = decision.at;
-    step.reason = decision.reason;
+    step.reason = decision.message;
+    step.reason_kind = decision.reason;
     step.final_grasp = decision.final_grasp;
 
     start = Clock::now();
@@ -263,6 +261,7 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"explained", step.explained},
                      {"recovery", step.recovery},
                      {"reason", step.reason},
+                     {"reason_kind", std::string(planning::DecisionReasonName(step.reason_kind))},
                      {"candidates", candidates},
                      {"nodes_expanded", step.nodes_expanded},
                      {"select_ms", step.select_ms},

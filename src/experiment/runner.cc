@@ -289,11 +289,11 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
 
   if (trial.measure == TimingMeasure::kSelect) {
     const planning::CompiledModel& compiled = entry.runner->Compiled(config);
-    planning::LookaheadConfig lookahead = config.lookahead;
-    lookahead.workspace = config.world.workspace;
+    const planning::LookaheadConfig& lookahead = config.lookahead;
     const planning::RrgInfoPolicy policy(object, filter, compiled,
                                          {1.0 - config.target_success, config.max_actions},
-                                         config.depth, lookahead);
+                                         planning::LeafValue::kRisk, config.depth,
+                                         config.world.workspace, lookahead);
     planning::SearchResult search;
     const auto start = Clock::now();
     const planning::Decision decision = policy.Decide(prior, 0, nullptr, &search);

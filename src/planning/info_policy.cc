@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "tactex/common/error.h"
 #include "tactex/planning/risk.h"
@@ -9,65 +10,10 @@
 namespace tactex::planning {
 namespace {
 
-void ValidateRule(const TerminationRule& rule) {
-  if (!(rule.risk_threshold > 0.0 && rule.risk_threshold < 1.0)) {
-    TACTEX_THROW("risk threshold must be in (0, 1), got " << rule.risk_threshold);
-  }
-  if (rule.max_actions < 1) TACTEX_THROW("max actions must be >= 1, got " << rule.max_actions);
-}
-
-LookaheadConfig WithRule(LookaheadConfig config, const TerminationRule& rule, int depth,
-                         LeafValue leaf) {
-  ValidateRule(rule);
+LookaheadObjective Objective(const TerminationRule& rule, LeafValue leaf, int depth) {
+  ValidateTerminationRule(rule);
   if (depth < 1) TACTEX_THROW("lookahead depth must be >= 1, got " << depth);
-  config.depth = depth;
-  config.leaf = leaf;
-  config.risk_threshold = rule.risk_threshold;
-  return config;
-}
-
-std::string RiskReason(double risk, double threshold) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk,
-                risk < threshold ? "<" : ">=", threshold);
-  return buffer;
-}
-
-// The termination rule of RrgGoalPolicy, then the search.
-Decision DecideByLookahead(const model::ObjectModel& object, const TerminationRule& rule,
-                           const LookaheadSearch& search, const belief::Belief& belief,
-                           int actions_taken, const Decision* last, SearchResult* report) {
-  const model::Wrt& goal = object.goal();
-  const geometry::TablePose map = belief.Map();
-  if (actions_taken >= rule.max_actions - 1) {
-    return {.wrt = &goal, .at = map, .final_grasp = true, .reason = "action limit"};
-  }
-  std::string prefix;
-  // Terminate only right after a goal WRT (the paper, III-C.2 step 4).
-  if (last != nullptr && last->wrt == &goal) {
-    const double risk = Risk(belief, object);
-    if (risk < rule.risk_threshold) {
-      return {.wrt = &goal,
-              .at = map,
-              .final_grasp = true,
-              .reason = RiskReason(risk, rule.risk_threshold)};
-    }
-    prefix = RiskReason(risk, rule.risk_threshold) + "; ";
-  }
-  SearchResult result = search.Search(belief);
-  Decision decision{
-      .wrt = &goal, .at = map, .reason = prefix + "no WRT is feasible at the MAP; goal WRT"};
-  if (result.best != nullptr) {
-    decision.wrt = result.best;
-    decision.reason = prefix + DescribeSearch(result, search.config().depth);
-  }
-  for (const CandidateValue& candidate : result.candidates) {
-    decision.candidates.push_back(
-        {candidate.wrt->name, candidate.value, candidate.feasible, candidate.pruned});
-  }
-  decision.nodes_expanded = result.nodes_expanded;
-  if (report != nullptr) *report = std::move(result);
-  return decision;
+  return {.depth = depth, .leaf = leaf, .risk_threshold = rule.risk_threshold};
 }
 
 }  // namespace
@@ -114,11 +60,15 @@ std::string DescribeSearch(const SearchResult& result, int depth) {
 }
 
 RrgInfoPolicy::RrgInfoPolicy(const model::ObjectModel& object, const estimation::Filter& filter,
-                             const CompiledModel& compiled, TerminationRule rule, int depth,
-                             LookaheadConfig config)
+                             const CompiledModel& compiled, TerminationRule rule, LeafValue leaf,
+                             int depth, const world::Workspace& workspace, LookaheadConfig config)
     : object_(object),
       rule_(rule),
-      search_(object, filter, compiled, WithRule(config, rule, depth, LeafValue::kRisk)) {}
+      search_(object, filter, compiled, Objective(rule, leaf, depth), workspace, config) {}
+
+Strategy RrgInfoPolicy::strategy() const {
+  return leaf() == LeafValue::kRisk ? Strategy::kRrgInfo : Strategy::kRrgInfoEntropy;
+}
 
 Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
                                const Decision* last) const {
@@ -127,25 +77,28 @@ Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
 
 Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
                                const Decision* last, SearchResult* report) const {
-  return DecideByLookahead(object_, rule_, search_, belief, actions_taken, last, report);
-}
-
-RrgInfoEntropyPolicy::RrgInfoEntropyPolicy(const model::ObjectModel& object,
-                                           const estimation::Filter& filter,
-                                           const CompiledModel& compiled, TerminationRule rule,
-                                           LookaheadConfig config)
-    : object_(object),
-      rule_(rule),
-      search_(object, filter, compiled, WithRule(config, rule, 1, LeafValue::kEntropy)) {}
-
-Decision RrgInfoEntropyPolicy::Decide(const belief::Belief& belief, int actions_taken,
-                                      const Decision* last) const {
-  return Decide(belief, actions_taken, last, nullptr);
-}
-
-Decision RrgInfoEntropyPolicy::Decide(const belief::Belief& belief, int actions_taken,
-                                      const Decision* last, SearchResult* report) const {
-  return DecideByLookahead(object_, rule_, search_, belief, actions_taken, last, report);
+  Decision decision = ApplyTerminationRule(object_, rule_, belief, actions_taken, last);
+  if (decision.final_grasp) return decision;
+  // Not ending: the search chooses, after the risk that did not end the episode, if any.
+  const std::string prefix = decision.reason == DecisionReason::kRiskAtOrAboveThreshold
+                                 ? decision.message + "; "
+                                 : std::string();
+  SearchResult result = search_.Search(belief);
+  if (result.best != nullptr) {
+    decision.wrt = result.best;
+    decision.reason = DecisionReason::kSearch;
+    decision.message = prefix + DescribeSearch(result, depth());
+  } else {
+    decision.reason = DecisionReason::kNoFeasibleWrt;
+    decision.message = prefix + "no WRT is feasible at the MAP; goal WRT";
+  }
+  for (const CandidateValue& candidate : result.candidates) {
+    decision.candidates.push_back(
+        {candidate.wrt->name, candidate.value, candidate.feasible, candidate.pruned});
+  }
+  decision.nodes_expanded = result.nodes_expanded;
+  if (report != nullptr) *report = std::move(result);
+  return decision;
 }
 
 }  // namespace tactex::planning

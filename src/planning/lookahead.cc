@@ -9,6 +9,7 @@
 #include "estimation/parallel_for.h"
 #include "tactex/common/error.h"
 #include "tactex/planning/nominal_observations.h"
+#include "tactex/planning/risk.h"
 
 namespace tactex::planning {
 
@@ -91,11 +92,15 @@ bool Finalize(const std::vector<int>& cells, const std::vector<double>& weights,
 
 }  // namespace
 
-void ValidateLookaheadConfig(const LookaheadConfig& c) {
-  if (c.depth < 1) TACTEX_THROW("LookaheadConfig: depth must be >= 1, got " << c.depth);
-  if (!(c.risk_threshold > 0.0 && c.risk_threshold < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: risk_threshold must be in (0, 1), got " << c.risk_threshold);
+void ValidateLookaheadObjective(const LookaheadObjective& o) {
+  if (o.depth < 1) TACTEX_THROW("LookaheadObjective: depth must be >= 1, got " << o.depth);
+  if (!(o.risk_threshold > 0.0 && o.risk_threshold < 1.0)) {
+    TACTEX_THROW("LookaheadObjective: risk_threshold must be in (0, 1), got "
+                 << o.risk_threshold);
   }
+}
+
+void ValidateLookaheadConfig(const LookaheadConfig& c) {
   if (c.root_clustering_min_depth < 1) {
     TACTEX_THROW("LookaheadConfig: root_clustering_min_depth must be >= 1, got "
                  << c.root_clustering_min_depth);
@@ -114,8 +119,15 @@ void ValidateLookaheadConfig(const LookaheadConfig& c) {
 }
 
 LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
-                                 const CompiledModel& compiled, LookaheadConfig config)
-    : object_(object), filter_(filter), compiled_(compiled), config_(config) {
+                                 const CompiledModel& compiled, LookaheadObjective objective,
+                                 const world::Workspace& workspace, LookaheadConfig config)
+    : object_(object),
+      filter_(filter),
+      compiled_(compiled),
+      objective_(objective),
+      workspace_(workspace),
+      config_(config) {
+  ValidateLookaheadObjective(objective_);
   ValidateLookaheadConfig(config_);
   if (object.wrts.empty()) TACTEX_THROW("object '" << object.name << "' has no WRTs");
   for (size_t j = 0; j < object.wrts.size(); ++j) {
@@ -153,13 +165,14 @@ Belief LookaheadSearch::ToBelief(const Node& node) const {
 }
 
 LookaheadSearch::NodeContext LookaheadSearch::Context(const Node& node) const {
-  const TablePose at = node.grid.CanonicalPose(node.map);
+  // The WRTs are compared where the policy would execute them.
+  const TablePose at = Aim(object_, node.grid.CanonicalPose(node.map));
   NodeContext context{at, RelativeIndexer(compiled_.relative_grid, node.grid, at), {}, {}, {}};
   context.relative.reserve(node.support.size());
   for (int s : node.support) context.relative.push_back(context.indexer(s));
   for (const model::Wrt& wrt : object_.wrts) {
     const std::vector<Eigen::Isometry3d> waypoints = wrt.Instantiate(at);
-    const auto reason = config_.workspace.CheckPath(waypoints);
+    const auto reason = workspace_.CheckPath(waypoints);
     context.feasible.push_back(!reason.has_value());
     context.infeasible_reasons.push_back(reason.value_or(""));
   }
@@ -229,7 +242,7 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
   // planning::Risk's arithmetic (GoalRegion::Contains through TablePose::Inverse and
   // Compose), with the trigonometry hoisted per θ slice: equal to it bit for bit.
   const PoseGrid& grid = node.grid;
-  const TablePose at = grid.CanonicalPose(node.map);
+  const TablePose at = Aim(object_, grid.CanonicalPose(node.map));
   const model::GoalRegion& region = object_.goal_region;
   const int nx = grid.count(Axis::kX);
   const int ny = grid.count(Axis::kY);
@@ -283,7 +296,7 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
 }
 
 double LookaheadSearch::Leaf(const Node& node) const {
-  if (config_.leaf == LeafValue::kRisk) return NodeRisk(node);
+  if (objective_.leaf == LeafValue::kRisk) return NodeRisk(node);
   double entropy = 0.0;
   for (double q : node.p) {
     if (q > 0.0) entropy -= q * std::log(q);
@@ -294,7 +307,7 @@ double LookaheadSearch::Leaf(const Node& node) const {
 double LookaheadSearch::U(const Node& posterior, int wrt, int n, Stats* stats) const {
   if (wrt == goal_) {
     const double risk = NodeRisk(posterior);
-    if (risk < config_.risk_threshold) return risk;
+    if (risk < objective_.risk_threshold) return risk;
   }
   return Value(posterior, n - 1, stats) + object_.wrts[wrt].cost;
 }
@@ -341,7 +354,7 @@ double LookaheadSearch::Value(const Node& node, int n, Stats* stats) const {
 
 SearchResult LookaheadSearch::Search(const Belief& belief) const {
   const auto start = std::chrono::steady_clock::now();
-  const int depth = config_.depth;
+  const int depth = objective_.depth;
   const int num_wrts = static_cast<int>(object_.wrts.size());
   const Node root = MakeNode(belief);
   const NodeContext context = Context(root);

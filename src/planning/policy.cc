@@ -11,19 +11,11 @@ namespace {
 constexpr std::string_view kStrategyNames[] = {"open-loop", "rrg-goal", "rrg-info",
                                                "rrg-info-entropy"};
 
-std::string RiskReason(double risk, double threshold) {
+std::string RiskMessage(double risk, double threshold) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "risk %.3f %s %.3f", risk,
                 risk < threshold ? "<" : ">=", threshold);
   return buffer;
-}
-
-// Where to aim the goal WRT: the MAP pose, except that a rotationally symmetric object's
-// θ means nothing, so the WRT is aimed at its designed orientation (θ = 0).
-geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief) {
-  geometry::TablePose at = belief.Map();
-  if (object.symmetric) at.theta_rad = 0.0;
-  return at;
 }
 
 }  // namespace
@@ -40,6 +32,57 @@ Strategy ParseStrategy(std::string_view name) {
                                     << "'; valid: open-loop, rrg-goal, rrg-info, rrg-info-entropy");
 }
 
+std::string_view DecisionReasonName(DecisionReason reason) {
+  switch (reason) {
+    case DecisionReason::kOpenLoop:
+      return "open_loop";
+    case DecisionReason::kFirstTouch:
+      return "first_touch";
+    case DecisionReason::kRiskBelowThreshold:
+      return "risk_below_threshold";
+    case DecisionReason::kRiskAtOrAboveThreshold:
+      return "risk_at_or_above_threshold";
+    case DecisionReason::kActionLimit:
+      return "action_limit";
+    case DecisionReason::kSearch:
+      return "search";
+    case DecisionReason::kNoFeasibleWrt:
+      return "no_feasible_wrt";
+  }
+  TACTEX_THROW("unknown decision reason " << static_cast<int>(reason));
+}
+
+void ValidateTerminationRule(const TerminationRule& rule) {
+  if (!(rule.risk_threshold > 0.0 && rule.risk_threshold < 1.0)) {
+    TACTEX_THROW("risk threshold must be in (0, 1), got " << rule.risk_threshold);
+  }
+  if (rule.max_actions < 1) TACTEX_THROW("max actions must be >= 1, got " << rule.max_actions);
+}
+
+Decision ApplyTerminationRule(const model::ObjectModel& object, const TerminationRule& rule,
+                              const belief::Belief& belief, int actions_taken,
+                              const Decision* last) {
+  Decision decision{.wrt = &object.goal(), .at = Aim(object, belief)};
+  if (actions_taken >= rule.max_actions - 1) {
+    decision.final_grasp = true;
+    decision.reason = DecisionReason::kActionLimit;
+    decision.message = "action limit";
+    return decision;
+  }
+  // Terminate only right after a goal WRT has been executed (the paper, III-C.1 step 4).
+  if (last == nullptr || last->wrt != &object.goal()) {
+    decision.reason = DecisionReason::kFirstTouch;
+    decision.message = "first touch";
+    return decision;
+  }
+  const double risk = Risk(belief, object);
+  decision.final_grasp = risk < rule.risk_threshold;
+  decision.reason = decision.final_grasp ? DecisionReason::kRiskBelowThreshold
+                                         : DecisionReason::kRiskAtOrAboveThreshold;
+  decision.message = RiskMessage(risk, rule.risk_threshold);
+  return decision;
+}
+
 OpenLoopPolicy::OpenLoopPolicy(const model::ObjectModel& object) : object_(object) {}
 
 Decision OpenLoopPolicy::Decide(const belief::Belief& belief, int /*actions_taken*/,
@@ -47,38 +90,19 @@ Decision OpenLoopPolicy::Decide(const belief::Belief& belief, int /*actions_take
   return {.wrt = &object_.goal(),
           .at = Aim(object_, belief),
           .final_grasp = true,
-          .reason = "open loop"};
+          .reason = DecisionReason::kOpenLoop,
+          .message = "open loop"};
 }
 
 RrgGoalPolicy::RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule)
     : object_(object), rule_(rule) {
-  if (!(rule.risk_threshold > 0.0 && rule.risk_threshold < 1.0)) {
-    TACTEX_THROW("risk threshold must be in (0, 1), got " << rule.risk_threshold);
-  }
-  if (rule.max_actions < 1) TACTEX_THROW("max actions must be >= 1, got " << rule.max_actions);
+  ValidateTerminationRule(rule_);
 }
 
 Decision RrgGoalPolicy::Decide(const belief::Belief& belief, int actions_taken,
                                const Decision* last) const {
-  const model::Wrt& goal = object_.goal();
-  const geometry::TablePose map = Aim(object_, belief);
-  if (actions_taken >= rule_.max_actions - 1) {
-    return {.wrt = &goal, .at = map, .final_grasp = true, .reason = "action limit"};
-  }
-  // Terminate only after a goal WRT has been executed (the paper, step 4).
-  if (last != nullptr && last->wrt == &goal) {
-    const double risk = RiskAt(belief, object_.goal_region, object_.symmetric, map);
-    if (risk < rule_.risk_threshold)
-      return {.wrt = &goal,
-              .at = map,
-              .final_grasp = true,
-              .reason = RiskReason(risk, rule_.risk_threshold)};
-    return {.wrt = &goal,
-            .at = map,
-            .final_grasp = false,
-            .reason = RiskReason(risk, rule_.risk_threshold)};
-  }
-  return {.wrt = &goal, .at = map, .final_grasp = false, .reason = "first touch"};
+  // RRG-Goal only ever executes the goal WRT: the rule's decision is the policy's.
+  return ApplyTerminationRule(object_, rule_, belief, actions_taken, last);
 }
 
 }  // namespace tactex::planning

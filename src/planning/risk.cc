@@ -4,6 +4,16 @@
 
 namespace tactex::planning {
 
+geometry::TablePose Aim(const model::ObjectModel& object, const geometry::TablePose& map) {
+  geometry::TablePose at = map;
+  if (object.symmetric) at.theta_rad = 0.0;
+  return at;
+}
+
+geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief) {
+  return Aim(object, belief.Map());
+}
+
 double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, bool symmetric,
               const geometry::TablePose& at) {
   const belief::PoseGrid& grid = belief.grid();
@@ -17,7 +27,7 @@ double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, boo
 }
 
 double Risk(const belief::Belief& belief, const model::ObjectModel& object) {
-  return RiskAt(belief, object.goal_region, object.symmetric, belief.Map());
+  return RiskAt(belief, object.goal_region, object.symmetric, Aim(object, belief));
 }
 
 }  // namespace tactex::planning

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 
 #include "tactex/common/error.h"
@@ -51,8 +53,10 @@ Belief BoxBelief(double sigma_x_m) {
   return Belief::FromGaussian({0, 0, 0}, sigma_x_m, 0.003, DegToRad(1), LongBox().grid);
 }
 
-RrgInfoPolicy InfoPolicy(int depth = 1) {
-  return RrgInfoPolicy(LongBox().object, *LongBox().filter, LongBox().compiled, {0.1, 10}, depth);
+RrgInfoPolicy InfoPolicy(int depth = 1, LeafValue leaf = LeafValue::kRisk,
+                         TerminationRule rule = {0.1, 10}) {
+  return RrgInfoPolicy(LongBox().object, *LongBox().filter, LongBox().compiled, rule, leaf, depth,
+                       world::Workspace{});
 }
 
 TEST(InfoPolicyTest, RrgInfoTouchesTheEndThenGraspsAndStopsOnlyAfterTheGrasp) {
@@ -66,7 +70,8 @@ TEST(InfoPolicyTest, RrgInfoTouchesTheEndThenGraspsAndStopsOnlyAfterTheGrasp) {
   EXPECT_EQ(first.at.x_m, wide.Map().x_m);
   EXPECT_EQ(report.best, first.wrt);
   EXPECT_EQ(report.candidates.size(), 3u);
-  EXPECT_NE(first.reason.find("lookahead d=1: end_touch"), std::string::npos) << first.reason;
+  EXPECT_EQ(first.reason, DecisionReason::kSearch);
+  EXPECT_NE(first.message.find("lookahead d=1: end_touch"), std::string::npos) << first.message;
 
   // The length is known now, but the last action was not the goal WRT: grasp first.
   const Belief narrow = BoxBelief(0.003);
@@ -74,20 +79,27 @@ TEST(InfoPolicyTest, RrgInfoTouchesTheEndThenGraspsAndStopsOnlyAfterTheGrasp) {
   const Decision second = policy.Decide(narrow, 1, &first);
   EXPECT_FALSE(second.final_grasp);
   EXPECT_EQ(second.wrt, &LongBox().object.goal());
+  EXPECT_EQ(second.reason, DecisionReason::kSearch) << second.message;
 
   const Decision done = policy.Decide(narrow, 2, &second, &report);
   EXPECT_TRUE(done.final_grasp);
   EXPECT_EQ(done.wrt, &LongBox().object.goal());
-  EXPECT_NE(done.reason.find("risk"), std::string::npos);
+  EXPECT_EQ(done.reason, DecisionReason::kRiskBelowThreshold);
+  EXPECT_EQ(done.message.rfind("risk ", 0), 0u) << done.message;
+  EXPECT_NE(done.message.find(" < 0.100"), std::string::npos) << done.message;
 }
 
 TEST(InfoPolicyTest, AfterAGoalWrtWithHighRiskItSearchesAgain) {
   const RrgInfoPolicy policy = InfoPolicy();
-  const Decision grasp{&LongBox().object.goal(), {0, 0, 0}, false, ""};
+  const Decision grasp{.wrt = &LongBox().object.goal()};
   const Decision next = policy.Decide(BoxBelief(0.05), 1, &grasp);
   EXPECT_FALSE(next.final_grasp);
   EXPECT_EQ(next.wrt->name, "end_touch");
-  EXPECT_EQ(next.reason.rfind("risk ", 0), 0u) << next.reason;
+  EXPECT_EQ(next.reason, DecisionReason::kSearch);
+  // The risk that did not end the episode, then the search's verdict.
+  EXPECT_EQ(next.message.rfind("risk ", 0), 0u) << next.message;
+  EXPECT_NE(next.message.find(" >= 0.100; lookahead d=1: end_touch"), std::string::npos)
+      << next.message;
 }
 
 TEST(InfoPolicyTest, RrgInfoGraspsAfterTheNinthActionWhateverTheRisk) {
@@ -96,7 +108,8 @@ TEST(InfoPolicyTest, RrgInfoGraspsAfterTheNinthActionWhateverTheRisk) {
   EXPECT_FALSE(policy.Decide(wide, 8, nullptr).final_grasp);
   const Decision last = policy.Decide(wide, 9, nullptr);
   EXPECT_TRUE(last.final_grasp);
-  EXPECT_EQ(last.reason, "action limit");
+  EXPECT_EQ(last.reason, DecisionReason::kActionLimit);
+  EXPECT_EQ(last.message, "action limit");
   EXPECT_EQ(last.wrt, &LongBox().object.goal());
 }
 
@@ -104,25 +117,52 @@ TEST(InfoPolicyTest, PoliciesSearchAsTheirStrategiesSay) {
   const RrgInfoPolicy deep = InfoPolicy(3);
   EXPECT_EQ(deep.strategy(), Strategy::kRrgInfo);
   EXPECT_EQ(deep.depth(), 3);
-  EXPECT_EQ(deep.search().config().leaf, LeafValue::kRisk);
-  EXPECT_EQ(deep.search().config().risk_threshold, 0.1);
-  const RrgInfoEntropyPolicy entropy(LongBox().object, *LongBox().filter, LongBox().compiled,
-                                     {0.2, 10});
+  EXPECT_EQ(deep.search().objective().depth, 3);
+  EXPECT_EQ(deep.search().objective().leaf, LeafValue::kRisk);
+  EXPECT_EQ(deep.search().objective().risk_threshold, 0.1);
+  const RrgInfoPolicy entropy = InfoPolicy(1, LeafValue::kEntropy, {0.2, 10});
   EXPECT_EQ(entropy.strategy(), Strategy::kRrgInfoEntropy);
-  EXPECT_EQ(entropy.search().config().depth, 1);
-  EXPECT_EQ(entropy.search().config().leaf, LeafValue::kEntropy);
-  EXPECT_EQ(entropy.search().config().risk_threshold, 0.2);
+  EXPECT_EQ(entropy.search().objective().depth, 1);
+  EXPECT_EQ(entropy.search().objective().leaf, LeafValue::kEntropy);
+  EXPECT_EQ(entropy.search().objective().risk_threshold, 0.2);
   const Decision decision = entropy.Decide(BoxBelief(0.05), 0, nullptr);
   EXPECT_NE(decision.wrt, nullptr);
   EXPECT_FALSE(decision.final_grasp);
 }
 
 TEST(InfoPolicyTest, BadRulesAndDepthsAreRejected) {
-  const Box& box = LongBox();
-  EXPECT_THROW(RrgInfoPolicy(box.object, *box.filter, box.compiled, {0.0, 10}, 1), Error);
-  EXPECT_THROW(RrgInfoPolicy(box.object, *box.filter, box.compiled, {0.1, 0}, 1), Error);
-  EXPECT_THROW(RrgInfoPolicy(box.object, *box.filter, box.compiled, {0.1, 10}, 0), Error);
-  EXPECT_THROW(RrgInfoEntropyPolicy(box.object, *box.filter, box.compiled, {1.0, 10}), Error);
+  EXPECT_THROW(InfoPolicy(1, LeafValue::kRisk, {0.0, 10}), Error);
+  EXPECT_THROW(InfoPolicy(1, LeafValue::kRisk, {0.1, 0}), Error);
+  EXPECT_THROW(InfoPolicy(0), Error);
+  EXPECT_THROW(InfoPolicy(1, LeafValue::kEntropy, {1.0, 10}), Error);
+}
+
+// RRG-Info once aimed a rotationally symmetric object at the MAP's θ while RRG-Goal and
+// open-loop aimed it at θ = 0, so the strategies did not execute the same WRTs.
+TEST(InfoPolicyTest, EveryStrategyAimsASymmetricObjectAtTheSameTheta) {
+  model::ObjectModel symmetric = LongBox().object;
+  symmetric.symmetric = true;
+  const Belief belief =
+      Belief::FromGaussian({0.01, 0.0, DegToRad(40)}, 0.05, 0.003, DegToRad(1), LongBox().grid);
+  ASSERT_GT(std::abs(belief.Map().theta_rad), DegToRad(20));
+  const TerminationRule rule{0.1, 10};
+  const OpenLoopPolicy open_loop(symmetric);
+  const RrgGoalPolicy goal(symmetric, rule);
+  const RrgInfoPolicy info(symmetric, *LongBox().filter, LongBox().compiled, rule,
+                           LeafValue::kRisk, 2, world::Workspace{});
+  const RrgInfoPolicy entropy(symmetric, *LongBox().filter, LongBox().compiled, rule,
+                              LeafValue::kEntropy, 1, world::Workspace{});
+  const Decision after_goal{.wrt = &symmetric.goal()};
+  for (const Policy* policy : std::initializer_list<const Policy*>{&open_loop, &goal, &info,
+                                                                    &entropy}) {
+    for (const Decision* last : {static_cast<const Decision*>(nullptr), &after_goal}) {
+      const Decision decision = policy->Decide(belief, 1, last);
+      const std::string_view name = StrategyName(policy->strategy());
+      EXPECT_EQ(decision.at.theta_rad, 0.0) << name << ": " << decision.message;
+      EXPECT_EQ(decision.at.x_m, belief.Map().x_m) << name;
+      EXPECT_EQ(decision.at.y_m, belief.Map().y_m) << name;
+    }
+  }
 }
 
 TEST(InfoPolicyTest, TheCompiledConfigFollowsThePriorAndTheFilter) {

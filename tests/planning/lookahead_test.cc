@@ -54,9 +54,16 @@ Belief BoxBelief(double sigma_x_m, double sigma_y_m = 0.003, double sigma_theta_
   return Belief::FromGaussian({0, 0, 0}, sigma_x_m, sigma_y_m, sigma_theta_rad, LongBox().grid);
 }
 
-SearchResult SearchBox(const Belief& belief, LookaheadConfig config = {}) {
-  const LookaheadSearch search(LongBox().object, BoxFilter(), LongBox().compiled, config);
-  return search.Search(belief);
+// The default workspace: the simulator's arm (world::MujocoWorldOptions).
+LookaheadSearch BoxSearch(LookaheadObjective objective = {}, LookaheadConfig config = {},
+                          const world::Workspace& workspace = {}) {
+  return LookaheadSearch(LongBox().object, BoxFilter(), LongBox().compiled, objective, workspace,
+                         config);
+}
+
+SearchResult SearchBox(const Belief& belief, LookaheadObjective objective = {},
+                       LookaheadConfig config = {}, const world::Workspace& workspace = {}) {
+  return BoxSearch(objective, config, workspace).Search(belief);
 }
 
 const CandidateValue& Candidate(const SearchResult& result, const std::string& name) {
@@ -97,8 +104,8 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
   compiled_config.transition = true;  // the filter always applies the transition model
   LookaheadConfig filter_config;
   filter_config.update = BeliefUpdate::kFilter;
-  const LookaheadSearch compiled(box.object, BoxFilter(), box.compiled, compiled_config);
-  const LookaheadSearch exact(box.object, BoxFilter(), box.compiled, filter_config);
+  const LookaheadSearch compiled = BoxSearch({}, compiled_config);
+  const LookaheadSearch exact = BoxSearch({}, filter_config);
   int compared = 0;
   for (const char* name : {"grasp", "end_touch"}) {
     const model::Wrt& wrt = box.object.FindWrt(name);
@@ -125,7 +132,7 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
 
 TEST(LookaheadTest, ClusterProbabilitiesAreTheBeliefsMassOverTheNominalObservations) {
   const Box& box = LongBox();
-  const LookaheadSearch search(box.object, BoxFilter(), box.compiled);
+  const LookaheadSearch search = BoxSearch();
   const Belief wide = BoxBelief(0.05, 0.05, DegToRad(30));
   for (const model::Wrt& wrt : box.object.wrts) {
     const std::vector<double> p = search.ClusterProbabilities(wide, wrt);
@@ -139,13 +146,13 @@ TEST(LookaheadTest, ClusterProbabilitiesAreTheBeliefsMassOverTheNominalObservati
 TEST(LookaheadTest, SearchIsDeterministicForAnyThreadCount) {
   const Belief belief = BoxBelief(0.03, 0.01, DegToRad(10));
   LookaheadConfig one;
-  one.depth = 2;
   one.num_threads = 1;
   LookaheadConfig two = one;
   two.num_threads = 2;
-  const SearchResult a = SearchBox(belief, two);
-  const SearchResult b = SearchBox(belief, two);
-  const SearchResult c = SearchBox(belief, one);
+  const LookaheadObjective depth2{.depth = 2};
+  const SearchResult a = SearchBox(belief, depth2, two);
+  const SearchResult b = SearchBox(belief, depth2, two);
+  const SearchResult c = SearchBox(belief, depth2, one);
   for (const SearchResult* other : {&b, &c}) {
     EXPECT_EQ(a.best, other->best);
     EXPECT_EQ(a.best_value, other->best_value);
@@ -162,10 +169,8 @@ TEST(LookaheadTest, SearchIsDeterministicForAnyThreadCount) {
 
 TEST(LookaheadTest, DeeperSearchAddsALayerOfActions) {
   const Belief belief = BoxBelief(0.05);
-  LookaheadConfig config;
-  const SearchResult depth1 = SearchBox(belief, config);
-  config.depth = 2;
-  const SearchResult depth2 = SearchBox(belief, config);
+  const SearchResult depth1 = SearchBox(belief, {.depth = 1});
+  const SearchResult depth2 = SearchBox(belief, {.depth = 2});
   EXPECT_GT(depth2.nodes_expanded, depth1.nodes_expanded);
   EXPECT_GT(depth2.belief_updates, depth1.belief_updates);
   // After the end touch, the grasp ends the episode: end touch then grasp costs about 1.
@@ -176,9 +181,9 @@ TEST(LookaheadTest, DeeperSearchAddsALayerOfActions) {
 }
 
 TEST(LookaheadTest, WrtsOutsideTheWorkspaceAreNotCandidates) {
-  LookaheadConfig config;
-  config.workspace.reach_radius_m = 0.05;
-  const SearchResult result = SearchBox(BoxBelief(0.05), config);
+  world::Workspace workspace;
+  workspace.reach_radius_m = 0.05;
+  const SearchResult result = SearchBox(BoxBelief(0.05), {}, {}, workspace);
   EXPECT_EQ(result.best, nullptr);
   for (const CandidateValue& candidate : result.candidates) {
     EXPECT_FALSE(candidate.feasible);
@@ -186,15 +191,15 @@ TEST(LookaheadTest, WrtsOutsideTheWorkspaceAreNotCandidates) {
     EXPECT_TRUE(std::isinf(candidate.value));
   }
   // Only the end touch out of reach: the others are still compared.
-  config.workspace = {};
-  config.workspace.max_approach_angle_rad = DegToRad(170);
-  const SearchResult all = SearchBox(BoxBelief(0.05), config);
+  workspace = {};
+  workspace.max_approach_angle_rad = DegToRad(170);
+  const SearchResult all = SearchBox(BoxBelief(0.05), {}, {}, workspace);
   EXPECT_NE(all.best, nullptr);
 }
 
 TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
   const Box& box = LongBox();
-  const LookaheadSearch search(box.object, BoxFilter(), box.compiled);
+  const LookaheadSearch search = BoxSearch();
   for (const Belief& belief :
        {BoxBelief(0.05), BoxBelief(0.01, 0.02, DegToRad(8)), BoxBelief(0.05, 0.05, DegToRad(30)),
         Belief::FromGaussian({0.013, -0.021, 0.37}, 0.02, 0.015, 0.1, box.grid)}) {
@@ -202,16 +207,41 @@ TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
   }
 }
 
+// The search must compare WRTs where the policy will execute them (Aim): for a symmetric
+// object at θ = 0, not at the MAP's θ, or it may choose a WRT that the arm cannot reach there.
+TEST(LookaheadTest, ASymmetricObjectsWrtsAreComparedWhereThePolicyAimsThem) {
+  model::ObjectModel symmetric = LongBox().object;
+  symmetric.symmetric = true;
+  // A short arm: at θ = 0 the sweep's far end (y = +0.20) is out of reach, at the MAP's θ
+  // (~83°) the end touch (0.145 m along the box's x, now toward +y) is.
+  world::Workspace workspace;
+  workspace.reach_radius_m = 0.72;
+  const LookaheadSearch search(symmetric, BoxFilter(), LongBox().compiled, {}, workspace);
+  const Belief belief =
+      Belief::FromGaussian({0.0, 0.0, DegToRad(80)}, 0.05, 0.003, DegToRad(1), LongBox().grid);
+  const geometry::TablePose at = Aim(symmetric, belief);
+  ASSERT_EQ(at.theta_rad, 0.0);
+  const SearchResult result = search.Search(belief);
+  bool aim_and_map_differ = false;
+  for (size_t j = 0; j < symmetric.wrts.size(); ++j) {
+    const model::Wrt& wrt = symmetric.wrts[j];
+    const bool at_aim = !workspace.CheckPath(wrt.Instantiate(at)).has_value();
+    const bool at_map = !workspace.CheckPath(wrt.Instantiate(belief.Map())).has_value();
+    EXPECT_EQ(result.candidates[j].feasible, at_aim) << wrt.name;
+    aim_and_map_differ |= at_aim != at_map;
+  }
+  EXPECT_TRUE(aim_and_map_differ) << "the case must tell the aim from the MAP";
+  EXPECT_EQ(search.Risk(belief), Risk(belief, symmetric));
+}
+
 TEST(LookaheadTest, BadConfigsAreRejected) {
+  EXPECT_THROW(ValidateLookaheadObjective({.depth = 0}), Error);
+  EXPECT_THROW(ValidateLookaheadObjective({.risk_threshold = 1.0}), Error);
+  EXPECT_THROW(SearchBox(BoxBelief(0.05), {.depth = 0}), Error);
   LookaheadConfig config;
-  config.depth = 0;
-  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
-  config = {};
-  config.risk_threshold = 1.0;
-  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
-  config = {};
   config.num_threads = 0;
-  EXPECT_THROW(SearchBox(BoxBelief(0.05), config), Error);
+  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
+  EXPECT_THROW(SearchBox(BoxBelief(0.05), {}, config), Error);
 }
 
 // A model built to separate the two leaf values: the goal WRT is a perfect sensor of y
@@ -271,10 +301,10 @@ TEST(LookaheadTest, EntropyLeavesAndRiskLeavesChooseDifferentlyWhenTheyDisagree)
   const estimation::Filter filter(LongBox().hand, c.object, LongBox().sdf);
   const Belief belief = Belief::FromGaussian({0, 0, 0}, 0.04, 0.02, 0.01, c.grid);
   ASSERT_GT(Risk(belief, c.object), 0.5);
-  LookaheadConfig config;
-  const LookaheadSearch risk_search(c.object, filter, c.compiled, config);
-  config.leaf = LeafValue::kEntropy;
-  const LookaheadSearch entropy_search(c.object, filter, c.compiled, config);
+  const LookaheadSearch risk_search(c.object, filter, c.compiled, {.leaf = LeafValue::kRisk},
+                                    world::Workspace{});
+  const LookaheadSearch entropy_search(c.object, filter, c.compiled,
+                                       {.leaf = LeafValue::kEntropy}, world::Workspace{});
   const SearchResult by_risk = risk_search.Search(belief);
   const SearchResult by_entropy = entropy_search.Search(belief);
   ASSERT_NE(by_risk.best, nullptr);

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string_view>
+
 #include "tactex/common/error.h"
+#include "tactex/planning/risk.h"
 
 namespace tactex::planning {
 namespace {
@@ -32,6 +36,8 @@ TEST(PolicyTest, OpenLoopGraspsAtThePriorsMapAtOnce) {
   EXPECT_TRUE(decision.final_grasp);
   EXPECT_EQ(decision.wrt->name, "grasp");
   EXPECT_EQ(decision.at.x_m, belief.Map().x_m);
+  EXPECT_EQ(decision.reason, DecisionReason::kOpenLoop);
+  EXPECT_EQ(decision.message, "open loop");
 }
 
 TEST(PolicyTest, RrgGoalTouchesFirstThenGraspsOnlyOnceTheRiskIsLow) {
@@ -40,11 +46,19 @@ TEST(PolicyTest, RrgGoalTouchesFirstThenGraspsOnlyOnceTheRiskIsLow) {
   const belief::Belief wide = Peaked(0.05);
   const Decision first = policy.Decide(wide, 0, nullptr);
   EXPECT_FALSE(first.final_grasp);
+  EXPECT_EQ(first.reason, DecisionReason::kFirstTouch);
+  EXPECT_EQ(first.message, "first touch");
   const Decision again = policy.Decide(wide, 1, &first);
-  EXPECT_FALSE(again.final_grasp) << again.reason;
+  EXPECT_FALSE(again.final_grasp) << again.message;
+  EXPECT_EQ(again.reason, DecisionReason::kRiskAtOrAboveThreshold);
+  EXPECT_EQ(again.message.rfind("risk ", 0), 0u) << again.message;
+  EXPECT_NE(again.message.find(" >= 0.100"), std::string::npos) << again.message;
   const belief::Belief narrow = Peaked(0.001);
   const Decision done = policy.Decide(narrow, 2, &again);
-  EXPECT_TRUE(done.final_grasp) << done.reason;
+  EXPECT_TRUE(done.final_grasp) << done.message;
+  EXPECT_EQ(done.reason, DecisionReason::kRiskBelowThreshold);
+  EXPECT_EQ(done.message.rfind("risk ", 0), 0u) << done.message;
+  EXPECT_NE(done.message.find(" < 0.100"), std::string::npos) << done.message;
   EXPECT_EQ(done.at.x_m, narrow.Map().x_m);
 }
 
@@ -56,7 +70,55 @@ TEST(PolicyTest, RrgGoalGraspsAfterTheNinthActionWhateverTheRisk) {
   EXPECT_FALSE(policy.Decide(wide, 8, &previous).final_grasp);
   const Decision last = policy.Decide(wide, 9, &previous);
   EXPECT_TRUE(last.final_grasp);
-  EXPECT_EQ(last.reason, "action limit");
+  EXPECT_EQ(last.reason, DecisionReason::kActionLimit);
+  EXPECT_EQ(last.message, "action limit");
+}
+
+TEST(PolicyTest, TheRuleEndsOnlyRightAfterAGoalWrtOrAtTheActionLimit) {
+  model::ObjectModel object = Object();
+  model::Wrt touch;
+  touch.name = "touch";
+  object.wrts.push_back(touch);
+  const TerminationRule rule{0.1, 3};
+  const belief::Belief narrow = Peaked(0.001);
+  const Decision after_touch{.wrt = &object.wrts[1]};
+  const Decision after_goal{.wrt = &object.goal()};
+  // Low risk after an information WRT: the goal WRT first, not the final grasp.
+  const Decision not_yet = ApplyTerminationRule(object, rule, narrow, 1, &after_touch);
+  EXPECT_FALSE(not_yet.final_grasp);
+  EXPECT_EQ(not_yet.wrt, &object.goal());
+  EXPECT_EQ(not_yet.reason, DecisionReason::kFirstTouch);
+  EXPECT_TRUE(ApplyTerminationRule(object, rule, narrow, 1, &after_goal).final_grasp);
+  // max_actions − 1 actions taken: the final grasp whatever came before.
+  const Decision limit = ApplyTerminationRule(object, rule, Peaked(0.05), 2, &after_touch);
+  EXPECT_TRUE(limit.final_grasp);
+  EXPECT_EQ(limit.reason, DecisionReason::kActionLimit);
+}
+
+TEST(PolicyTest, DecisionReasonsHaveDistinctNames) {
+  std::set<std::string_view> names;
+  for (DecisionReason reason :
+       {DecisionReason::kOpenLoop, DecisionReason::kFirstTouch,
+        DecisionReason::kRiskBelowThreshold, DecisionReason::kRiskAtOrAboveThreshold,
+        DecisionReason::kActionLimit, DecisionReason::kSearch, DecisionReason::kNoFeasibleWrt}) {
+    names.insert(DecisionReasonName(reason));
+  }
+  EXPECT_EQ(names.size(), 7u);
+  EXPECT_EQ(DecisionReasonName(DecisionReason::kRiskBelowThreshold), "risk_below_threshold");
+}
+
+TEST(PolicyTest, ASymmetricObjectIsAimedAtThetaZeroAndOthersAtTheMap) {
+  model::ObjectModel object = Object();
+  const belief::Belief belief = Peaked(0.01);
+  ASSERT_NE(belief.Map().theta_rad, 0.0);
+  EXPECT_EQ(Aim(object, belief).theta_rad, belief.Map().theta_rad);
+  object.symmetric = true;
+  const geometry::TablePose at = Aim(object, belief);
+  EXPECT_EQ(at.x_m, belief.Map().x_m);
+  EXPECT_EQ(at.y_m, belief.Map().y_m);
+  EXPECT_EQ(at.theta_rad, 0.0);
+  EXPECT_EQ(Risk(belief, object),
+            RiskAt(belief, object.goal_region, object.symmetric, at));
 }
 
 TEST(PolicyTest, BadThresholdsAreRejected) {
@@ -64,6 +126,8 @@ TEST(PolicyTest, BadThresholdsAreRejected) {
   EXPECT_THROW(RrgGoalPolicy(object, {0.0, 10}), Error);
   EXPECT_THROW(RrgGoalPolicy(object, {1.0, 10}), Error);
   EXPECT_THROW(RrgGoalPolicy(object, {0.1, 0}), Error);
+  EXPECT_THROW(ValidateTerminationRule({0.1, 0}), Error);
+  EXPECT_THROW(ValidateTerminationRule({-0.1, 10}), Error);
 }
 
 TEST(PolicyTest, StrategyNamesRoundTrip) {

@@ -57,8 +57,9 @@ struct EpisodeConfig {
   belief::BeliefConfig belief;
   estimation::FilterConfig filter;
   world::MujocoWorldOptions world;
-  /// The search of RRG-Info and RRG-Info-Entropy; its depth, leaves, threshold and
-  /// workspace are set from the fields above (depth, strategy, target_success, world).
+  /// The search's tuning (RRG-Info and RRG-Info-Entropy). Its objective is not here but
+  /// above: depth (1 for RRG-Info-Entropy), leaves (strategy), δ (target_success); its
+  /// workspace is world.workspace.
   planning::LookaheadConfig lookahead;
 };
 
@@ -78,7 +79,8 @@ struct EpisodeStep {
   double entropy = 0.0;     ///< Nats, after the update.
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
-  std::string reason;    ///< Why the policy chose this action.
+  std::string reason;    ///< Why the policy chose this action (Decision::message).
+  planning::DecisionReason reason_kind = planning::DecisionReason::kFirstTouch;
   std::vector<planning::CandidateScore> candidates;  ///< The search's values (RRG-Info).
   int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
   double select_ms = 0.0;

@@ -18,20 +18,23 @@ CompiledModelConfig CompiledModelConfigFor(const std::array<double, 3>& prior_si
                                            const belief::BeliefConfig& belief,
                                            const estimation::FilterConfig& filter);
 
-/// RRG-Info (the paper, III-C.2 and V-A): chooses among the goal, information and
-/// re-orientation WRTs by depth-D lookahead search on the risk ρ0 (LookaheadSearch), and
-/// terminates as RrgGoalPolicy does: the final grasp is made when ρ0(b) < δ right after a
-/// goal WRT, or after max_actions − 1 actions whatever the risk.
+/// RRG-Info and RRG-Info-Entropy (the paper, III-C.2 and V-A): chooses among the goal,
+/// information and re-orientation WRTs by depth-D lookahead search (LookaheadSearch) whose
+/// leaves are worth the risk ρ0 (RRG-Info) or the belief's entropy H(b) in nats
+/// (RRG-Info-Entropy, the paper's [11], which searches depth 1), and terminates by the rule
+/// every policy shares (ApplyTerminationRule): the final grasp is made when ρ0(b) < δ right
+/// after a goal WRT, or after max_actions − 1 actions whatever the risk. Every WRT is aimed
+/// at Aim(object, b), where the search also parameterized it.
 ///
 /// Holds references to the object, filter and compiled model, which must outlive it.
 class RrgInfoPolicy final : public Policy {
  public:
-  /// The search uses `config` with its depth set to `depth`, its leaves to risk and its
-  /// threshold to rule.risk_threshold.
+  /// The search's objective is {depth, leaf, rule.risk_threshold}; `workspace` decides which
+  /// WRTs are feasible; `config` tunes the search.
   /// @throws tactex::Error for a bad rule, depth < 1, or as LookaheadSearch.
   RrgInfoPolicy(const model::ObjectModel& object, const estimation::Filter& filter,
-                const CompiledModel& compiled, TerminationRule rule, int depth,
-                LookaheadConfig config = {});
+                const CompiledModel& compiled, TerminationRule rule, LeafValue leaf, int depth,
+                const world::Workspace& workspace, LookaheadConfig config = {});
 
   Decision Decide(const belief::Belief& belief, int actions_taken,
                   const Decision* last) const override;
@@ -39,31 +42,10 @@ class RrgInfoPolicy final : public Policy {
   /// the decision needed no search: a termination).
   Decision Decide(const belief::Belief& belief, int actions_taken, const Decision* last,
                   SearchResult* report) const;
-  Strategy strategy() const override { return Strategy::kRrgInfo; }
-  int depth() const { return search_.config().depth; }
-  const LookaheadSearch& search() const { return search_; }
-
- private:
-  const model::ObjectModel& object_;
-  TerminationRule rule_;
-  LookaheadSearch search_;
-};
-
-/// RRG-Info-Entropy (the paper, V-A): RRG-Info with depth-1 lookahead whose leaves are
-/// worth the belief's entropy H(b) (nats) instead of its risk, as in the paper's [11]; the
-/// goal WRT's termination branch (U = ρ0 when ρ0 < δ) and the termination are RRG-Info's.
-class RrgInfoEntropyPolicy final : public Policy {
- public:
-  /// @throws tactex::Error for a bad rule, or as LookaheadSearch.
-  RrgInfoEntropyPolicy(const model::ObjectModel& object, const estimation::Filter& filter,
-                       const CompiledModel& compiled, TerminationRule rule,
-                       LookaheadConfig config = {});
-
-  Decision Decide(const belief::Belief& belief, int actions_taken,
-                  const Decision* last) const override;
-  Decision Decide(const belief::Belief& belief, int actions_taken, const Decision* last,
-                  SearchResult* report) const;
-  Strategy strategy() const override { return Strategy::kRrgInfoEntropy; }
+  /// kRrgInfo for risk leaves, kRrgInfoEntropy for entropy leaves.
+  Strategy strategy() const override;
+  int depth() const { return search_.objective().depth; }
+  LeafValue leaf() const { return search_.objective().leaf; }
   const LookaheadSearch& search() const { return search_; }
 
  private:

@@ -31,12 +31,21 @@ enum class BeliefUpdate {
   kFilter,
 };
 
-/// Parameters of the lookahead search (the paper, III-C.2 and IV-A.2).
-struct LookaheadConfig {
+/// What the search optimizes: the policy's, not the search's tuning (LookaheadConfig). The
+/// strategy fixes the depth and the leaves, the termination rule δ.
+struct LookaheadObjective {
   int depth = 1;  ///< D ≥ 1: the tree has D layers of actions.
   LeafValue leaf = LeafValue::kRisk;
-  /// δ: U_n(b, τ*) = ρ0(b) when ρ0(b) < δ (the episode may end there).
+  /// δ: U_n(b, τ*) = ρ0(b) when ρ0(b) < δ (the episode may end there), in (0, 1).
   double risk_threshold = 0.1;
+};
+
+/// @throws tactex::Error naming the field when a parameter is out of range.
+void ValidateLookaheadObjective(const LookaheadObjective& objective);
+
+/// How the lookahead search computes its values (the paper, III-C.2 and IV-A.2): tuning
+/// that leaves the objective (LookaheadObjective) and the workspace to the caller.
+struct LookaheadConfig {
   BeliefUpdate update = BeliefUpdate::kCompiled;
   /// kCompiled only: whether goal and information WRTs move the belief through the
   /// transition model (bump mixture) before the likelihood, as the filter does. Off by
@@ -59,8 +68,6 @@ struct LookaheadConfig {
   bool exact_root_values = false;
   /// Threads over the root's branches (each branch's subtree runs on one thread).
   int num_threads = 2;
-  /// WRTs whose instantiated waypoints leave it are not candidates.
-  world::Workspace workspace;
   /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
   /// root clustering's); the rest were applied when compiling.
   ObservationReductionConfig reduction;
@@ -99,7 +106,8 @@ struct SearchResult {
 ///   V_0(b) = ρ0(b) (or H(b)),
 ///   V_n(b) = min_j Σ_o Pr(o | b, τ_j(ŵ(b))) U_n(SE(b, τ_j, o), τ_j),
 ///   U_n(b', τ) = ρ0(b') if τ = τ* and ρ0(b') < δ, else V_{n−1}(b') + c_τ,
-/// the actions at b being τ_j(ŵ(b)) for the WRTs feasible at ŵ(b) (Workspace::CheckPath).
+/// the actions at b being τ_j(ŵ(b)) for the WRTs feasible at ŵ(b) (Workspace::CheckPath),
+/// ŵ(b) = Aim(object, b) as the policies aim what they execute, and ρ0 measured there.
 /// Pr(o | b, τ(ŵ)) of a cluster is the belief mass of the cells whose nominal observation
 /// (looked up at their pose relative to ŵ) falls in it; only clusters kept by sub-sampling
 /// are branched on, the most likely of them until their summed probability exceeds
@@ -110,10 +118,12 @@ struct SearchResult {
 /// Immutable; Search may be called from several threads.
 class LookaheadSearch {
  public:
-  /// @throws tactex::Error when the config is invalid or the compiled model lacks one of
-  /// the object's WRTs.
+  /// WRTs whose waypoints at ŵ leave `workspace` are not candidates.
+  /// @throws tactex::Error when the objective or config is invalid or the compiled model
+  /// lacks one of the object's WRTs.
   LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
-                  const CompiledModel& compiled, LookaheadConfig config = {});
+                  const CompiledModel& compiled, LookaheadObjective objective,
+                  const world::Workspace& workspace, LookaheadConfig config = {});
 
   /// The value of every WRT at `belief` and the best one.
   SearchResult Search(const belief::Belief& belief) const;
@@ -129,6 +139,8 @@ class LookaheadSearch {
   /// ρ0 over the search's representation (equal to planning::Risk for the same belief).
   double Risk(const belief::Belief& belief) const;
 
+  const LookaheadObjective& objective() const { return objective_; }
+  const world::Workspace& workspace() const { return workspace_; }
   const LookaheadConfig& config() const { return config_; }
   const CompiledModel& compiled() const { return compiled_; }
 
@@ -154,6 +166,8 @@ class LookaheadSearch {
   const model::ObjectModel& object_;
   const estimation::Filter& filter_;
   const CompiledModel& compiled_;
+  LookaheadObjective objective_;
+  world::Workspace workspace_;
   LookaheadConfig config_;
   std::vector<const CompiledWrt*> compiled_wrts_;  ///< Parallel to object_.wrts.
   int goal_ = 0;                                   ///< Index of the goal WRT in object_.wrts.

@@ -8,6 +8,7 @@
 #include "tactex/belief/belief.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/object_model.h"
+#include "tactex/planning/risk.h"
 
 namespace tactex::planning {
 
@@ -27,24 +28,53 @@ struct CandidateScore {
   bool pruned = false;
 };
 
+/// Why a policy decided as it did (as Ceres's TerminationType beside Summary::message).
+enum class DecisionReason {
+  kOpenLoop,             ///< Open-loop: the final grasp at once.
+  kFirstTouch,           ///< No goal WRT has just been executed: the rule cannot end here.
+  kRiskBelowThreshold,   ///< Right after a goal WRT, ρ0(b) < δ: the final grasp.
+  kRiskAtOrAboveThreshold,  ///< Right after a goal WRT, ρ0(b) ≥ δ: not yet.
+  kActionLimit,          ///< max_actions − 1 actions taken: the final grasp whatever the risk.
+  kSearch,               ///< The lookahead search chose the WRT.
+  kNoFeasibleWrt,        ///< The search found no feasible WRT at ŵ(b): the goal WRT.
+};
+
+/// "open_loop", "first_touch", "risk_below_threshold", "risk_at_or_above_threshold",
+/// "action_limit", "search", "no_feasible_wrt" (the episode JSON's step "reason_kind").
+std::string_view DecisionReasonName(DecisionReason reason);
+
 /// What a policy decided for the current belief: execute `wrt` at `at` and update, or make
 /// the final grasp (the goal WRT at `at`, then lift).
 struct Decision {
   const model::Wrt* wrt = nullptr;
   geometry::TablePose at;
   bool final_grasp = false;
-  std::string reason;  ///< Why, in a few words ("risk 0.04 < 0.10", "action limit").
+  DecisionReason reason = DecisionReason::kFirstTouch;
+  /// `reason` in a few words ("risk 0.040 < 0.100", "action limit", the search's verdict).
+  std::string message;
   /// The search's values, in the object's WRT order; empty when no search was made.
   std::vector<CandidateScore> candidates;
   int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
 };
 
-/// When the episode must end, shared by every policy (the paper, section V): at most
-/// `max_actions` actions, the last of which is the final grasp.
+/// When the episode must end, shared by every policy that touches before it grasps (the
+/// paper, section III-C.1 step 4 and section V): at most `max_actions` actions, the last of
+/// which is the final grasp, and otherwise only right after a goal WRT when ρ0(b) < δ.
 struct TerminationRule {
-  double risk_threshold = 0.1;  ///< δ = 1 − target success.
-  int max_actions = 10;
+  double risk_threshold = 0.1;  ///< δ = 1 − target success, in (0, 1).
+  int max_actions = 10;         ///< ≥ 1.
 };
+
+/// @throws tactex::Error when δ is outside (0, 1) or max_actions < 1.
+void ValidateTerminationRule(const TerminationRule& rule);
+
+/// The rule applied to the belief after `actions_taken` actions (the last of which, if any,
+/// was `last`): the goal WRT at Aim(object, belief), as the final grasp when the rule ends
+/// the episode (kActionLimit, kRiskBelowThreshold), else not (kRiskAtOrAboveThreshold right
+/// after a goal WRT, kFirstTouch otherwise). ρ0 is planning::Risk, at that same aim.
+Decision ApplyTerminationRule(const model::ObjectModel& object, const TerminationRule& rule,
+                              const belief::Belief& belief, int actions_taken,
+                              const Decision* last);
 
 /// A decision procedure: given the belief after `actions_taken` actions (the last of which,
 /// if any, was `last`), chooses the next action. Policies keep no state between calls.
@@ -56,7 +86,7 @@ class Policy {
   virtual Strategy strategy() const = 0;
 };
 
-/// Open-loop: the goal WRT once, at the prior's MAP, as the final grasp.
+/// Open-loop: the goal WRT once, at the prior's MAP (Aim), as the final grasp.
 class OpenLoopPolicy final : public Policy {
  public:
   explicit OpenLoopPolicy(const model::ObjectModel& object);
@@ -72,11 +102,11 @@ class OpenLoopPolicy final : public Policy {
 /// and repeat until ρ0(b) < δ; then make the final grasp at the MAP. When the MAP has not
 /// moved since the last goal WRT, the final grasp is that same motion again (the paper does
 /// not re-execute it; the simulator, which let go, must) and is not counted as a new action.
-/// After max_actions − 1 actions the final grasp is made whatever the risk. A rotationally
-/// symmetric object is aimed at θ = 0, its designed orientation, since the MAP's θ is
-/// arbitrary there (and could turn the WRT out of the arm's reach).
+/// After max_actions − 1 actions the final grasp is made whatever the risk. Every decision
+/// is ApplyTerminationRule's, aimed as every policy aims (Aim).
 class RrgGoalPolicy final : public Policy {
  public:
+  /// @throws tactex::Error for a bad rule (ValidateTerminationRule).
   RrgGoalPolicy(const model::ObjectModel& object, TerminationRule rule);
   Decision Decide(const belief::Belief& belief, int actions_taken,
                   const Decision* last) const override;
