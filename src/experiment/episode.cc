@@ -35,13 +35,13 @@ std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
       return std::make_unique<planning::RrgGoalPolicy>(object, rule);
     // The search's WRTs must be reachable where the simulator's arm stands.
     case planning::Strategy::kRrgInfo:
-      return std::make_unique<planning::RrgInfoPolicy>(
-          object, filter, *compiled, rule, planning::LeafValue::kRisk, config.depth,
-          config.world.workspace, config.lookahead);
+      return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
+                                                       planning::LeafValue::kRisk, config.depth,
+                                                       config.world.workspace, config.lookahead);
     case planning::Strategy::kRrgInfoEntropy:
-      return std::make_unique<planning::RrgInfoPolicy>(
-          object, filter, *compiled, rule, planning::LeafValue::kEntropy, 1,
-          config.world.workspace, config.lookahead);
+      return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
+                                                       planning::LeafValue::kEntropy, 1,
+                                                       config.world.workspace, config.lookahead);
   }
   TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
 }

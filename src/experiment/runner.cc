@@ -290,10 +290,9 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
   if (trial.measure == TimingMeasure::kSelect) {
     const planning::CompiledModel& compiled = entry.runner->Compiled(config);
     const planning::LookaheadConfig& lookahead = config.lookahead;
-    const planning::RrgInfoPolicy policy(object, filter, compiled,
-                                         {1.0 - config.target_success, config.max_actions},
-                                         planning::LeafValue::kRisk, config.depth,
-                                         config.world.workspace, lookahead);
+    const planning::RrgInfoPolicy policy(
+        object, filter, compiled, {1.0 - config.target_success, config.max_actions},
+        planning::LeafValue::kRisk, config.depth, config.world.workspace, lookahead);
     planning::SearchResult search;
     const auto start = Clock::now();
     const planning::Decision decision = policy.Decide(prior, 0, nullptr, &search);

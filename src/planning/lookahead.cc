@@ -95,8 +95,7 @@ bool Finalize(const std::vector<int>& cells, const std::vector<double>& weights,
 void ValidateLookaheadObjective(const LookaheadObjective& o) {
   if (o.depth < 1) TACTEX_THROW("LookaheadObjective: depth must be >= 1, got " << o.depth);
   if (!(o.risk_threshold > 0.0 && o.risk_threshold < 1.0)) {
-    TACTEX_THROW("LookaheadObjective: risk_threshold must be in (0, 1), got "
-                 << o.risk_threshold);
+    TACTEX_THROW("LookaheadObjective: risk_threshold must be in (0, 1), got " << o.risk_threshold);
   }
 }
 

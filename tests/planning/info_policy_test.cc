@@ -148,13 +148,13 @@ TEST(InfoPolicyTest, EveryStrategyAimsASymmetricObjectAtTheSameTheta) {
   const TerminationRule rule{0.1, 10};
   const OpenLoopPolicy open_loop(symmetric);
   const RrgGoalPolicy goal(symmetric, rule);
-  const RrgInfoPolicy info(symmetric, *LongBox().filter, LongBox().compiled, rule,
-                           LeafValue::kRisk, 2, world::Workspace{});
+  const RrgInfoPolicy info(symmetric, *LongBox().filter, LongBox().compiled, rule, LeafValue::kRisk,
+                           2, world::Workspace{});
   const RrgInfoPolicy entropy(symmetric, *LongBox().filter, LongBox().compiled, rule,
                               LeafValue::kEntropy, 1, world::Workspace{});
   const Decision after_goal{.wrt = &symmetric.goal()};
-  for (const Policy* policy : std::initializer_list<const Policy*>{&open_loop, &goal, &info,
-                                                                    &entropy}) {
+  for (const Policy* policy :
+       std::initializer_list<const Policy*>{&open_loop, &goal, &info, &entropy}) {
     for (const Decision* last : {static_cast<const Decision*>(nullptr), &after_goal}) {
       const Decision decision = policy->Decide(belief, 1, last);
       const std::string_view name = StrategyName(policy->strategy());

@@ -303,8 +303,8 @@ TEST(LookaheadTest, EntropyLeavesAndRiskLeavesChooseDifferentlyWhenTheyDisagree)
   ASSERT_GT(Risk(belief, c.object), 0.5);
   const LookaheadSearch risk_search(c.object, filter, c.compiled, {.leaf = LeafValue::kRisk},
                                     world::Workspace{});
-  const LookaheadSearch entropy_search(c.object, filter, c.compiled,
-                                       {.leaf = LeafValue::kEntropy}, world::Workspace{});
+  const LookaheadSearch entropy_search(c.object, filter, c.compiled, {.leaf = LeafValue::kEntropy},
+                                       world::Workspace{});
   const SearchResult by_risk = risk_search.Search(belief);
   const SearchResult by_entropy = entropy_search.Search(belief);
   ASSERT_NE(by_risk.best, nullptr);

@@ -98,9 +98,9 @@ TEST(PolicyTest, TheRuleEndsOnlyRightAfterAGoalWrtOrAtTheActionLimit) {
 TEST(PolicyTest, DecisionReasonsHaveDistinctNames) {
   std::set<std::string_view> names;
   for (DecisionReason reason :
-       {DecisionReason::kOpenLoop, DecisionReason::kFirstTouch,
-        DecisionReason::kRiskBelowThreshold, DecisionReason::kRiskAtOrAboveThreshold,
-        DecisionReason::kActionLimit, DecisionReason::kSearch, DecisionReason::kNoFeasibleWrt}) {
+       {DecisionReason::kOpenLoop, DecisionReason::kFirstTouch, DecisionReason::kRiskBelowThreshold,
+        DecisionReason::kRiskAtOrAboveThreshold, DecisionReason::kActionLimit,
+        DecisionReason::kSearch, DecisionReason::kNoFeasibleWrt}) {
     names.insert(DecisionReasonName(reason));
   }
   EXPECT_EQ(names.size(), 7u);
@@ -117,8 +117,7 @@ TEST(PolicyTest, ASymmetricObjectIsAimedAtThetaZeroAndOthersAtTheMap) {
   EXPECT_EQ(at.x_m, belief.Map().x_m);
   EXPECT_EQ(at.y_m, belief.Map().y_m);
   EXPECT_EQ(at.theta_rad, 0.0);
-  EXPECT_EQ(Risk(belief, object),
-            RiskAt(belief, object.goal_region, object.symmetric, at));
+  EXPECT_EQ(Risk(belief, object), RiskAt(belief, object.goal_region, object.symmetric, at));
 }
 
 TEST(PolicyTest, BadThresholdsAreRejected) {

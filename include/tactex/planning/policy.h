@@ -30,13 +30,13 @@ struct CandidateScore {
 
 /// Why a policy decided as it did (as Ceres's TerminationType beside Summary::message).
 enum class DecisionReason {
-  kOpenLoop,             ///< Open-loop: the final grasp at once.
-  kFirstTouch,           ///< No goal WRT has just been executed: the rule cannot end here.
-  kRiskBelowThreshold,   ///< Right after a goal WRT, ρ0(b) < δ: the final grasp.
+  kOpenLoop,                ///< Open-loop: the final grasp at once.
+  kFirstTouch,              ///< No goal WRT has just been executed: the rule cannot end here.
+  kRiskBelowThreshold,      ///< Right after a goal WRT, ρ0(b) < δ: the final grasp.
   kRiskAtOrAboveThreshold,  ///< Right after a goal WRT, ρ0(b) ≥ δ: not yet.
-  kActionLimit,          ///< max_actions − 1 actions taken: the final grasp whatever the risk.
-  kSearch,               ///< The lookahead search chose the WRT.
-  kNoFeasibleWrt,        ///< The search found no feasible WRT at ŵ(b): the goal WRT.
+  kActionLimit,             ///< max_actions − 1 actions taken: the final grasp whatever the risk.
+  kSearch,                  ///< The lookahead search chose the WRT.
+  kNoFeasibleWrt,           ///< The search found no feasible WRT at ŵ(b): the goal WRT.
 };
 
 /// "open_loop", "first_touch", "risk_below_threshold", "risk_at_or_above_threshold",
