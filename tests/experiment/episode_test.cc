@@ -88,6 +88,17 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   }
   EXPECT_TRUE(json["prior"].contains("mean"));
   EXPECT_TRUE(json["prior"].contains("sigma"));
+  // The reason is the policy's message, reason_kind its DecisionReason.
+  EXPECT_EQ(json["steps"][0]["reason"], "first touch");
+  EXPECT_EQ(json["steps"][0]["reason_kind"], "first_touch");
+  const nlohmann::json& last = json["steps"].back();
+  EXPECT_TRUE(last["final_grasp"].get<bool>());
+  if (last["reason_kind"] == "action_limit") {
+    EXPECT_EQ(last["reason"], "action limit");
+  } else {
+    EXPECT_EQ(last["reason_kind"], "risk_below_threshold");
+    EXPECT_EQ(last["reason"].get<std::string>().rfind("risk ", 0), 0u) << last["reason"];
+  }
 }
 
 TEST(EpisodeTest, BadConfigurationIsRejected) {
