@@ -62,13 +62,17 @@ struct EpisodeConfig {
   world::WorldKind world_kind = world::WorldKind::kMujoco;
   world::MujocoWorldOptions world;
   world::GeometricWorldOptions geometric_world = DefaultGeometricWorld();
-  /// The search of RRG-Info and RRG-Info-Entropy; its depth, leaves, threshold and
-  /// workspace are set from the fields above (depth, strategy, target_success, world).
+  /// The search's tuning (RRG-Info and RRG-Info-Entropy). Its objective is not here but
+  /// above: depth (1 for RRG-Info-Entropy), leaves (strategy), δ (target_success); its
+  /// workspace is the running world's (world.workspace, or geometric_world.workspace).
   planning::LookaheadConfig lookahead;
 
   /// The geometric world of an episode: GeometricWorldOptions' defaults, with the fingertip
   /// noise that MujocoWorld's sensors have (an episode's readings are never noise-free).
   static world::GeometricWorldOptions DefaultGeometricWorld();
+  /// Where the running world's arm reaches (world.workspace, or geometric_world.workspace):
+  /// the lookahead's WRTs must be reachable there.
+  const model::Workspace& workspace() const;
 };
 
 /// One action of an episode and the belief after it.
@@ -87,7 +91,8 @@ struct EpisodeStep {
   double entropy = 0.0;     ///< Nats, after the update.
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
-  std::string reason;    ///< Why the policy chose this action.
+  std::string reason;    ///< Why the policy chose this action (Decision::message).
+  planning::DecisionReason reason_kind = planning::DecisionReason::kFirstTouch;
   std::vector<planning::CandidateScore> candidates;  ///< The search's values (RRG-Info).
   int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
   double select_ms = 0.0;
