@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::belief {
@@ -49,6 +50,15 @@ PoseGrid::PoseGrid(const geometry::TablePose& centre, const std::array<int, kNum
   for (int a = 0; a < kNumAxes; ++a) cell_sizes_[a] = 2.0 * half_spans_[a] / counts_[a];
 }
 
+bool BeliefConfig::IsValid(std::string* error) const {
+  for (int a = 0; a < kNumAxes; ++a) {
+    if (!CheckAtLeast(counts[a], 1, "counts[" + std::to_string(a) + "]", error)) return false;
+  }
+  return CheckPositive(span_sigmas, "span_sigmas", error) &&
+         Require(support_threshold >= 0.0 && support_threshold < 1.0, "support_threshold",
+                 "in [0, 1)", support_threshold, error);
+}
+
 PoseGrid PoseGrid::ForPrior(const geometry::TablePose& mean, double sigma_x_m, double sigma_y_m,
                             double sigma_theta_rad, const BeliefConfig& config) {
   for (double sigma : {sigma_x_m, sigma_y_m, sigma_theta_rad}) {
@@ -57,9 +67,7 @@ PoseGrid PoseGrid::ForPrior(const geometry::TablePose& mean, double sigma_x_m, d
                    << sigma_x_m << ", " << sigma_y_m << ", " << sigma_theta_rad);
     }
   }
-  if (!std::isfinite(config.span_sigmas) || config.span_sigmas <= 0.0) {
-    TACTEX_THROW("BeliefConfig: span_sigmas must be finite and > 0, got " << config.span_sigmas);
-  }
+  ThrowIfInvalid(config, "BeliefConfig");
   return PoseGrid(mean, config.counts,
                   {config.span_sigmas * sigma_x_m, config.span_sigmas * sigma_y_m,
                    std::min(kPi, config.span_sigmas * sigma_theta_rad)});

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <utility>
 
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::estimation {
@@ -41,6 +42,13 @@ std::string Describe(const DroppedTerm& term, const model::HandModel& hand) {
   return out.str();
 }
 
+// Checked before the models are built, so that a bad field is named by its path in the
+// filter's config.
+FilterConfig Validated(FilterConfig config) {
+  ThrowIfInvalid(config, "FilterConfig");
+  return config;
+}
+
 }  // namespace
 
 std::string_view RecoveryName(Recovery recovery) {
@@ -55,20 +63,18 @@ std::string_view RecoveryName(Recovery recovery) {
   return "unknown";
 }
 
+bool FilterConfig::IsValid(std::string* error) const {
+  return CheckNested(observation, "observation", error) &&
+         CheckNested(transition, "transition", error) &&
+         CheckPositive(explain_sigmas, "explain_sigmas", error) &&
+         CheckNonNegative(support_threshold, "support_threshold", error);
+}
+
 Filter::Filter(const model::HandModel& hand, const model::ObjectModel& object,
                const geometry::SignedDistanceField& sdf, FilterConfig config)
-    : config_(config),
-      observation_model_(hand, object, sdf, config.observation),
-      transition_model_(object, config.transition) {
-  if (!(config.explain_sigmas > 0.0) || !std::isfinite(config.explain_sigmas)) {
-    TACTEX_THROW("FilterConfig: explain_sigmas must be finite and > 0, got "
-                 << config.explain_sigmas);
-  }
-  if (!(config.support_threshold >= 0.0) || !std::isfinite(config.support_threshold)) {
-    TACTEX_THROW("FilterConfig: support_threshold must be finite and >= 0, got "
-                 << config.support_threshold);
-  }
-}
+    : config_(Validated(std::move(config))),
+      observation_model_(hand, object, sdf, config_.observation),
+      transition_model_(object, config_.transition) {}
 
 belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& observation,
                                UpdateResult* result) const {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "estimation/parallel_for.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::estimation {
@@ -77,6 +78,24 @@ struct PoseFrame {
 };
 
 }  // namespace
+
+bool ObservationModelConfig::IsValid(std::string* error) const {
+  return CheckPositive(sigma_penetration_m, "sigma_penetration_m", error) &&
+         CheckNonNegative(arm_tail_m, "arm_tail_m", error) &&
+         CheckNonNegative(finger_tail_rad, "finger_tail_rad", error) &&
+         CheckNonNegative(finger_head_rad, "finger_head_rad", error) &&
+         CheckNonNegative(arm_metres_per_radian, "arm_metres_per_radian", error) &&
+         CheckPositive(path_spacing_m, "path_spacing_m", error) &&
+         CheckPositive(path_spacing_rad, "path_spacing_rad", error) &&
+         CheckNonNegative(penetration_sample_spacing_m, "penetration_sample_spacing_m", error) &&
+         CheckPositive(leaf_radius_m, "leaf_radius_m", error) &&
+         CheckNonNegative(penetration_tolerance_m, "penetration_tolerance_m", error) &&
+         CheckNonNegative(penetration_tolerance_fraction, "penetration_tolerance_fraction",
+                          error) &&
+         CheckNonNegative(bound_slack_voxels, "bound_slack_voxels", error) &&
+         CheckPositive(max_penetration_sigmas, "max_penetration_sigmas", error) &&
+         CheckAtLeast(num_threads, 1, "num_threads", error);
+}
 
 // The swept points of one motion (every checked configuration of its moving part, every
 // surface sample), in the world, under a binary tree of boxes. Node 0 is the root; an inner
@@ -214,34 +233,6 @@ std::vector<PathPoint> ResamplePath(const std::vector<HandConfiguration>& path, 
   return points;
 }
 
-void ValidateConfig(const ObservationModelConfig& c) {
-  const auto positive = [](double value, const char* name) {
-    if (!std::isfinite(value) || value <= 0.0) {
-      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and > 0, got " << value);
-    }
-  };
-  const auto non_negative = [](double value, const char* name) {
-    if (!std::isfinite(value) || value < 0.0) {
-      TACTEX_THROW("ObservationModelConfig: " << name << " must be finite and >= 0, got " << value);
-    }
-  };
-  positive(c.sigma_penetration_m, "sigma_penetration_m");
-  non_negative(c.arm_tail_m, "arm_tail_m");
-  non_negative(c.finger_tail_rad, "finger_tail_rad");
-  non_negative(c.finger_head_rad, "finger_head_rad");
-  non_negative(c.arm_metres_per_radian, "arm_metres_per_radian");
-  positive(c.path_spacing_m, "path_spacing_m");
-  positive(c.path_spacing_rad, "path_spacing_rad");
-  non_negative(c.penetration_sample_spacing_m, "penetration_sample_spacing_m");
-  positive(c.leaf_radius_m, "leaf_radius_m");
-  non_negative(c.penetration_tolerance_m, "penetration_tolerance_m");
-  non_negative(c.penetration_tolerance_fraction, "penetration_tolerance_fraction");
-  non_negative(c.bound_slack_voxels, "bound_slack_voxels");
-  positive(c.max_penetration_sigmas, "max_penetration_sigmas");
-  if (c.num_threads < 1) {
-    TACTEX_THROW("ObservationModelConfig: num_threads must be >= 1, got " << c.num_threads);
-  }
-}
 
 // The tree of PreparedPath over `points` (world) and the checked configuration of each:
 // a node's points are split at the middle of their box's longest side, so that a node holds
@@ -423,7 +414,7 @@ ObservationModel::ObservationModel(const model::HandModel& hand, const model::Ob
                                    const geometry::SignedDistanceField& sdf,
                                    ObservationModelConfig config)
     : hand_(hand), object_(object), sdf_(sdf), config_(config) {
-  ValidateConfig(config_);
+  ThrowIfInvalid(config_, "ObservationModelConfig");
   if (object.mesh.vertices.empty()) {
     TACTEX_THROW("ObservationModel: object '" << object.name << "' has an empty mesh");
   }

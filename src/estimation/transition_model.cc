@@ -7,6 +7,7 @@
 #include <numeric>
 #include <vector>
 
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::estimation {
@@ -234,48 +235,35 @@ TablePose ApplyBump(const TablePose& pose, const NetPush& push,
 
 }  // namespace
 
+bool TransitionModelConfig::IsValid(std::string* error) const {
+  const auto probability = [error](double value, const char* name) {
+    return Require(value >= 0.0 && value <= 1.0, name, "in [0, 1]", value, error);
+  };
+  const auto finite = [error](double value, const char* name) {
+    return Require(std::isfinite(value), name, "finite", value, error);
+  };
+  return probability(p_bump, "p_bump") && CheckNonNegative(sigma_stay_m, "sigma_stay_m", error) &&
+         CheckNonNegative(sigma_bump_m, "sigma_bump_m", error) &&
+         CheckPositive(metres_per_radian, "metres_per_radian", error) &&
+         finite(bump_m_per_unit_force, "bump_m_per_unit_force") &&
+         finite(bump_rad_per_unit_torque, "bump_rad_per_unit_torque") &&
+         CheckPositive(truncate_sigmas, "truncate_sigmas", error) &&
+         probability(reorient_failed_weight, "reorient_failed_weight") &&
+         probability(reorient_exact_weight, "reorient_exact_weight") &&
+         probability(reorient_partial_weight, "reorient_partial_weight") &&
+         Require(reorient_failed_weight + reorient_exact_weight + reorient_partial_weight > 0.0,
+                 "reorient_failed_weight + reorient_exact_weight + reorient_partial_weight",
+                 "> 0", reorient_failed_weight + reorient_exact_weight + reorient_partial_weight,
+                 error) &&
+         finite(reorient_partial_fraction, "reorient_partial_fraction") &&
+         CheckNonNegative(sigma_reorient_failed_m, "sigma_reorient_failed_m", error) &&
+         CheckNonNegative(sigma_reorient_exact_m, "sigma_reorient_exact_m", error) &&
+         CheckNonNegative(sigma_reorient_partial_m, "sigma_reorient_partial_m", error);
+}
+
 TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionModelConfig config)
     : center_of_mass_(object.center_of_mass), config_(config) {
-  const auto probability = [](double value, const char* name) {
-    if (!(value >= 0.0 && value <= 1.0)) {
-      TACTEX_THROW("TransitionModelConfig: " << name << " must be in [0, 1], got " << value);
-    }
-  };
-  const auto non_negative = [](double value, const char* name) {
-    if (!std::isfinite(value) || value < 0.0) {
-      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite and >= 0, got " << value);
-    }
-  };
-  const auto finite = [](double value, const char* name) {
-    if (!std::isfinite(value)) {
-      TACTEX_THROW("TransitionModelConfig: " << name << " must be finite, got " << value);
-    }
-  };
-  probability(config.p_bump, "p_bump");
-  non_negative(config.sigma_stay_m, "sigma_stay_m");
-  non_negative(config.sigma_bump_m, "sigma_bump_m");
-  finite(config.bump_m_per_unit_force, "bump_m_per_unit_force");
-  finite(config.bump_rad_per_unit_torque, "bump_rad_per_unit_torque");
-  probability(config.reorient_failed_weight, "reorient_failed_weight");
-  probability(config.reorient_exact_weight, "reorient_exact_weight");
-  probability(config.reorient_partial_weight, "reorient_partial_weight");
-  finite(config.reorient_partial_fraction, "reorient_partial_fraction");
-  non_negative(config.sigma_reorient_failed_m, "sigma_reorient_failed_m");
-  non_negative(config.sigma_reorient_exact_m, "sigma_reorient_exact_m");
-  non_negative(config.sigma_reorient_partial_m, "sigma_reorient_partial_m");
-  if (!(config.metres_per_radian > 0.0) || !std::isfinite(config.metres_per_radian)) {
-    TACTEX_THROW("TransitionModelConfig: metres_per_radian must be finite and > 0, got "
-                 << config.metres_per_radian);
-  }
-  if (!(config.truncate_sigmas > 0.0) || !std::isfinite(config.truncate_sigmas)) {
-    TACTEX_THROW("TransitionModelConfig: truncate_sigmas must be finite and > 0, got "
-                 << config.truncate_sigmas);
-  }
-  const double reorient_weights =
-      config.reorient_failed_weight + config.reorient_exact_weight + config.reorient_partial_weight;
-  if (reorient_weights <= 0.0) {
-    TACTEX_THROW("TransitionModelConfig: the re-orientation weights must not all be zero");
-  }
+  ThrowIfInvalid(config_, "TransitionModelConfig");
   if (!center_of_mass_.allFinite()) {
     TACTEX_THROW("TransitionModel: object '" << object.name << "' has a non-finite centre of mass");
   }

@@ -6,9 +6,13 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 #include "tactex/io/json.h"
 #include "tactex/planning/info_policy.h"
 #include "tactex/planning/risk.h"
@@ -92,6 +96,29 @@ Uncertainty Uncertainty::Parse(std::string_view text) {
   return {x_cm / 100.0, y_cm / 100.0, geometry::DegToRad(theta_deg)};
 }
 
+bool Uncertainty::IsValid(std::string* error) const {
+  const auto within = [error](double value, double min, double max, const char* name) {
+    std::ostringstream range;
+    range << "in [" << min << ", " << max << "]";
+    return Require(value >= min && value <= max, name, range.str(), value, error);
+  };
+  return within(sigma_x_m, kMinSigmaCm / 100.0, kMaxSigmaCm / 100.0, "sigma_x_m") &&
+         within(sigma_y_m, kMinSigmaCm / 100.0, kMaxSigmaCm / 100.0, "sigma_y_m") &&
+         within(sigma_theta_rad, geometry::DegToRad(kMinSigmaDeg),
+                geometry::DegToRad(kMaxSigmaDeg), "sigma_theta_rad");
+}
+
+bool EpisodeConfig::IsValid(std::string* error) const {
+  return Require(depth >= 1 && depth <= kMaxEpisodeDepth, "depth",
+                 "1 to " + std::to_string(kMaxEpisodeDepth), depth, error) &&
+         Require(target_success > 0.0 && target_success < 1.0, "target_success", "in (0, 1)",
+                 target_success, error) &&
+         Require(prior_mean.IsFinite(), "prior_mean", "finite", prior_mean.ToString(), error) &&
+         CheckAtLeast(max_actions, 1, "max_actions", error) &&
+         CheckNested(uncertainty, "uncertainty", error) && CheckNested(belief, "belief", error) &&
+         CheckNested(filter, "filter", error) && CheckNested(lookahead, "lookahead", error);
+}
+
 uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
   uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -105,13 +132,7 @@ EpisodeRunner::EpisodeRunner(const model::ObjectModel& object, const model::Hand
 
 EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const auto episode_start = Clock::now();
-  if (!(config.target_success > 0.0 && config.target_success < 1.0)) {
-    TACTEX_THROW("target success must be in (0, 1), got " << config.target_success);
-  }
-  if (config.depth < 1 || config.depth > kMaxEpisodeDepth) {
-    TACTEX_THROW("depth must be 1 to " << kMaxEpisodeDepth << ", got " << config.depth);
-  }
-  if (!config.prior_mean.IsFinite()) TACTEX_THROW("prior mean must be finite");
+  ThrowIfInvalid(config, "");
 
   EpisodeResult result;
   result.object = object_.name;
@@ -289,7 +310,8 @@ nlohmann::json ToJson(const EpisodeResult& result) {
             {"success", result.success},
             {"actions", result.actions}}},
           {"compile_ms", result.compile_ms},
-          {"wall_ms", result.wall_ms}};
+          {"wall_ms", result.wall_ms},
+          {"config", io::ConfigToJson(config, io::ConfigFields::kResults)}};
 }
 
 }  // namespace tactex::experiment

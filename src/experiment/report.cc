@@ -473,6 +473,8 @@ void AddManifestFields(const json& node, const std::string& prefix, int level,
                        std::vector<std::pair<std::string, std::string>>& fields) {
   for (const auto& [key, value] : node.items()) {
     const std::string name = prefix.empty() ? key : prefix + "." + key;
+    // The trials' base config is a hundred fields, none of which tells the folders apart.
+    if (level == 0 && key == "config") continue;
     if (value.is_primitive() && !value.is_null()) {
       fields.emplace_back(name, ScalarText(value));
     } else if (value.is_array() && std::all_of(value.begin(), value.end(), [](const json& v) {

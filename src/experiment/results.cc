@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 
 #ifndef TACTEX_VERSION
 #error "TACTEX_VERSION must be defined by the build (CMake's PROJECT_VERSION)"
@@ -119,6 +120,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
+  manifest.config = io::ConfigToJson(BaseTrialConfig(), io::ConfigFields::kResults);
   return manifest;
 }
 
@@ -133,6 +135,7 @@ nlohmann::json Manifest::ToJson() const {
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
+          {"config", config},
           {"version", {{"tactex", version}, {"results_format", results_format}}}};
 }
 
@@ -150,6 +153,7 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();
     m.shard_trials = json.at("shard_trials").get<int>();
+    m.config = json.value("config", nlohmann::json());
     m.version = json.at("version").at("tactex").get<std::string>();
     m.results_format = json.at("version").at("results_format").get<int>();
   } catch (const nlohmann::json::exception& e) {
@@ -160,6 +164,17 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
 
 std::optional<std::string> Manifest::Difference(const Manifest& other) const {
   if (ToJson() == other.ToJson()) return std::nullopt;
+  if (Describe(*this) == Describe(other) && config != other.config) {
+    if (config.is_null()) return std::string("it records no trial config (an older tactex wrote it)");
+    // The first field that differs, by its JSON pointer ("/filter/explain_sigmas").
+    const nlohmann::json patch = nlohmann::json::diff(config, other.config);
+    const std::string field = patch.empty() ? "" : patch[0].value("path", "");
+    const nlohmann::json::json_pointer pointer(field);
+    return "its trials ran with another config (config" + field + " is " +
+           (config.contains(pointer) ? config[pointer].dump() : "absent") + " there, " +
+           (other.config.contains(pointer) ? other.config[pointer].dump() : "absent") +
+           " in this run)";
+  }
   return "it was written for " + Describe(*this) + "; this run is " + Describe(other);
 }
 

@@ -52,7 +52,7 @@ bool NeedsCompiledModel(const Trial& trial) {
 
 // The prior of a timing trial: the one its uncertainty names, at the origin.
 EpisodeConfig TimingConfig(const Trial& trial) {
-  EpisodeConfig config;
+  EpisodeConfig config = BaseTrialConfig();
   config.strategy = planning::Strategy::kRrgInfo;
   config.depth = trial.depth.value_or(1);
   config.uncertainty = Uncertainty::Parse(trial.uncertainty.value_or("high"));

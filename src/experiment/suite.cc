@@ -196,11 +196,13 @@ std::string Trial::strategy_label() const {
   return Choice(*strategy, depth.value_or(1)).label;
 }
 
+EpisodeConfig BaseTrialConfig() { return EpisodeConfig{}; }
+
 EpisodeConfig Trial::EpisodeConfigFor() const {
   if (kind != TrialKind::kEpisode) {
     TACTEX_THROW("trial " << id << " is a " << TrialKindName(kind) << " trial, not an episode");
   }
-  EpisodeConfig config;
+  EpisodeConfig config = BaseTrialConfig();
   config.strategy = *strategy;
   config.depth = depth.value_or(1);
   config.uncertainty = Uncertainty::Parse(uncertainty.value_or("high"));

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::geometry {
@@ -63,13 +64,7 @@ struct Grid {
 };
 
 Grid MakeGrid(const TriangleMesh& mesh, const SdfOptions& options) {
-  if (!std::isfinite(options.resolution_m) || options.resolution_m <= 0.0) {
-    TACTEX_THROW("SdfOptions: resolution_m must be a finite number > 0, got "
-                 << options.resolution_m);
-  }
-  if (!std::isfinite(options.padding_m) || options.padding_m < 0.0) {
-    TACTEX_THROW("SdfOptions: padding_m must be a finite number >= 0, got " << options.padding_m);
-  }
+  ThrowIfInvalid(options, "SdfOptions");
   Grid grid;
   grid.resolution_m = options.resolution_m;
   grid.origin = mesh.min_corner() - Eigen::Vector3d::Constant(options.padding_m);
@@ -491,6 +486,11 @@ Eigen::Vector3d SignedDistanceField::max_corner() const {
   return origin_ + resolution_m_ * (dims_ - Eigen::Vector3i::Ones()).cast<double>();
 }
 
+bool SdfOptions::IsValid(std::string* error) const {
+  return CheckPositive(resolution_m, "resolution_m", error) &&
+         CheckNonNegative(padding_m, "padding_m", error);
+}
+
 uint64_t SignedDistanceField::CacheKey(const TriangleMesh& mesh, const SdfOptions& options) {
   Fnv1a hash;
   hash.AddValue(kCacheFormatVersion);
@@ -498,8 +498,9 @@ uint64_t SignedDistanceField::CacheKey(const TriangleMesh& mesh, const SdfOption
   hash.Add(mesh.vertices.data(), mesh.vertices.size() * sizeof(Eigen::Vector3d));
   hash.AddValue(static_cast<uint64_t>(mesh.triangles.size()));
   hash.Add(mesh.triangles.data(), mesh.triangles.size() * sizeof(Eigen::Vector3i));
-  hash.AddValue(options.resolution_m);
-  hash.AddValue(options.padding_m);
+  HashArchive options_hash;
+  options_hash.Accept(options);
+  hash.AddValue(options_hash.value());
   return hash.hash();
 }
 

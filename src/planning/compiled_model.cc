@@ -12,6 +12,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::planning {
@@ -19,57 +20,33 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Bump when the compile's output or the file layout changes.
-constexpr uint32_t kFormatVersion = 2;
+// Bump when the compile's output, the file layout or the key's meaning changes (3: the key
+// hashes every result field of the config through its visitor).
+constexpr uint32_t kFormatVersion = 3;
 constexpr char kMagic[8] = {'T', 'A', 'C', 'T', 'X', 'C', 'M', '1'};
 
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// FNV-1a, 64 bits.
-class Hasher {
- public:
-  void Bytes(const void* data, size_t size) {
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < size; ++i) {
-      hash_ ^= bytes[i];
-      hash_ *= 0x100000001b3ull;
-    }
-  }
-  void Double(double value) { Bytes(&value, sizeof(value)); }
-  void Int(int64_t value) { Bytes(&value, sizeof(value)); }
-  void String(const std::string& text) {
-    Int(static_cast<int64_t>(text.size()));
-    Bytes(text.data(), text.size());
-  }
-  void Vector(const Eigen::Vector3d& v) {
-    for (int i = 0; i < 3; ++i) Double(v[i]);
-  }
-  void Pose(const Eigen::Isometry3d& pose) {
-    for (int i = 0; i < 16; ++i) Double(pose.matrix().data()[i]);
-  }
-  uint64_t value() const { return hash_; }
+// What the compile simulates with: the config's world, with noise-free readings and swept
+// paths as `record_swept_paths` (the nominal observations need none; the no-contact
+// clusters' swept-path factor does). The key hashes this, not the config's own fields.
+world::GeometricWorldOptions NominalWorldOptions(const CompiledModelConfig& config,
+                                                 bool record_swept_paths) {
+  world::GeometricWorldOptions options = config.world;
+  options.record_swept_paths = record_swept_paths;
+  options.fingertip_location_noise_m = 0.0;
+  options.fingertip_normal_noise_rad = 0.0;
+  return options;
+}
 
- private:
-  uint64_t hash_ = 0xcbf29ce484222325ull;
-};
+void HashVector(const Eigen::Vector3d& v, HashArchive* h) {
+  for (int i = 0; i < 3; ++i) h->Double(v[i]);
+}
 
-void ValidateConfig(const CompiledModelConfig& config) {
-  for (int a = 0; a < 3; ++a) {
-    if (!(config.prior_sigma[a] > 0.0) || !std::isfinite(config.prior_sigma[a])) {
-      TACTEX_THROW("CompiledModelConfig: prior_sigma[" << a << "] must be finite and > 0, got "
-                                                       << config.prior_sigma[a]);
-    }
-  }
-  if (!(config.likelihood_step_nats > 0.0) || !std::isfinite(config.likelihood_step_nats)) {
-    TACTEX_THROW("CompiledModelConfig: likelihood_step_nats must be finite and > 0, got "
-                 << config.likelihood_step_nats);
-  }
-  if (config.num_threads < 1) {
-    TACTEX_THROW("CompiledModelConfig: num_threads must be >= 1, got " << config.num_threads);
-  }
-  ValidateReductionConfig(config.reduction);
+void HashPose(const Eigen::Isometry3d& pose, HashArchive* h) {
+  for (int i = 0; i < 16; ++i) h->Double(pose.matrix().data()[i]);
 }
 
 // ----- The cache file: little-endian binary, read back with bounds checks. -----
@@ -309,6 +286,18 @@ CompiledModel Deserialize(const std::vector<char>& data, uint64_t key) {
 
 }  // namespace
 
+bool CompiledModelConfig::IsValid(std::string* error) const {
+  for (int a = 0; a < 3; ++a) {
+    if (!CheckPositive(prior_sigma[a], "prior_sigma[" + std::to_string(a) + "]", error)) {
+      return false;
+    }
+  }
+  return CheckNested(belief, "belief", error) && CheckNested(reduction, "reduction", error) &&
+         CheckNested(observation, "observation", error) &&
+         CheckPositive(likelihood_step_nats, "likelihood_step_nats", error) &&
+         CheckAtLeast(num_threads, 1, "num_threads", error);
+}
+
 const CompiledWrt& CompiledModel::Find(const std::string& wrt_name) const {
   std::ostringstream names;
   for (const CompiledWrt& wrt : wrts) {
@@ -334,14 +323,14 @@ size_t CompiledModel::memory_bytes() const {
 uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel& object,
                           const geometry::SignedDistanceField& sdf,
                           const CompiledModelConfig& config) {
-  Hasher h;
+  HashArchive h;
   h.Int(kFormatVersion);
   h.String(object.name);
   h.Int(static_cast<int64_t>(geometry::SignedDistanceField::CacheKey(object.mesh, {})));
-  h.Vector(object.center_of_mass);
+  HashVector(object.center_of_mass, &h);
   h.Int(object.symmetric);
   // The SDF the nominal observations and likelihoods were computed with, node by node.
-  h.Vector(sdf.origin());
+  HashVector(sdf.origin(), &h);
   for (int i = 0; i < 3; ++i) h.Int(sdf.dims()[i]);
   h.Double(sdf.resolution_m());
   for (int k = 0; k < sdf.dims().z(); ++k) {
@@ -359,19 +348,19 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
     h.Double(wrt.preshape_flex_rad);
     h.Double(wrt.reorient_rad);
     h.Double(wrt.reorient_lift_m);
-    for (const Eigen::Isometry3d& waypoint : wrt.waypoints) h.Pose(waypoint);
+    for (const Eigen::Isometry3d& waypoint : wrt.waypoints) HashPose(waypoint, &h);
   }
   for (const model::SurfaceSample& sample : hand.surface_samples()) {
     h.Int(sample.link);
-    h.Vector(sample.point_in_link);
-    h.Vector(sample.normal_in_link);
+    HashVector(sample.point_in_link, &h);
+    HashVector(sample.normal_in_link, &h);
     h.Int(sample.sensor);
   }
   for (const model::SensorInfo& sensor : hand.sensors()) {
     h.String(sensor.name);
     h.Int(static_cast<int>(sensor.kind));
     h.Int(sensor.link);
-    h.Pose(sensor.site_in_link);
+    HashPose(sensor.site_in_link, &h);
     h.Double(sensor.sigma_location_m);
     h.Double(sensor.sigma_normal_rad);
   }
@@ -379,49 +368,13 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
     model::HandConfiguration probe;
     probe.spread_rad = 0.5 * flex;
     probe.flex_rad = {flex, 0.5 * flex, 0.25 * flex};
-    for (const Eigen::Isometry3d& pose : hand.LinkPoses(probe)) h.Pose(pose);
+    for (const Eigen::Isometry3d& pose : hand.LinkPoses(probe)) HashPose(pose, &h);
   }
-  for (double s : config.prior_sigma) h.Double(s);
-  for (int c : config.belief.counts) h.Int(c);
-  h.Double(config.belief.span_sigmas);
-  const world::GeometricWorldOptions& w = config.world;
-  h.Vector(w.start_position_m);
-  h.Double(w.transit_height_m);
-  h.Int(w.include_transit);
-  h.Int(w.table);
-  h.Int(static_cast<int>(w.arm_unsensed));
-  h.Double(w.contact_tolerance_m);
-  h.Double(w.simultaneous_contact_m);
-  h.Double(w.arm_resolution_m);
-  h.Double(w.finger_resolution_rad);
-  h.Double(w.min_step_m);
-  const ObservationReductionConfig& r = config.reduction;
-  h.Double(r.location_weight_per_m);
-  h.Double(r.normal_weight_per_rad);
-  h.Double(r.merge_distance);
-  h.Double(r.seed_radius_fraction);
-  h.Int(r.max_seeds_per_structure);
-  h.Double(r.prune_probability);
-  h.Double(r.intermediate_sigma_fraction);
-  h.Double(r.focused_sigma_cells);
-  h.Int(config.observation.inflate_for_cell_size);
-  h.Int(config.no_contact_swept_path);
-  if (config.no_contact_swept_path) {
-    const estimation::ObservationModelConfig& o = config.observation;
-    h.Double(o.sigma_penetration_m);
-    h.Double(o.arm_tail_m);
-    h.Double(o.finger_tail_rad);
-    h.Double(o.finger_head_rad);
-    h.Double(o.arm_metres_per_radian);
-    h.Double(o.path_spacing_m);
-    h.Double(o.path_spacing_rad);
-    h.Double(o.penetration_sample_spacing_m);
-    h.Double(o.max_penetration_sigmas);
-    h.Double(w.path_sample_spacing_m);
-    h.Double(w.path_sample_spacing_rad);
-    h.Double(w.finger_sample_spacing_rad);
-  }
-  h.Double(config.likelihood_step_nats);
+  // Every result field of the config, through its visitor (thread counts are left out); the
+  // world as the compile simulates with it.
+  CompiledModelConfig compiled = config;
+  compiled.world = NominalWorldOptions(config, /*record_swept_paths=*/false);
+  h.Accept(compiled);
   return h.value();
 }
 
@@ -429,7 +382,7 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
                            const geometry::SignedDistanceField& sdf,
                            const CompiledModelConfig& config) {
   const auto start = Clock::now();
-  ValidateConfig(config);
+  ThrowIfInvalid(config, "CompiledModelConfig");
   CompiledModel model;
   model.object = object.name;
   model.config = config;
@@ -440,13 +393,10 @@ CompiledModel CompileModel(const model::HandModel& hand, const model::ObjectMode
   model.relative_grid = RelativeGridFor(grid);
   const belief::PoseGrid& relative = model.relative_grid;
 
-  world::GeometricWorldOptions world_options = config.world;
-  world_options.record_swept_paths = false;
-  world_options.fingertip_location_noise_m = 0.0;
-  world_options.fingertip_normal_noise_rad = 0.0;
-  const world::GeometricSimulator simulator(hand, object, sdf, world_options);
-  world_options.record_swept_paths = true;
-  const world::GeometricSimulator path_simulator(hand, object, sdf, world_options);
+  const world::GeometricSimulator simulator(
+      hand, object, sdf, NominalWorldOptions(config, /*record_swept_paths=*/false));
+  const world::GeometricSimulator path_simulator(
+      hand, object, sdf, NominalWorldOptions(config, /*record_swept_paths=*/true));
   const std::array<double, 3> cells = {grid.cell_size(belief::Axis::kX),
                                        grid.cell_size(belief::Axis::kY),
                                        grid.cell_size(belief::Axis::kTheta)};
@@ -521,7 +471,7 @@ CompiledModel LoadOrCompileModel(const model::HandModel& hand, const model::Obje
                                  const CompiledModelConfig& config,
                                  const std::filesystem::path& cache_dir) {
   if (cache_dir.empty()) TACTEX_THROW("LoadOrCompileModel: the cache folder must not be empty");
-  ValidateConfig(config);
+  ThrowIfInvalid(config, "CompiledModelConfig");
   const auto start = Clock::now();
   const uint64_t key = CompiledModelKey(hand, object, sdf, config);
   const std::filesystem::path path = CompiledModelPath(cache_dir, object.name, key);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "estimation/parallel_for.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::planning {
@@ -65,25 +66,25 @@ double Informativeness(const NominalObservation& a, const NominalObservation& b,
   return std::exp(-exponent / 8.0);
 }
 
+bool DiagnosticsConfig::IsValid(std::string* error) const {
+  for (int a = 0; a < 3; ++a) {
+    if (!Require(counts[a] >= 1 && counts[a] % 2 == 1, "counts[" + std::to_string(a) + "]",
+                 "odd and >= 1", counts[a], error)) {
+      return false;
+    }
+  }
+  return Require(informative_below > 0.0 && informative_below <= 1.0, "informative_below",
+                 "in (0, 1]", informative_below, error) &&
+         CheckPositive(span_tolerances, "span_tolerances", error) &&
+         CheckAtLeast(num_threads, 1, "num_threads", error);
+}
+
 InformativenessReport DiagnoseInformativeness(const model::HandModel& hand,
                                               const model::ObjectModel& object,
                                               const geometry::SignedDistanceField& sdf,
                                               const DiagnosticsConfig& config) {
   const auto start = std::chrono::steady_clock::now();
-  for (int a = 0; a < 3; ++a) {
-    if (config.counts[a] < 1 || config.counts[a] % 2 == 0) {
-      TACTEX_THROW("DiagnosticsConfig: counts[" << a << "] must be odd and >= 1, got "
-                                                << config.counts[a]);
-    }
-  }
-  if (!(config.informative_below > 0.0 && config.informative_below <= 1.0)) {
-    TACTEX_THROW("DiagnosticsConfig: informative_below must be in (0, 1], got "
-                 << config.informative_below);
-  }
-  if (!(config.span_tolerances > 0.0) || !std::isfinite(config.span_tolerances)) {
-    TACTEX_THROW("DiagnosticsConfig: span_tolerances must be finite and > 0, got "
-                 << config.span_tolerances);
-  }
+  ThrowIfInvalid(config, "DiagnosticsConfig");
   const model::Wrt& goal = object.goal();
   const model::GoalRegion& region = object.goal_region;
 

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "estimation/parallel_for.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 #include "tactex/planning/nominal_observations.h"
 
@@ -91,32 +92,23 @@ bool Finalize(const std::vector<int>& cells, const std::vector<double>& weights,
 
 }  // namespace
 
-void ValidateLookaheadConfig(const LookaheadConfig& c) {
-  if (c.depth < 1) TACTEX_THROW("LookaheadConfig: depth must be >= 1, got " << c.depth);
-  if (!(c.risk_threshold > 0.0 && c.risk_threshold < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: risk_threshold must be in (0, 1), got " << c.risk_threshold);
-  }
-  if (c.root_clustering_min_depth < 1) {
-    TACTEX_THROW("LookaheadConfig: root_clustering_min_depth must be >= 1, got "
-                 << c.root_clustering_min_depth);
-  }
-  if (!(c.min_kept_mass >= 0.0 && c.min_kept_mass < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: min_kept_mass must be in [0, 1), got " << c.min_kept_mass);
-  }
-  if (!(c.support_threshold >= 0.0 && c.support_threshold < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: support_threshold must be in [0, 1), got "
-                 << c.support_threshold);
-  }
-  if (c.num_threads < 1) {
-    TACTEX_THROW("LookaheadConfig: num_threads must be >= 1, got " << c.num_threads);
-  }
-  ValidateReductionConfig(c.reduction);
+bool LookaheadConfig::IsValid(std::string* error) const {
+  return CheckAtLeast(depth, 1, "depth", error) &&
+         Require(risk_threshold > 0.0 && risk_threshold < 1.0, "risk_threshold", "in (0, 1)",
+                 risk_threshold, error) &&
+         CheckAtLeast(root_clustering_min_depth, 1, "root_clustering_min_depth", error) &&
+         Require(min_kept_mass >= 0.0 && min_kept_mass < 1.0, "min_kept_mass", "in [0, 1)",
+                 min_kept_mass, error) &&
+         Require(support_threshold >= 0.0 && support_threshold < 1.0, "support_threshold",
+                 "in [0, 1)", support_threshold, error) &&
+         CheckAtLeast(num_threads, 1, "num_threads", error) &&
+         CheckNested(reduction, "reduction", error);
 }
 
 LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
                                  const CompiledModel& compiled, LookaheadConfig config)
     : object_(object), filter_(filter), compiled_(compiled), config_(config) {
-  ValidateLookaheadConfig(config_);
+  ThrowIfInvalid(config_, "LookaheadConfig");
   if (object.wrts.empty()) TACTEX_THROW("object '" << object.name << "' has no WRTs");
   for (size_t j = 0; j < object.wrts.size(); ++j) {
     compiled_wrts_.push_back(&compiled.Find(object.wrts[j].name));

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::planning {
@@ -151,48 +152,25 @@ std::vector<std::vector<int>> CompleteLinkage(std::vector<float> d, int n, doubl
 
 }  // namespace
 
-void ValidateReductionConfig(const ObservationReductionConfig& c) {
-  const auto positive = [](double value, const char* name) {
-    if (!(value > 0.0) || !std::isfinite(value)) {
-      TACTEX_THROW("ObservationReductionConfig: " << name << " must be finite and > 0, got "
-                                                  << value);
-    }
+bool ObservationReductionConfig::IsValid(std::string* error) const {
+  const auto fraction = [error](double value, const char* name) {
+    return Require(value > 0.0 && value <= 1.0, name, "in (0, 1]", value, error);
   };
-  const auto fraction = [](double value, const char* name) {
-    if (!(value > 0.0 && value <= 1.0)) {
-      TACTEX_THROW("ObservationReductionConfig: " << name << " must be in (0, 1], got " << value);
-    }
-  };
-  positive(c.location_weight_per_m, "location_weight_per_m");
-  if (!(c.normal_weight_per_rad >= 0.0) || !std::isfinite(c.normal_weight_per_rad)) {
-    TACTEX_THROW("ObservationReductionConfig: normal_weight_per_rad must be finite and >= 0, got "
-                 << c.normal_weight_per_rad);
-  }
-  positive(c.merge_distance, "merge_distance");
-  fraction(c.seed_radius_fraction, "seed_radius_fraction");
-  if (c.max_seeds_per_structure < 1) {
-    TACTEX_THROW("ObservationReductionConfig: max_seeds_per_structure must be >= 1, got "
-                 << c.max_seeds_per_structure);
-  }
-  if (!(c.prune_probability >= 0.0 && c.prune_probability < 1.0)) {
-    TACTEX_THROW("ObservationReductionConfig: prune_probability must be in [0, 1), got "
-                 << c.prune_probability);
-  }
-  fraction(c.intermediate_sigma_fraction, "intermediate_sigma_fraction");
-  positive(c.focused_sigma_cells, "focused_sigma_cells");
-  if (!(c.posterior_std_ratio >= 1.0) || !std::isfinite(c.posterior_std_ratio)) {
-    TACTEX_THROW("ObservationReductionConfig: posterior_std_ratio must be finite and >= 1, got "
-                 << c.posterior_std_ratio);
-  }
-  fraction(c.root_clustering_mass, "root_clustering_mass");
-  if (c.max_root_clusters < 1) {
-    TACTEX_THROW("ObservationReductionConfig: max_root_clusters must be >= 1, got "
-                 << c.max_root_clusters);
-  }
-  fraction(c.branch_mass, "branch_mass");
-  if (c.max_branches < 1) {
-    TACTEX_THROW("ObservationReductionConfig: max_branches must be >= 1, got " << c.max_branches);
-  }
+  return CheckPositive(location_weight_per_m, "location_weight_per_m", error) &&
+         CheckNonNegative(normal_weight_per_rad, "normal_weight_per_rad", error) &&
+         CheckPositive(merge_distance, "merge_distance", error) &&
+         fraction(seed_radius_fraction, "seed_radius_fraction") &&
+         CheckAtLeast(max_seeds_per_structure, 1, "max_seeds_per_structure", error) &&
+         Require(prune_probability >= 0.0 && prune_probability < 1.0, "prune_probability",
+                 "in [0, 1)", prune_probability, error) &&
+         fraction(intermediate_sigma_fraction, "intermediate_sigma_fraction") &&
+         CheckPositive(focused_sigma_cells, "focused_sigma_cells", error) &&
+         Require(std::isfinite(posterior_std_ratio) && posterior_std_ratio >= 1.0,
+                 "posterior_std_ratio", "finite and >= 1", posterior_std_ratio, error) &&
+         fraction(root_clustering_mass, "root_clustering_mass") &&
+         CheckAtLeast(max_root_clusters, 1, "max_root_clusters", error) &&
+         fraction(branch_mass, "branch_mass") &&
+         CheckAtLeast(max_branches, 1, "max_branches", error);
 }
 
 double ObservationDistance(const NominalObservation& a, const NominalObservation& b,
@@ -209,7 +187,7 @@ int ClusterSet::num_kept() const {
 ClusterSet ClusterObservations(std::span<const NominalObservation> observations,
                                std::span<const double> weights,
                                const ObservationReductionConfig& config) {
-  ValidateReductionConfig(config);
+  ThrowIfInvalid(config, "ObservationReductionConfig");
   if (weights.size() != observations.size()) {
     TACTEX_THROW("ClusterObservations: " << weights.size() << " weights for " << observations.size()
                                          << " observations");

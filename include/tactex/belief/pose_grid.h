@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 
 namespace tactex::belief {
@@ -23,6 +24,16 @@ struct BeliefConfig {
   /// Cells at or below this probability carry no mass: the estimator skips them and
   /// Belief::Support leaves them out. 24025 cells of 1e-12 are 2.4e-8 of mass in all.
   double support_threshold = 1e-12;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(counts));
+    a->Visit(TACTEX_NVP(span_sigmas));
+    a->Visit(TACTEX_NVP(support_threshold));
+  }
+  /// Counts >= 1, span_sigmas finite and > 0, support_threshold in [0, 1); otherwise false,
+  /// with the first field that is not in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// (i, j, k): the cell's position along x, y and θ.

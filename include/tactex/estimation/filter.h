@@ -26,6 +26,18 @@ struct FilterConfig {
   /// Cells at or below this probability (after the transition) are not evaluated and get
   /// probability 0.
   double support_threshold = belief::BeliefConfig{}.support_threshold;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(observation));
+    a->Visit(TACTEX_NVP(transition));
+    a->Visit(TACTEX_NVP(explain_sigmas));
+    a->Visit(TACTEX_NVP(support_threshold));
+  }
+  /// Whether both models' configs are valid, explain_sigmas is finite and > 0 and
+  /// support_threshold finite and >= 0; otherwise false, with the first field that is not in
+  /// `error` ("observation.sigma_penetration_m must be finite and > 0, got -1").
+  bool IsValid(std::string* error) const;
 };
 
 /// How an update dealt with an observation that no cell explains.

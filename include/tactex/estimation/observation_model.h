@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "tactex/belief/pose_grid.h"
@@ -70,6 +71,30 @@ struct ObservationModelConfig {
   double max_penetration_sigmas = 6.0;
   /// Worker threads over cells. Each cell's value is the same for any count.
   int num_threads = 2;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(sigma_penetration_m));
+    a->Visit(TACTEX_NVP(inflate_for_cell_size));
+    a->Visit(TACTEX_NVP(arm_tail_m));
+    a->Visit(TACTEX_NVP(finger_tail_rad));
+    a->Visit(TACTEX_NVP(finger_head_rad));
+    a->Visit(TACTEX_NVP(arm_metres_per_radian));
+    a->Visit(TACTEX_NVP(path_spacing_m));
+    a->Visit(TACTEX_NVP(path_spacing_rad));
+    a->Visit(TACTEX_NVP(penetration_sample_spacing_m));
+    a->Visit(TACTEX_NVP(leaf_radius_m));
+    a->Visit(TACTEX_NVP(penetration_tolerance_m));
+    a->Visit(TACTEX_NVP(penetration_tolerance_fraction));
+    a->Visit(TACTEX_NVP(oriented_bounds));
+    a->Visit(TACTEX_NVP(bound_slack_voxels));
+    a->Visit(TACTEX_NVP(max_penetration_sigmas));
+    a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
+  }
+  /// Whether every field is in range (σ, spacings and radii finite and > 0, tails and
+  /// tolerances finite and >= 0, num_threads >= 1); otherwise false, with the first field
+  /// that is not and why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// What a factor of the likelihood stands for.

@@ -1,8 +1,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <string>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/object_model.h"
@@ -18,6 +21,18 @@ enum class ReorientPivot {
   /// The vertical through the centre of mass at each cell's own pose.
   kCellCenterOfMass,
 };
+
+}  // namespace tactex::estimation
+
+template <>
+struct tactex::EnumNames<tactex::estimation::ReorientPivot> {
+  static constexpr std::array<EnumEntry<estimation::ReorientPivot>, 2> kEntries = {{
+      {estimation::ReorientPivot::kParameterization, "parameterization"},
+      {estimation::ReorientPivot::kCellCenterOfMass, "cell-center-of-mass"},
+  }};
+};
+
+namespace tactex::estimation {
 
 /// Parameters of the transition model Pr(s' | s, a) (the paper, section IV-B), with the
 /// defaults docs/estimation.md justifies. Spreads are in the units of the paper's pose
@@ -55,6 +70,30 @@ struct TransitionModelConfig {
   /// covers both the old grid and where the modes send its mass (coarser cells), so that a
   /// turn larger than the grid's θ span does not push the mass off the grid.
   bool reorient_widens_grid = true;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(p_bump));
+    a->Visit(TACTEX_NVP(sigma_stay_m));
+    a->Visit(TACTEX_NVP(sigma_bump_m));
+    a->Visit(TACTEX_NVP(metres_per_radian));
+    a->Visit(TACTEX_NVP(bump_m_per_unit_force));
+    a->Visit(TACTEX_NVP(bump_rad_per_unit_torque));
+    a->Visit(TACTEX_NVP(truncate_sigmas));
+    a->Visit(TACTEX_NVP(reorient_failed_weight));
+    a->Visit(TACTEX_NVP(reorient_exact_weight));
+    a->Visit(TACTEX_NVP(reorient_partial_weight));
+    a->Visit(TACTEX_NVP(reorient_partial_fraction));
+    a->Visit(TACTEX_NVP(sigma_reorient_failed_m));
+    a->Visit(TACTEX_NVP(sigma_reorient_exact_m));
+    a->Visit(TACTEX_NVP(sigma_reorient_partial_m));
+    a->Visit(TACTEX_NVP(reorient_pivot));
+    a->Visit(TACTEX_NVP(reorient_widens_grid));
+  }
+  /// Whether every field is in range (probabilities in [0, 1] and not all re-orientation
+  /// weights zero, spreads finite and >= 0, metres_per_radian and truncate_sigmas finite
+  /// and > 0, gains finite); otherwise false, with the first field that is not in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// The outcome of one transition.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "tactex/belief/pose_grid.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/filter.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
@@ -18,7 +20,20 @@
 #include "tactex/planning/compiled_model.h"
 #include "tactex/planning/lookahead.h"
 #include "tactex/planning/policy.h"
+#include "tactex/planning/world_options_serialize.h"
 #include "tactex/world/mujoco_world.h"
+
+// Strategy's names in configs are StrategyName's (beside the enum once planning/policy.h is
+// free to change: another part of issue 12 reshapes the policies).
+template <>
+struct tactex::EnumNames<tactex::planning::Strategy> {
+  static constexpr std::array<EnumEntry<planning::Strategy>, 4> kEntries = {{
+      {planning::Strategy::kOpenLoop, "open-loop"},
+      {planning::Strategy::kRrgGoal, "rrg-goal"},
+      {planning::Strategy::kRrgInfo, "rrg-info"},
+      {planning::Strategy::kRrgInfoEntropy, "rrg-info-entropy"},
+  }};
+};
 
 namespace tactex::experiment {
 
@@ -39,6 +54,17 @@ struct Uncertainty {
   static constexpr double kMaxSigmaCm = 100.0;
   static constexpr double kMinSigmaDeg = 0.01;
   static constexpr double kMaxSigmaDeg = 180.0;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(sigma_x_m));
+    a->Visit(TACTEX_NVP(sigma_y_m));
+    a->Visit(TACTEX_NVP(sigma_theta_rad));
+  }
+  /// Whether each sigma is within the range Parse accepts (kMinSigmaCm … kMaxSigmaCm,
+  /// kMinSigmaDeg … kMaxSigmaDeg, in metres and radians here); otherwise false, with the
+  /// first that is not in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// The deepest lookahead an episode accepts (the paper's deepest; each layer costs ~10×).
@@ -60,6 +86,27 @@ struct EpisodeConfig {
   /// The search of RRG-Info and RRG-Info-Entropy; its depth, leaves, threshold and
   /// workspace are set from the fields above (depth, strategy, target_success, world).
   planning::LookaheadConfig lookahead;
+
+  /// Every field: the episode JSON's "config" and the results manifest's (io::ConfigToJson).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(strategy));
+    a->Visit(TACTEX_NVP(depth));
+    a->Visit(TACTEX_NVP(uncertainty));
+    a->Visit(TACTEX_NVP(prior_mean));
+    a->Visit(TACTEX_NVP(target_success));
+    a->Visit(TACTEX_NVP(seed));
+    a->Visit(TACTEX_NVP(max_actions));
+    a->Visit(TACTEX_NVP(belief));
+    a->Visit(TACTEX_NVP(filter));
+    a->Visit(TACTEX_NVP(world));  // Through planning/world_options_serialize.h, for now.
+    a->Visit(TACTEX_NVP(lookahead));
+  }
+  /// Whether the episode can run: depth 1 to kMaxEpisodeDepth, target_success in (0, 1), a
+  /// finite prior mean, max_actions >= 1 and valid nested configs (the world's options are
+  /// not checked here); otherwise false, with the first field that is not, by its path, in
+  /// `error` ("filter.observation.sigma_penetration_m must be finite and > 0, got -1").
+  bool IsValid(std::string* error) const;
 };
 
 /// One action of an episode and the belief after it.
@@ -137,8 +184,9 @@ geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
                                             bool* loaded_from_cache = nullptr);
 
 /// The episode JSON of DESIGN.md: object, strategy, depth, seed, target_success, true_pose,
-/// prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}; timings
-/// only in the steps' *_ms fields, compile_ms and wall_ms.
+/// prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}, and
+/// "config": the whole EpisodeConfig (io::ConfigToJson with ConfigFields::kResults, so
+/// without thread counts); timings only in the steps' *_ms fields, compile_ms and wall_ms.
 nlohmann::json ToJson(const EpisodeResult& result);
 
 /// A 64-bit seed derived from a seed and a stream tag (SplitMix64), so one episode seed

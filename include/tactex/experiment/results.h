@@ -45,6 +45,10 @@ struct Manifest {
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.
+  /// BaseTrialConfig() as io::ConfigToJson writes it with ConfigFields::kResults (no thread
+  /// counts, so that --jobs may change on --resume); null when the manifest has none (one
+  /// written before configs were recorded).
+  nlohmann::json config;
   std::string version = std::string(TactexVersion());
   int results_format = kResultsFormat;
 

@@ -11,6 +11,11 @@
 
 namespace tactex::experiment {
 
+/// The configuration every trial starts from: the library's defaults. An episode trial sets
+/// its strategy, depth, prior, target success and seed over it (Trial::EpisodeConfigFor), a
+/// timing trial its depth, prior and seed; the results manifest records it whole.
+EpisodeConfig BaseTrialConfig();
+
 /// What a trial does, and so which fields of its result line carry the outcome.
 enum class TrialKind {
   kEpisode,      ///< A whole episode (EpisodeRunner::Run): figures 4, 5 and 6.

@@ -3,7 +3,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
+
+#include "tactex/common/serialize.h"
 
 #include "tactex/geometry/mesh.h"
 
@@ -13,6 +16,15 @@ namespace tactex::geometry {
 struct SdfOptions {
   double resolution_m = 0.0025;  ///< Voxel edge length.
   double padding_m = 0.03;       ///< Margin added around the mesh's bounds on every side.
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(resolution_m));
+    a->Visit(TACTEX_NVP(padding_m));
+  }
+  /// Whether resolution_m is finite and > 0 and padding_m finite and >= 0; otherwise says
+  /// which is not in `error` ("resolution_m must be finite and > 0, got 0").
+  bool IsValid(std::string* error) const;
 };
 
 /// A signed distance field of a mesh on a regular grid in the mesh's frame: negative

@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "tactex/common/serialize.h"
+
 namespace tactex::geometry {
 
 /// A pose of an object resting on the table: position (x, y) in metres in the world frame
@@ -15,6 +17,13 @@ struct TablePose {
   double x_m = 0.0;
   double y_m = 0.0;
   double theta_rad = 0.0;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(x_m));
+    a->Visit(TACTEX_NVP(y_m));
+    a->Visit(TACTEX_NVP(theta_rad));
+  }
 
   /// The 3D pose object_in_world.
   Eigen::Isometry3d ToIsometry() const;

@@ -14,6 +14,7 @@
 #include "tactex/model/object_model.h"
 #include "tactex/planning/nominal_observations.h"
 #include "tactex/planning/observation_clusters.h"
+#include "tactex/planning/world_options_serialize.h"
 #include "tactex/world/geometric_world.h"
 
 namespace tactex::planning {
@@ -43,6 +44,24 @@ struct CompiledModelConfig {
   /// 254 steps at most; beyond that a relative pose is ruled out.
   double likelihood_step_nats = 0.25;
   int num_threads = 2;
+
+  /// Every field; CompiledModelKey hashes the result fields through it.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(prior_sigma));
+    a->Visit(TACTEX_NVP(belief));
+    a->Visit(TACTEX_NVP(world));  // Through planning/world_options_serialize.h, for now.
+    a->Visit(TACTEX_NVP(reduction));
+    a->Visit(TACTEX_NVP(observation));
+    a->Visit(TACTEX_NVP(no_contact_swept_path));
+    a->Visit(TACTEX_NVP(likelihood_step_nats));
+    a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
+  }
+  /// Whether prior_sigma is finite and > 0, the nested belief, reduction and observation
+  /// configs are valid, likelihood_step_nats finite and > 0 and num_threads >= 1; otherwise
+  /// false, with the first field that is not in `error` ("belief.span_sigmas must be ...").
+  /// The world's options are not checked here (GeometricSimulator checks what it uses).
+  bool IsValid(std::string* error) const;
 };
 
 /// One cluster of a compiled WRT: its statistics, its representative nominal observation and,
@@ -95,8 +114,9 @@ struct CompiledModel {
 };
 
 /// The compiled model's cache key: the tactex compile format's version, the object's mesh,
-/// SDF and WRTs, the hand's samples, sensors and kinematics, and every config field that
-/// changes the result (not num_threads).
+/// SDF and WRTs, the hand's samples, sensors and kinematics, and every result field of the
+/// config through its visitor (HashArchive: not the num_threads fields; the world's as the
+/// compile simulates with them, noise-free and without recording swept paths).
 uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel& object,
                           const geometry::SignedDistanceField& sdf,
                           const CompiledModelConfig& config);

@@ -9,6 +9,7 @@
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/planning/nominal_observations.h"
+#include "tactex/planning/world_options_serialize.h"
 #include "tactex/world/geometric_world.h"
 
 namespace tactex::planning {
@@ -27,6 +28,18 @@ struct DiagnosticsConfig {
   double informative_below = 0.99;
   world::GeometricWorldOptions world;
   int num_threads = 2;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(counts));
+    a->Visit(TACTEX_NVP(span_tolerances));
+    a->Visit(TACTEX_NVP(informative_below));
+    a->Visit(TACTEX_NVP(world));  // Through planning/world_options_serialize.h, for now.
+    a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
+  }
+  /// Counts odd and >= 1, informative_below in (0, 1], span_tolerances finite and > 0,
+  /// num_threads >= 1; otherwise false, with the first field that is not in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// I = ∫ sqrt(f_a(o) f_b(o)) do, the Bhattacharyya coefficient of the observation

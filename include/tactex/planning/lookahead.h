@@ -1,10 +1,12 @@
 #pragma once
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/filter.h"
 #include "tactex/model/object_model.h"
 #include "tactex/model/wrt.h"
@@ -30,6 +32,25 @@ enum class BeliefUpdate {
   /// swept paths): the exact estimator, the reference kCompiled is checked against.
   kFilter,
 };
+
+}  // namespace tactex::planning
+
+template <>
+struct tactex::EnumNames<tactex::planning::LeafValue> {
+  static constexpr std::array<EnumEntry<planning::LeafValue>, 2> kEntries = {{
+      {planning::LeafValue::kRisk, "risk"},
+      {planning::LeafValue::kEntropy, "entropy"},
+  }};
+};
+template <>
+struct tactex::EnumNames<tactex::planning::BeliefUpdate> {
+  static constexpr std::array<EnumEntry<planning::BeliefUpdate>, 2> kEntries = {{
+      {planning::BeliefUpdate::kCompiled, "compiled"},
+      {planning::BeliefUpdate::kFilter, "filter"},
+  }};
+};
+
+namespace tactex::planning {
 
 /// Parameters of the lookahead search (the paper, III-C.2 and IV-A.2).
 struct LookaheadConfig {
@@ -64,10 +85,25 @@ struct LookaheadConfig {
   /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
   /// root clustering's); the rest were applied when compiling.
   ObservationReductionConfig reduction;
-};
 
-/// @throws tactex::Error naming the field when a parameter is out of range.
-void ValidateLookaheadConfig(const LookaheadConfig& config);
+  /// Every field but depth, leaf, risk_threshold and workspace, which the caller sets from
+  /// its own (EpisodeConfig's depth, strategy, target success and world).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(update));
+    a->Visit(TACTEX_NVP(transition));
+    a->Visit(TACTEX_NVP(root_clustering));
+    a->Visit(TACTEX_NVP(root_clustering_min_depth));
+    a->Visit(TACTEX_NVP(min_kept_mass));
+    a->Visit(TACTEX_NVP(support_threshold));
+    a->Visit(TACTEX_NVP(exact_root_values));
+    a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
+    a->Visit(TACTEX_NVP(reduction));
+  }
+  /// Whether every parameter is in range; otherwise false, with the first field that is not
+  /// and why in `error` ("reduction.max_branches must be >= 1, got 0").
+  bool IsValid(std::string* error) const;
+};
 
 /// The search's verdict on one WRT at the root.
 struct CandidateValue {

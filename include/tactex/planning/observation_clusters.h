@@ -2,9 +2,11 @@
 
 #include <array>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "tactex/belief/pose_grid.h"
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/planning/nominal_observations.h"
 
@@ -56,10 +58,27 @@ struct ObservationReductionConfig {
   double branch_mass = 0.5;
   /// ... but on at most this many.
   int max_branches = 12;
-};
 
-/// @throws tactex::Error naming the field when a parameter is out of range.
-void ValidateReductionConfig(const ObservationReductionConfig& config);
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(location_weight_per_m));
+    a->Visit(TACTEX_NVP(normal_weight_per_rad));
+    a->Visit(TACTEX_NVP(merge_distance));
+    a->Visit(TACTEX_NVP(seed_radius_fraction));
+    a->Visit(TACTEX_NVP(max_seeds_per_structure));
+    a->Visit(TACTEX_NVP(prune_probability));
+    a->Visit(TACTEX_NVP(intermediate_sigma_fraction));
+    a->Visit(TACTEX_NVP(focused_sigma_cells));
+    a->Visit(TACTEX_NVP(posterior_std_ratio));
+    a->Visit(TACTEX_NVP(root_clustering_mass));
+    a->Visit(TACTEX_NVP(max_root_clusters));
+    a->Visit(TACTEX_NVP(branch_mass));
+    a->Visit(TACTEX_NVP(max_branches));
+  }
+  /// Whether every parameter is in range; otherwise false, with the first field that is not
+  /// and why in `error` ("merge_distance must be finite and > 0, got 0").
+  bool IsValid(std::string* error) const;
+};
 
 /// The clustering distance between two nominal observations (see ObservationReductionConfig):
 /// +inf when their structures differ, 0 between two observations without contacts.
