@@ -61,6 +61,7 @@ tactex_add_test_binary(tactex_world_tests
   world/object_set_test.cc
   world/ycb_objects_test.cc
   io/json_test.cc
+  io/config_json_test.cc
 )
 
 # `tactex report` on synthetic results folders: tables, figures, and bad results.

@@ -324,5 +324,22 @@ TEST(FilterTest, ReorientationWeighsTheGraspContactsBeforeTheTurn) {
   }
 }
 
+TEST(FilterConfigTest, ValidationNamesTheModelAndFieldThatAreOutOfRange) {
+  FilterConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.transition.p_bump = 1.5;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "transition.p_bump must be in [0, 1], got 1.5");
+  config = {};
+  config.observation.leaf_radius_m = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "observation.leaf_radius_m must be finite and > 0, got 0");
+  config = {};
+  config.explain_sigmas = -2.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "explain_sigmas must be finite and > 0, got -2");
+}
+
 }  // namespace
 }  // namespace tactex::estimation

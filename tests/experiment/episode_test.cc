@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 #include "testing/shipped.h"
 
 namespace tactex::experiment {
@@ -110,6 +112,54 @@ TEST(EpisodeTest, BadConfigurationIsRejected) {
   EXPECT_DOUBLE_EQ(custom.sigma_x_m, 0.02);
   EXPECT_DOUBLE_EQ(custom.sigma_y_m, 0.03);
   EXPECT_THROW(planning::ParseStrategy("greedy"), Error);
+}
+
+TEST(EpisodeConfigTest, ValidationNamesTheFieldByItsPathInTheEpisodeConfig) {
+  EpisodeConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.filter.observation.sigma_penetration_m = -1.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "filter.observation.sigma_penetration_m must be finite and > 0, got -1");
+  config = {};
+  config.lookahead.reduction.branch_mass = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "lookahead.reduction.branch_mass must be in (0, 1], got 0");
+  config = {};
+  config.uncertainty.sigma_y_m = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "uncertainty.sigma_y_m must be in [0.0001, 1], got 0");
+  config = {};
+  config.target_success = 1.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "target_success must be in (0, 1), got 1");
+  // What Run throws for it, before any work.
+  const testing::ShippedScene& box = testing::Shipped("box");
+  const EpisodeRunner runner(box.object, box.hand, box.sdf);
+  config = {};
+  config.depth = 4;
+  try {
+    runner.Run(config);
+    ADD_FAILURE() << "ran at depth 4";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "depth must be 1 to 3, got 4");
+  }
+}
+
+TEST(EpisodeConfigTest, TheEpisodeJsonRecordsTheWholeConfigWithoutThreadCounts) {
+  EpisodeResult result;
+  result.object = "box";
+  result.config.filter.observation.oriented_bounds = false;
+  result.config.lookahead.num_threads = 1;
+  const nlohmann::json json = ToJson(result);
+  EXPECT_EQ(json.at("config"), io::ConfigToJson(result.config, io::ConfigFields::kResults));
+  EXPECT_EQ(json.at("config").at("filter").at("observation").at("oriented_bounds"), false);
+  EXPECT_FALSE(json.at("config").at("lookahead").contains("num_threads"));
+  // The keys DESIGN.md lists stay.
+  for (const char* key : {"object", "strategy", "depth", "seed", "target_success", "true_pose",
+                          "prior", "steps", "outcome"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 #include "testing/temp_dir.h"
 
 namespace tactex::experiment {
@@ -183,6 +184,29 @@ TEST_F(ResultsFolderTest, OutcomesKeepTheTrialAndHowItEnded) {
   std::ofstream(file) << line.dump() << "\n";
   EXPECT_EQ(ReadResults(file, /*outcomes_only=*/true).lines.at(0), outcome);
   EXPECT_EQ(ReadResults(file).lines.at(0), line);
+}
+
+TEST_F(ResultsFolderTest, TheManifestRecordsTheTrialsConfigAndResumesOnlyTheSame) {
+  const Manifest manifest = ManifestOf("fig5");
+  EXPECT_EQ(manifest.config, io::ConfigToJson(BaseTrialConfig(), io::ConfigFields::kResults));
+  const fs::path dir = root_ / "out";
+  ResultsFolder::Open(dir, manifest, false)->Append(Line("fig5/can/open-loop/t0.90/0", 1));
+  std::ifstream in(dir / ResultsFolder::kManifestFile);
+  const nlohmann::json written = nlohmann::json::parse(in);
+  EXPECT_EQ(written.at("config").at("filter").at("observation").at("leaf_radius_m"), 0.005);
+  // The same command resumes its own folder (the config read back compares equal).
+  EXPECT_NO_THROW(ResultsFolder::Open(dir, manifest, true));
+  Manifest other = manifest;
+  other.config["filter"]["explain_sigmas"] = 5.0;
+  const std::optional<std::string> difference = Manifest::FromJson(written).Difference(other);
+  ASSERT_TRUE(difference);
+  EXPECT_EQ(*difference,
+            "its trials ran with another config (config/filter/explain_sigmas is 4.0 there, 5.0 "
+            "in this run)");
+  nlohmann::json older = written;
+  older.erase("config");
+  EXPECT_EQ(Manifest::FromJson(older).Difference(manifest),
+            "it records no trial config (an older tactex wrote it)");
 }
 
 }  // namespace

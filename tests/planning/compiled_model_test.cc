@@ -5,8 +5,11 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
+#include <string>
 
 #include "tactex/common/error.h"
+#include "testing/config_fields.h"
 #include "testing/temp_dir.h"
 #include "testing/shipped.h"
 
@@ -165,6 +168,80 @@ TEST(CompiledModelTest, BadInputIsRejected) {
   config = Coarse();
   config.likelihood_step_nats = -1.0;
   EXPECT_THROW(CompileModel(s.hand, s.object, s.sdf, config), Error);
+}
+
+// The key must change with every config field that can change the tables: each leaf field
+// the visitor lists is perturbed in turn, so a field added later is covered without touching
+// this test. Thread counts (FieldRole::kPerformance) must not change it, nor the world fields
+// the compile sets itself (NominalWorldOptions in compiled_model.cc).
+TEST(CompiledModelKeyTest, EveryResultFieldOfTheConfigChangesTheKeyAndThreadCountsDoNot) {
+  const Scene& s = LongBox();
+  const CompiledModelConfig base;
+  const uint64_t key = CompiledModelKey(s.hand, s.object, s.sdf, base);
+  const std::set<std::string> set_by_compile = {"world.record_swept_paths",
+                                                "world.fingertip_location_noise_m",
+                                                "world.fingertip_normal_noise_rad"};
+  std::set<std::string> changed_key;
+  std::set<std::string> kept_key;
+  for (int i = 0;; ++i) {
+    CompiledModelConfig changed = base;
+    testing::PerturbArchive perturb(i);
+    perturb.Accept(&changed);
+    if (!perturb.perturbed()) break;
+    const bool same = CompiledModelKey(s.hand, s.object, s.sdf, changed) == key;
+    (same ? kept_key : changed_key).insert(perturb.path());
+    const bool expect_same =
+        perturb.role() == FieldRole::kPerformance || set_by_compile.contains(perturb.path());
+    EXPECT_EQ(same, expect_same) << perturb.path();
+  }
+  EXPECT_EQ(kept_key, (std::set<std::string>{"num_threads", "observation.num_threads",
+                                             "world.record_swept_paths",
+                                             "world.fingertip_location_noise_m",
+                                             "world.fingertip_normal_noise_rad"}));
+  // The fields the hand-written key of format 2 missed, by name.
+  for (const char* field :
+       {"observation.oriented_bounds", "observation.bound_slack_voxels",
+        "observation.leaf_radius_m", "observation.penetration_tolerance_m",
+        "observation.penetration_tolerance_fraction", "world.workspace.reach_radius_m",
+        "belief.support_threshold", "reduction.max_branches"}) {
+    EXPECT_TRUE(changed_key.contains(field)) << field;
+  }
+  EXPECT_GT(changed_key.size(), 50u);
+}
+
+TEST(CompiledModelKeyTest, TheKeyIsTheSameForEqualConfigsAndDiffersBetweenObjects) {
+  const Scene& box = LongBox();
+  CompiledModelConfig a;
+  CompiledModelConfig b;
+  b.num_threads = 7;
+  EXPECT_EQ(CompiledModelKey(box.hand, box.object, box.sdf, a),
+            CompiledModelKey(box.hand, box.object, box.sdf, b));
+  model::ObjectModel renamed = box.object;
+  renamed.name = "box2";
+  EXPECT_NE(CompiledModelKey(box.hand, renamed, box.sdf, a),
+            CompiledModelKey(box.hand, box.object, box.sdf, a));
+}
+
+TEST(CompiledModelTest, ConfigValidationNamesTheNestedField) {
+  CompiledModelConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.observation.sigma_penetration_m = -1.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "observation.sigma_penetration_m must be finite and > 0, got -1");
+  config = {};
+  config.belief.counts[1] = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "belief.counts[1] must be >= 1, got 0");
+  config = {};
+  config.prior_sigma[2] = 0.0;
+  const Scene& s = LongBox();
+  try {
+    CompileModel(s.hand, s.object, s.sdf, config);
+    ADD_FAILURE() << "compiled with a zero sigma";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "CompiledModelConfig: prior_sigma[2] must be finite and > 0, got 0");
+  }
 }
 
 }  // namespace

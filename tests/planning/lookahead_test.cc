@@ -204,14 +204,27 @@ TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
 
 TEST(LookaheadTest, BadConfigsAreRejected) {
   LookaheadConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
   config.depth = 0;
-  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "depth must be >= 1, got 0");
   config = {};
   config.risk_threshold = 1.0;
-  EXPECT_THROW(ValidateLookaheadConfig(config), Error);
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "risk_threshold must be in (0, 1), got 1");
+  config = {};
+  config.reduction.max_branches = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "reduction.max_branches must be >= 1, got 0");
   config = {};
   config.num_threads = 0;
-  EXPECT_THROW(SearchBox(BoxBelief(0.05), config), Error);
+  try {
+    SearchBox(BoxBelief(0.05), config);
+    ADD_FAILURE() << "a search with 0 threads ran";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "LookaheadConfig: num_threads must be >= 1, got 0");
+  }
 }
 
 // A model built to separate the two leaf values: the goal WRT is a perfect sensor of y

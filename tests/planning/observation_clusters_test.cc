@@ -176,11 +176,15 @@ TEST(ObservationClustersTest, SelectMostLikelyStopsOnceHalfTheMassIsCovered) {
 
 TEST(ObservationClustersTest, BadConfigsAreRejected) {
   ObservationReductionConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
   config.merge_distance = 0.0;
-  EXPECT_THROW(ValidateReductionConfig(config), Error);
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "merge_distance must be finite and > 0, got 0");
   config = {};
   config.branch_mass = 1.5;
-  EXPECT_THROW(ValidateReductionConfig(config), Error);
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "branch_mass must be in (0, 1], got 1.5");
   config = {};
   EXPECT_THROW(
       ClusterObservations(std::vector<NominalObservation>(3), std::vector<double>(2), config),

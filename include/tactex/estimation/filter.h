@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/estimation/observation_model.h"
 #include "tactex/estimation/transition_model.h"

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tactex/belief/pose_grid.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
