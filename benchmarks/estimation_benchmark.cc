@@ -29,6 +29,7 @@
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
+#include "testing/paths.h"
 
 namespace tactex::estimation {
 namespace {
@@ -52,7 +53,7 @@ const DrillScene& Scene() {
                        {},
                        nullptr};
     s->sdf = geometry::SignedDistanceField::LoadOrBuild(s->drill.mesh, geometry::SdfOptions{},
-                                                        geometry::DefaultCacheDir());
+                                                        tactex::testing::CacheDir());
     s->filter = std::make_unique<Filter>(s->hand, s->drill, s->sdf);
     return s;
   }();

@@ -10,7 +10,7 @@
 // - BM_LoadCompiledModel/<object>: reading it back from the cache.
 // - BM_NominalObservation: one geometric simulation of the drill's grasp.
 // - BM_DiagnoseBox: the informativeness report of the long box.
-// Models are compiled into (and read from) geometry::DefaultCacheDir(), as the CLI does; the
+// Models are compiled into (and read from) tactex::testing::CacheDir(), as the CLI does; the
 // first run of the search benchmarks compiles the drill (about a minute on 2 cores).
 
 #include <benchmark/benchmark.h>
@@ -23,13 +23,14 @@
 
 #include "tactex/belief/belief.h"
 #include "tactex/estimation/filter.h"
+#include "tactex/estimation/geometric_simulator.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/planning/compiled_model.h"
 #include "tactex/planning/diagnostics.h"
 #include "tactex/planning/lookahead.h"
-#include "tactex/estimation/geometric_simulator.h"
+#include "testing/paths.h"
 
 namespace tactex::planning {
 namespace {
@@ -56,7 +57,7 @@ const Models& Load(const std::string& name) {
   if (!entry) {
     model::ObjectModel object = model::LoadObject(fs::path(TACTEX_DATA_DIR) / "objects" / name);
     geometry::SignedDistanceField sdf = geometry::SignedDistanceField::LoadOrBuild(
-        object.mesh, geometry::SdfOptions{}, geometry::DefaultCacheDir());
+        object.mesh, geometry::SdfOptions{}, tactex::testing::CacheDir());
     entry = std::make_unique<Models>(Models{Hand(), std::move(object), std::move(sdf)});
   }
   return *entry;
@@ -74,7 +75,7 @@ const Drill& LoadedDrill() {
     auto* d = new Drill;
     d->models = &Load("power_drill");
     d->compiled = LoadOrCompileModel(d->models->hand, d->models->object, d->models->sdf,
-                                     CompiledModelConfig{}, geometry::DefaultCacheDir());
+                                     CompiledModelConfig{}, tactex::testing::CacheDir());
     estimation::FilterConfig filter;
     filter.observation.num_threads = 1;  // the search's threads are over branches
     d->filter = std::make_unique<estimation::Filter>(d->models->hand, d->models->object,
@@ -155,11 +156,11 @@ void BM_LoadCompiledModel(benchmark::State& state) {
   const Models& models = Load(kObjects[state.range(0)]);
   // Compiled once into the default cache, then read back each iteration.
   LoadOrCompileModel(models.hand, models.object, models.sdf, CompiledModelConfig{},
-                     geometry::DefaultCacheDir());
+                     tactex::testing::CacheDir());
   CompiledModel model;
   for (auto _ : state) {
     model = LoadOrCompileModel(models.hand, models.object, models.sdf, CompiledModelConfig{},
-                               geometry::DefaultCacheDir());
+                               tactex::testing::CacheDir());
     benchmark::DoNotOptimize(model.wrts.data());
   }
   state.counters["file_MB"] = static_cast<double>(model.file_bytes) / 1e6;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "paths.h"
 #include "tactex/experiment/episode.h"
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
@@ -20,7 +21,7 @@ namespace {
 using geometry::RadToDeg;
 
 model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
-  std::vector<std::filesystem::path> roots = {model::DataDir() / "objects"};
+  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
   roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
   return model::ObjectLibrary(roots);
 }
@@ -96,14 +97,15 @@ int RunSimulate(const SimulateOptions& options) {
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
   const model::Wrt& wrt = object.FindWrt(options.wrt);
-  const model::HandModel hand = model::HandModel::LoadDefault();
+  const model::HandModel hand = LoadHand();
   const geometry::TablePose at = options.at.value_or(options.true_pose);
 
   experiment::EpisodeConfig config;
   config.world_kind = world::ParseWorldKind(options.world);
   // The geometric world touches the estimator's own geometry; MuJoCo needs no distance field.
   std::optional<geometry::SignedDistanceField> sdf;
-  if (config.world_kind == world::WorldKind::kGeometric) sdf = experiment::LoadObjectSdf(object);
+  if (config.world_kind == world::WorldKind::kGeometric)
+    sdf = experiment::LoadObjectSdf(object, CacheDir());
   const std::unique_ptr<world::SimulatedWorld> world = experiment::MakeWorld(
       config, object, hand, sdf ? &*sdf : nullptr, options.true_pose, options.seed);
   const geometry::TablePose settled = world->TruePose();
@@ -187,14 +189,14 @@ int RunEpisode(const EpisodeOptions& options) {
   config.world_kind = world::ParseWorldKind(options.world);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
-  const model::HandModel hand = model::HandModel::LoadDefault();
+  const model::HandModel hand = LoadHand();
   bool cached = false;
   const auto sdf_start = std::chrono::steady_clock::now();
-  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, &cached);
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, CacheDir(), &cached);
   const double sdf_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sdf_start)
           .count();
-  const experiment::EpisodeRunner runner(object, hand, sdf);
+  const experiment::EpisodeRunner runner(object, hand, sdf, CacheDir());
   // Run compiles the planner's tables on first use, inside its compile_ms and wall_ms.
   const experiment::EpisodeResult result = runner.Run(config);
   std::string planner_note;
@@ -221,8 +223,8 @@ int RunEpisode(const EpisodeOptions& options) {
   std::printf("%s, %s, seed %llu, %s world: prior at %s with sigma %.1f cm, %.1f cm, %.0f deg\n",
               object.name.c_str(), options.strategy.c_str(),
               static_cast<unsigned long long>(config.seed), options.world.c_str(),
-              config.prior_mean.ToString().c_str(),
-              100 * u.sigma_x_m, 100 * u.sigma_y_m, RadToDeg(u.sigma_theta_rad));
+              config.prior_mean.ToString().c_str(), 100 * u.sigma_x_m, 100 * u.sigma_y_m,
+              RadToDeg(u.sigma_theta_rad));
   std::printf("true pose %s; target success %.0f%% (risk threshold %.2f)%s\n",
               result.true_pose.ToString().c_str(), 100 * config.target_success,
               1 - config.target_success,
@@ -269,46 +271,12 @@ int RunEpisode(const EpisodeOptions& options) {
 int RunDiagnose(const DiagnoseOptions& options) {
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
-  const model::HandModel hand = model::HandModel::LoadDefault();
-  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object);
+  const model::HandModel hand = LoadHand();
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, CacheDir());
   const planning::InformativenessReport report =
       planning::DiagnoseInformativeness(hand, object, sdf);
   if (options.json_path) {
-    const auto axes = [](const std::array<planning::AxisVerdict, 3>& verdicts) {
-      nlohmann::json out = nlohmann::json::array();
-      constexpr const char* kNames[3] = {"x", "y", "theta"};
-      for (const planning::AxisVerdict& v : verdicts) {
-        const bool angle = v.axis == 2;
-        out.push_back({{"axis", kNames[v.axis]},
-                       {"informative", v.informative},
-                       {"failures", v.failures},
-                       {angle ? "min_failing_offset_deg" : "min_failing_offset_m",
-                        angle ? RadToDeg(v.min_failing_offset) : v.min_failing_offset},
-                       {angle ? "max_failing_offset_deg" : "max_failing_offset_m",
-                        angle ? RadToDeg(v.max_failing_offset) : v.max_failing_offset}});
-      }
-      return out;
-    };
-    nlohmann::json wrts = nlohmann::json::array();
-    for (const planning::WrtInformativeness& w : report.wrts) {
-      wrts.push_back({{"name", w.wrt},
-                      {"kind", std::string(model::WrtKindName(w.kind))},
-                      {"failures", w.failures},
-                      {"repairs", w.repairs}});
-    }
-    const nlohmann::json json = {{"object", report.object},
-                                 {"goal_wrt", report.goal_wrt},
-                                 {"threshold", report.threshold},
-                                 {"pairs", report.pairs},
-                                 {"goal",
-                                  {{"sufficient", report.goal_sufficient},
-                                   {"failures", report.goal_failures},
-                                   {"axes", axes(report.goal_axes)}}},
-                                 {"set",
-                                  {{"sufficient", report.set_sufficient},
-                                   {"failures", report.set_failures},
-                                   {"axes", axes(report.set_axes)}}},
-                                 {"wrts", wrts}};
+    const nlohmann::json json = io::ToJson(report);
     io::WriteJson(json, *options.json_path);
     if (*options.json_path == "-") return 0;
   }

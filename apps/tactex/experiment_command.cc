@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.h"
+#include "paths.h"
 #include "tactex/common/error.h"
 #include "tactex/experiment/results.h"
 #include "tactex/experiment/runner.h"
@@ -132,18 +133,18 @@ int RunExperiment(const ExperimentOptions& options) {
   // Everything a user can get wrong is checked before any file is created.
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
   const experiment::Shard shard = experiment::Shard::Parse(options.shard);
-  std::vector<std::filesystem::path> roots = {model::DataDir() / "objects"};
+  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
   roots.insert(roots.end(), options.extra_roots.begin(), options.extra_roots.end());
   const model::ObjectLibrary library(roots);
-  const experiment::Suite suite = experiment::MakeSuite({.name = options.suite,
-                                                         .objects = options.objects,
-                                                         .strategies = options.strategies,
-                                                         .trials = options.trials,
-                                                         .seed = options.seed,
-                                                         .only = options.only,
-                                                         .world = world::ParseWorldKind(
-                                                             options.world)},
-                                                        library.names());
+  const experiment::Suite suite =
+      experiment::MakeSuite({.name = options.suite,
+                             .objects = options.objects,
+                             .strategies = options.strategies,
+                             .trials = options.trials,
+                             .seed = options.seed,
+                             .only = options.only,
+                             .world = world::ParseWorldKind(options.world)},
+                            library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);
   const experiment::ResultsContents done =
@@ -163,7 +164,7 @@ int RunExperiment(const ExperimentOptions& options) {
   for (const experiment::Trial& trial : trials) {
     if (!resumed.done_ids.contains(trial.id)) pending.push_back(trial);
   }
-  const experiment::ExperimentRunner runner(suite, library);
+  const experiment::ExperimentRunner runner(suite, library, LoadHand(), CacheDir());
   // Only the tables that the trials still to run need.
   runner.Prepare(pending, [](std::string_view note) {
     std::fprintf(stderr, "tactex: %.*s\n", static_cast<int>(note.size()), note.data());

@@ -234,12 +234,14 @@ std::vector<Touch> Touching(const PointTree& tree, const Eigen::Isometry3d& tree
 void ValidateOptions(const GeometricSimulatorOptions& o) {
   const auto positive = [](double value, const char* name) {
     if (!(value > 0.0) || !std::isfinite(value)) {
-      TACTEX_THROW("GeometricSimulatorOptions: " << name << " must be finite and > 0, got " << value);
+      TACTEX_THROW("GeometricSimulatorOptions: " << name << " must be finite and > 0, got "
+                                                 << value);
     }
   };
   const auto non_negative = [](double value, const char* name) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
-      TACTEX_THROW("GeometricSimulatorOptions: " << name << " must be finite and >= 0, got " << value);
+      TACTEX_THROW("GeometricSimulatorOptions: " << name << " must be finite and >= 0, got "
+                                                 << value);
     }
   };
   if (!o.motion.start_position_m.allFinite()) {

@@ -6,9 +6,13 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 #include "tactex/io/json.h"
 #include "tactex/planning/info_policy.h"
 #include "tactex/planning/risk.h"
@@ -89,6 +93,29 @@ Uncertainty Uncertainty::Parse(std::string_view text) {
   return {x_cm / 100.0, y_cm / 100.0, geometry::DegToRad(theta_deg)};
 }
 
+bool Uncertainty::IsValid(std::string* error) const {
+  const auto within = [error](double value, double min, double max, const char* name) {
+    std::ostringstream range;
+    range << "in [" << min << ", " << max << "]";
+    return Require(value >= min && value <= max, name, range.str(), value, error);
+  };
+  return within(sigma_x_m, kMinSigmaCm / 100.0, kMaxSigmaCm / 100.0, "sigma_x_m") &&
+         within(sigma_y_m, kMinSigmaCm / 100.0, kMaxSigmaCm / 100.0, "sigma_y_m") &&
+         within(sigma_theta_rad, geometry::DegToRad(kMinSigmaDeg), geometry::DegToRad(kMaxSigmaDeg),
+                "sigma_theta_rad");
+}
+
+bool EpisodeConfig::IsValid(std::string* error) const {
+  return Require(depth >= 1 && depth <= kMaxEpisodeDepth, "depth",
+                 "1 to " + std::to_string(kMaxEpisodeDepth), depth, error) &&
+         Require(target_success > 0.0 && target_success < 1.0, "target_success", "in (0, 1)",
+                 target_success, error) &&
+         Require(prior_mean.IsFinite(), "prior_mean", "finite", prior_mean.ToString(), error) &&
+         CheckAtLeast(max_actions, 1, "max_actions", error) &&
+         CheckNested(uncertainty, "uncertainty", error) && CheckNested(belief, "belief", error) &&
+         CheckNested(filter, "filter", error) && CheckNested(lookahead, "lookahead", error);
+}
+
 uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
   uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -97,18 +124,13 @@ uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
 }
 
 EpisodeRunner::EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
-                             const geometry::SignedDistanceField& sdf)
-    : object_(object), hand_(hand), sdf_(sdf) {}
+                             const geometry::SignedDistanceField& sdf,
+                             std::filesystem::path cache_dir)
+    : object_(object), hand_(hand), sdf_(sdf), cache_dir_(std::move(cache_dir)) {}
 
 EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const auto episode_start = Clock::now();
-  if (!(config.target_success > 0.0 && config.target_success < 1.0)) {
-    TACTEX_THROW("target success must be in (0, 1), got " << config.target_success);
-  }
-  if (config.depth < 1 || config.depth > kMaxEpisodeDepth) {
-    TACTEX_THROW("depth must be 1 to " << kMaxEpisodeDepth << ", got " << config.depth);
-  }
-  if (!config.prior_mean.IsFinite()) TACTEX_THROW("prior mean must be finite");
+  ThrowIfInvalid(config, "");
 
   EpisodeResult result;
   result.object = object_.name;
@@ -116,8 +138,8 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const Uncertainty& u = config.uncertainty;
   const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
       config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
-  const belief::Belief prior = belief::Belief::FromGaussian(
-      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, grid);
+  const belief::Belief prior = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
+                                                            u.sigma_y_m, u.sigma_theta_rad, grid);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
   result.true_pose = prior.Sample(pose_rng);
 
@@ -216,12 +238,9 @@ const model::Workspace& EpisodeConfig::workspace() const {
   return world_kind == world::WorldKind::kGeometric ? geometric_world.workspace : world.workspace;
 }
 
-std::unique_ptr<world::SimulatedWorld> MakeWorld(const EpisodeConfig& config,
-                                                 const model::ObjectModel& object,
-                                                 const model::HandModel& hand,
-                                                 const geometry::SignedDistanceField* sdf,
-                                                 const geometry::TablePose& true_pose,
-                                                 uint64_t seed) {
+std::unique_ptr<world::SimulatedWorld> MakeWorld(
+    const EpisodeConfig& config, const model::ObjectModel& object, const model::HandModel& hand,
+    const geometry::SignedDistanceField* sdf, const geometry::TablePose& true_pose, uint64_t seed) {
   switch (config.world_kind) {
     case world::WorldKind::kMujoco:
       return std::make_unique<world::MujocoWorld>(object, hand, true_pose, seed, config.world);
@@ -257,8 +276,7 @@ bool EpisodeRunner::HasCompiled(const EpisodeConfig& config) const {
     if (compiled_.contains(key) && compiled_.at(key)) return true;
   }
   std::error_code error;
-  return std::filesystem::exists(
-      planning::CompiledModelPath(geometry::DefaultCacheDir(), object_.name, key), error);
+  return std::filesystem::exists(planning::CompiledModelPath(cache_dir_, object_.name, key), error);
 }
 
 const planning::CompiledModel& EpisodeRunner::Compiled(const EpisodeConfig& config) const {
@@ -267,30 +285,23 @@ const planning::CompiledModel& EpisodeRunner::Compiled(const EpisodeConfig& conf
   const std::lock_guard<std::mutex> lock(compiled_mutex_);
   std::unique_ptr<planning::CompiledModel>& entry = compiled_[key];
   if (!entry) {
-    entry = std::make_unique<planning::CompiledModel>(planning::LoadOrCompileModel(
-        hand_, object_, sdf_, compiled_config, geometry::DefaultCacheDir()));
+    entry = std::make_unique<planning::CompiledModel>(
+        planning::LoadOrCompileModel(hand_, object_, sdf_, compiled_config, cache_dir_));
   }
   return *entry;
 }
 
 geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
+                                            const std::filesystem::path& cache_dir,
                                             bool* loaded_from_cache) {
-  return geometry::SignedDistanceField::LoadOrBuild(object.mesh, geometry::SdfOptions{},
-                                                    geometry::DefaultCacheDir(), loaded_from_cache);
+  return geometry::SignedDistanceField::LoadOrBuild(object.mesh, geometry::SdfOptions{}, cache_dir,
+                                                    loaded_from_cache);
 }
 
 nlohmann::json ToJson(const EpisodeResult& result) {
   const EpisodeConfig& config = result.config;
   nlohmann::json steps = nlohmann::json::array();
   for (const EpisodeStep& step : result.steps) {
-    nlohmann::json candidates = nlohmann::json::array();
-    for (const planning::CandidateScore& candidate : step.candidates) {
-      candidates.push_back({{"wrt", candidate.wrt},
-                            {"value", candidate.feasible ? nlohmann::json(candidate.value)
-                                                         : nlohmann::json(nullptr)},
-                            {"feasible", candidate.feasible},
-                            {"pruned", candidate.pruned}});
-    }
     steps.push_back({{"wrt", step.wrt},
                      {"at", io::ToJson(step.at)},
                      {"final_grasp", step.final_grasp},
@@ -305,34 +316,31 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"recovery", step.recovery},
                      {"reason", step.reason},
                      {"reason_kind", std::string(planning::DecisionReasonName(step.reason_kind))},
-                     {"candidates", candidates},
+                     {"candidates", io::ToJson(step.candidates)},
                      {"nodes_expanded", step.nodes_expanded},
                      {"select_ms", step.select_ms},
                      {"update_ms", step.update_ms},
                      {"simulate_ms", step.simulate_ms}});
   }
   const Uncertainty& u = config.uncertainty;
-  return {{"object", result.object},
-          {"strategy", std::string(planning::StrategyName(config.strategy))},
-          {"depth", config.depth},
-          {"seed", config.seed},
-          {"world", std::string(world::WorldKindName(config.world_kind))},
-          {"target_success", config.target_success},
-          {"true_pose", io::ToJson(result.true_pose)},
-          {"prior",
-           {{"mean", io::ToJson(config.prior_mean)},
-            {"sigma",
-             {{"x", u.sigma_x_m},
-              {"y", u.sigma_y_m},
-              {"theta_deg", geometry::RadToDeg(u.sigma_theta_rad)}}}}},
-          {"steps", steps},
-          {"outcome",
-           {{"in_goal", result.in_goal},
-            {"lifted", result.lifted},
-            {"success", result.success},
-            {"actions", result.actions}}},
-          {"compile_ms", result.compile_ms},
-          {"wall_ms", result.wall_ms}};
+  return {
+      {"object", result.object},
+      {"strategy", std::string(planning::StrategyName(config.strategy))},
+      {"depth", config.depth},
+      {"seed", config.seed},
+      {"world", std::string(world::WorldKindName(config.world_kind))},
+      {"target_success", config.target_success},
+      {"true_pose", io::ToJson(result.true_pose)},
+      {"prior", io::PriorToJson(config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad)},
+      {"steps", steps},
+      {"outcome",
+       {{"in_goal", result.in_goal},
+        {"lifted", result.lifted},
+        {"success", result.success},
+        {"actions", result.actions}}},
+      {"compile_ms", result.compile_ms},
+      {"wall_ms", result.wall_ms},
+      {"config", io::ConfigToJson(config, io::ConfigFields::kResults)}};
 }
 
 }  // namespace tactex::experiment

@@ -124,7 +124,7 @@ FigureScript WriteBars(const ResultSet& results, SuiteKind suite, const fs::path
     data << "\n";
   }
 
-  // The paper's two priors (DESIGN.md); another name is shown as it is.
+  // The paper's two priors (docs/experiments.md); another name is shown as it is.
   std::string uncertainty = groups.front().key.uncertainty;
   if (uncertainty == "low")
     uncertainty = "low uncertainty (σ 1 cm, 1 cm, 3°)";

@@ -51,7 +51,7 @@ bool NeedsCompiledModel(const Trial& trial) {
 
 // The prior of a timing trial: the one its uncertainty names, at the origin.
 EpisodeConfig TimingConfig(const Trial& trial) {
-  EpisodeConfig config;
+  EpisodeConfig config = BaseTrialConfig();
   config.strategy = planning::Strategy::kRrgInfo;
   config.depth = trial.depth.value_or(1);
   config.uncertainty = Uncertainty::Parse(trial.uncertainty.value_or("high"));
@@ -101,13 +101,15 @@ struct ExperimentRunner::ObjectEntry {
   std::unique_ptr<EpisodeRunner> runner;
 };
 
-ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library)
-    : hand_(model::HandModel::LoadDefault()), world_kind_(suite.world) {
+ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library,
+                                   model::HandModel hand, const std::filesystem::path& cache_dir)
+    : hand_(std::move(hand)), world_kind_(suite.world) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
     entry->object = std::make_unique<model::ObjectModel>(library.Load(name));
-    entry->sdf = std::make_unique<geometry::SignedDistanceField>(LoadObjectSdf(*entry->object));
-    entry->runner = std::make_unique<EpisodeRunner>(*entry->object, hand_, *entry->sdf);
+    entry->sdf =
+        std::make_unique<geometry::SignedDistanceField>(LoadObjectSdf(*entry->object, cache_dir));
+    entry->runner = std::make_unique<EpisodeRunner>(*entry->object, hand_, *entry->sdf, cache_dir);
     objects_.emplace(name, std::move(entry));
   }
 }
@@ -247,8 +249,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
     at = settled.Compose({error[0], error[1], error[2]});
   }
   const world::GraspOutcome outcome = world->GraspAndLift(object.goal(), at);
-  const bool in_goal =
-      InGoal(object, world->last_truth(), at, outcome.observation.feasible);
+  const bool in_goal = InGoal(object, world->last_truth(), at, outcome.observation.feasible);
   const geometry::TablePose measured = model::GoalRegion::Error(settled, at, object.symmetric);
   constexpr const char* kAxisNames[3] = {"x", "y", "theta"};
   nlohmann::json line = {
@@ -294,12 +295,8 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
       {"seed", trial.seed},
       {"measure", std::string(TimingMeasureName(trial.measure))},
       {"depth", nullptr},
-      {"prior",
-       {{"mean", io::ToJson(config.prior_mean)},
-        {"sigma",
-         {{"x", config.uncertainty.sigma_x_m},
-          {"y", config.uncertainty.sigma_y_m},
-          {"theta_deg", geometry::RadToDeg(config.uncertainty.sigma_theta_rad)}}}}},
+      {"prior", io::PriorToJson(config.prior_mean, config.uncertainty.sigma_x_m,
+                                config.uncertainty.sigma_y_m, config.uncertainty.sigma_theta_rad)},
       {"cells_with_mass", static_cast<int>(prior.Support().size())}};
 
   if (trial.measure == TimingMeasure::kSelect) {
@@ -316,15 +313,7 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
     line["threads"] = lookahead.num_threads;
     line["wrt"] = decision.wrt->name;
     line["at"] = io::ToJson(decision.at);
-    nlohmann::json candidates = nlohmann::json::array();
-    for (const planning::CandidateScore& candidate : decision.candidates) {
-      candidates.push_back({{"wrt", candidate.wrt},
-                            {"value", candidate.feasible ? nlohmann::json(candidate.value)
-                                                         : nlohmann::json(nullptr)},
-                            {"feasible", candidate.feasible},
-                            {"pruned", candidate.pruned}});
-    }
-    line["candidates"] = candidates;
+    line["candidates"] = io::ToJson(decision.candidates);
     line["nodes_expanded"] = search.nodes_expanded;
     line["belief_updates"] = search.belief_updates;
     line["search_ms"] = search.elapsed_ms;
@@ -354,8 +343,9 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
   } else {
     true_pose = {config.prior_mean.x_m + kNoContactOffsetM, config.prior_mean.y_m,
                  config.prior_mean.theta_rad};
-    observation = MakeWorld(config, object, hand_, entry.sdf.get(), true_pose, DeriveSeed(trial.seed, 2))
-                      ->Execute(wrt, at);
+    observation =
+        MakeWorld(config, object, hand_, entry.sdf.get(), true_pose, DeriveSeed(trial.seed, 2))
+            ->Execute(wrt, at);
     draws = 1;
   }
   const auto start = Clock::now();

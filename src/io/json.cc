@@ -68,6 +68,64 @@ nlohmann::json MotionsToJson(const estimation::Observation& observation,
   return motions;
 }
 
+nlohmann::json PriorToJson(const geometry::TablePose& mean, double sigma_x_m, double sigma_y_m,
+                           double sigma_theta_rad) {
+  return {
+      {"mean", ToJson(mean)},
+      {"sigma",
+       {{"x", sigma_x_m}, {"y", sigma_y_m}, {"theta_deg", geometry::RadToDeg(sigma_theta_rad)}}}};
+}
+
+nlohmann::json ToJson(const std::vector<planning::CandidateScore>& candidates) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const planning::CandidateScore& candidate : candidates) {
+    out.push_back(
+        {{"wrt", candidate.wrt},
+         {"value", candidate.feasible ? nlohmann::json(candidate.value) : nlohmann::json(nullptr)},
+         {"feasible", candidate.feasible},
+         {"pruned", candidate.pruned}});
+  }
+  return out;
+}
+
+nlohmann::json ToJson(const planning::InformativenessReport& report) {
+  const auto axes = [](const std::array<planning::AxisVerdict, 3>& verdicts) {
+    nlohmann::json out = nlohmann::json::array();
+    constexpr const char* kNames[3] = {"x", "y", "theta"};
+    for (const planning::AxisVerdict& v : verdicts) {
+      const bool angle = v.axis == 2;
+      out.push_back({{"axis", kNames[v.axis]},
+                     {"informative", v.informative},
+                     {"failures", v.failures},
+                     {angle ? "min_failing_offset_deg" : "min_failing_offset_m",
+                      angle ? geometry::RadToDeg(v.min_failing_offset) : v.min_failing_offset},
+                     {angle ? "max_failing_offset_deg" : "max_failing_offset_m",
+                      angle ? geometry::RadToDeg(v.max_failing_offset) : v.max_failing_offset}});
+    }
+    return out;
+  };
+  nlohmann::json wrts = nlohmann::json::array();
+  for (const planning::WrtInformativeness& w : report.wrts) {
+    wrts.push_back({{"name", w.wrt},
+                    {"kind", std::string(model::WrtKindName(w.kind))},
+                    {"failures", w.failures},
+                    {"repairs", w.repairs}});
+  }
+  return {{"object", report.object},
+          {"goal_wrt", report.goal_wrt},
+          {"threshold", report.threshold},
+          {"pairs", report.pairs},
+          {"goal",
+           {{"sufficient", report.goal_sufficient},
+            {"failures", report.goal_failures},
+            {"axes", axes(report.goal_axes)}}},
+          {"set",
+           {{"sufficient", report.set_sufficient},
+            {"failures", report.set_failures},
+            {"axes", axes(report.set_axes)}}},
+          {"wrts", wrts}};
+}
+
 void WriteJson(const nlohmann::json& value, const std::string& path) {
   const std::string text = value.dump(2) + "\n";
   if (path == "-") {

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "tactex/common/error.h"
+#include "tactex/model/object_model.h"
 
 namespace tactex::model {
 namespace {
@@ -213,16 +214,9 @@ std::pair<double, double> LinearCoupling(const mjModel* m, const std::filesystem
                              << NameOf(m, mjOBJ_JOINT, joint2) << "\" .../>");
 }
 
-std::filesystem::path DefaultDataDir() {
-  if (const char* env = std::getenv("TACTEX_DATA_DIR"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return TACTEX_SOURCE_DATA_DIR;
-}
-
 }  // namespace
 
-HandModel HandModel::LoadDefault() { return Load(DefaultDataDir() / "hands" / "bh280.xml"); }
+HandModel HandModel::LoadDefault() { return Load(SourceDataDir() / "hands" / "bh280.xml"); }
 
 HandModel HandModel::Load(const std::filesystem::path& mjcf_path) {
   std::error_code ec;

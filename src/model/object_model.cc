@@ -638,12 +638,11 @@ ObjectLibrary::ObjectLibrary(std::vector<std::filesystem::path> roots) {
 }
 
 ObjectLibrary ObjectLibrary::Default() {
-  const std::filesystem::path root = DataDir() / "objects";
+  const std::filesystem::path root = SourceDataDir() / "objects";
   std::error_code error;
   if (!std::filesystem::is_directory(root, error)) {
     TACTEX_THROW("the shipped objects are not at " << root.string()
-                                                   << "; set TACTEX_DATA_DIR to tactex's data/ "
-                                                      "folder");
+                                                   << "; load objects with ObjectLibrary(roots)");
   }
   return ObjectLibrary({root});
 }
@@ -663,11 +662,6 @@ ObjectModel ObjectLibrary::Load(const std::string& name) const {
   TACTEX_THROW("unknown object '" << name << "'; valid: " << JoinNames(names()));
 }
 
-std::filesystem::path DataDir() {
-  if (const char* env = std::getenv("TACTEX_DATA_DIR"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return TACTEX_SOURCE_DATA_DIR;
-}
+std::filesystem::path SourceDataDir() { return TACTEX_SOURCE_DATA_DIR; }
 
 }  // namespace tactex::model

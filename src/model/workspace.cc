@@ -35,7 +35,8 @@ std::optional<std::string> Workspace::CheckReachable(const Eigen::Isometry3d& ha
   return std::nullopt;
 }
 
-std::optional<std::string> Workspace::CheckPath(std::span<const Eigen::Isometry3d> hand_in_world) const {
+std::optional<std::string> Workspace::CheckPath(
+    std::span<const Eigen::Isometry3d> hand_in_world) const {
   for (size_t i = 0; i < hand_in_world.size(); ++i) {
     if (auto reason = CheckReachable(hand_in_world[i])) {
       return "waypoint " + std::to_string(i + 1) + ": " + *reason;

@@ -6,8 +6,9 @@
 #include <numeric>
 #include <optional>
 
-#include "tactex/common/parallel_for.h"
+#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
+#include "tactex/common/parallel_for.h"
 #include "tactex/planning/nominal_observations.h"
 #include "tactex/planning/risk.h"
 
@@ -99,22 +100,14 @@ void ValidateLookaheadObjective(const LookaheadObjective& o) {
   }
 }
 
-void ValidateLookaheadConfig(const LookaheadConfig& c) {
-  if (c.root_clustering_min_depth < 1) {
-    TACTEX_THROW("LookaheadConfig: root_clustering_min_depth must be >= 1, got "
-                 << c.root_clustering_min_depth);
-  }
-  if (!(c.min_kept_mass >= 0.0 && c.min_kept_mass < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: min_kept_mass must be in [0, 1), got " << c.min_kept_mass);
-  }
-  if (!(c.support_threshold >= 0.0 && c.support_threshold < 1.0)) {
-    TACTEX_THROW("LookaheadConfig: support_threshold must be in [0, 1), got "
-                 << c.support_threshold);
-  }
-  if (c.num_threads < 1) {
-    TACTEX_THROW("LookaheadConfig: num_threads must be >= 1, got " << c.num_threads);
-  }
-  ValidateReductionConfig(c.reduction);
+bool LookaheadConfig::IsValid(std::string* error) const {
+  return CheckAtLeast(root_clustering_min_depth, 1, "root_clustering_min_depth", error) &&
+         Require(min_kept_mass >= 0.0 && min_kept_mass < 1.0, "min_kept_mass", "in [0, 1)",
+                 min_kept_mass, error) &&
+         Require(support_threshold >= 0.0 && support_threshold < 1.0, "support_threshold",
+                 "in [0, 1)", support_threshold, error) &&
+         CheckAtLeast(num_threads, 1, "num_threads", error) &&
+         CheckNested(reduction, "reduction", error);
 }
 
 LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimation::Filter& filter,
@@ -127,7 +120,7 @@ LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimat
       workspace_(workspace),
       config_(config) {
   ValidateLookaheadObjective(objective_);
-  ValidateLookaheadConfig(config_);
+  ThrowIfInvalid(config_, "LookaheadConfig");
   if (object.wrts.empty()) TACTEX_THROW("object '" << object.name << "' has no WRTs");
   for (size_t j = 0; j < object.wrts.size(); ++j) {
     compiled_wrts_.push_back(&compiled.Find(object.wrts[j].name));
@@ -443,13 +436,12 @@ SearchResult LookaheadSearch::Search(const Belief& belief) const {
       posteriors.resize(first + to_update.size());
       std::vector<Stats> update_stats(to_update.size());
       ParallelFor(static_cast<int>(to_update.size()), config_.num_threads, 1,
-                                        [&](int begin, int end, int /*worker*/) {
-                                          for (int t = begin; t < end; ++t) {
-                                            posteriors[first + t] =
-                                                Update(root, context, to_update[t]->wrt,
-                                                       to_update[t]->cluster, &update_stats[t]);
-                                          }
-                                        });
+                  [&](int begin, int end, int /*worker*/) {
+                    for (int t = begin; t < end; ++t) {
+                      posteriors[first + t] = Update(root, context, to_update[t]->wrt,
+                                                     to_update[t]->cluster, &update_stats[t]);
+                    }
+                  });
       for (size_t t = 0; t < to_update.size(); ++t) {
         to_update[t]->posterior = static_cast<int>(first + t);
         total.Add(update_stats[t]);

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "tactex/common/parallel_for.h"
 #include "tactex/common/error.h"
+#include "tactex/common/parallel_for.h"
 
 namespace tactex::planning {
 namespace {
@@ -143,42 +143,40 @@ int RelativeIndexer::operator()(int cell) const {
   return theta_offset_[k] + v * rel_nx_ + u;
 }
 
-NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator, const model::Wrt& wrt,
-                                 const PoseGrid& relative_grid, int num_threads) {
+NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator,
+                                 const model::Wrt& wrt, const PoseGrid& relative_grid,
+                                 int num_threads) {
   const auto start = std::chrono::steady_clock::now();
   NominalTable table{relative_grid, {}, 0.0};
   table.observations.resize(relative_grid.num_cells());
   const estimation::PreparedWrt prepared = simulator.Prepare(wrt);
   const TablePose identity{0.0, 0.0, 0.0};
-  ParallelFor(relative_grid.num_cells(), std::max(1, num_threads),
-                                    kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
-                                      for (int r = begin; r < end; ++r) {
-                                        const estimation::Observation observation =
-                                            simulator.Simulate(prepared, identity,
-                                                               relative_grid.CanonicalPose(r));
-                                        table.observations[r] = ToNominal(observation, identity);
-                                      }
-                                    });
+  ParallelFor(relative_grid.num_cells(), std::max(1, num_threads), kPosesPerChunk,
+              [&](int begin, int end, int /*worker*/) {
+                for (int r = begin; r < end; ++r) {
+                  const estimation::Observation observation =
+                      simulator.Simulate(prepared, identity, relative_grid.CanonicalPose(r));
+                  table.observations[r] = ToNominal(observation, identity);
+                }
+              });
   table.compute_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return table;
 }
 
-std::vector<NominalObservation> NominalObservationsAt(const estimation::GeometricSimulator& simulator,
-                                                      const model::Wrt& wrt, const TablePose& at,
-                                                      const PoseGrid& grid,
-                                                      std::span<const int> cells, int num_threads) {
+std::vector<NominalObservation> NominalObservationsAt(
+    const estimation::GeometricSimulator& simulator, const model::Wrt& wrt, const TablePose& at,
+    const PoseGrid& grid, std::span<const int> cells, int num_threads) {
   std::vector<NominalObservation> out(cells.size());
   const estimation::PreparedWrt prepared = simulator.Prepare(wrt);
-  ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads),
-                                    kPosesPerChunk, [&](int begin, int end, int /*worker*/) {
-                                      for (int n = begin; n < end; ++n) {
-                                        const estimation::Observation observation =
-                                            simulator.Simulate(prepared, at,
-                                                               grid.CanonicalPose(cells[n]));
-                                        out[n] = ToNominal(observation, at);
-                                      }
-                                    });
+  ParallelFor(static_cast<int>(cells.size()), std::max(1, num_threads), kPosesPerChunk,
+              [&](int begin, int end, int /*worker*/) {
+                for (int n = begin; n < end; ++n) {
+                  const estimation::Observation observation =
+                      simulator.Simulate(prepared, at, grid.CanonicalPose(cells[n]));
+                  out[n] = ToNominal(observation, at);
+                }
+              });
   return out;
 }
 

@@ -62,8 +62,8 @@ Observation GeometricWorld::Simulate(const model::Wrt& wrt, const TablePose& at)
   Observation observation = simulator_.Simulate(prepared, at, true_pose_, &last_trace_, &rng_);
   last_truth_.unsensed_contacts =
       last_trace_.arm_blocked +
-      static_cast<int>(std::count(last_trace_.finger_blocked.begin(),
-                                  last_trace_.finger_blocked.end(), true));
+      static_cast<int>(
+          std::count(last_trace_.finger_blocked.begin(), last_trace_.finger_blocked.end(), true));
   if (wrt.kind == model::WrtKind::kReorient &&
       FingersInContact(observation, simulator_.hand()) >= 2) {
     // Carried: turned about the vertical through the centre of mass at `at`.

@@ -101,8 +101,8 @@ class MujocoWorld::Impl {
   // re-orientation) carry and turn; then open and retract. Returns the observation. For a
   // grasp and lift, `held` receives the object's pose and tilt once the hand has squeezed
   // it, before the lift, and `lifted` whether it rose with the hand at the lift's top.
-  Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift,
-                  bool* lifted, ObjectState* held) {
+  Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift, bool* lifted,
+                  ObjectState* held) {
     const std::vector<Eigen::Isometry3d> waypoints = wrt.Instantiate(at);
     if (auto reason = model::InfeasibleReason(wrt, at, waypoints, options_.workspace)) {
       return estimation::InfeasibleObservation(*reason);
@@ -368,8 +368,7 @@ class MujocoWorld::Impl {
 
   // Sets the servo's feed-forward velocities for a straight move a → b at `speed_mps` (or
   // slower, so that the palm turns at most arm_turn_speed_radps) and returns its steps.
-  int StartServoSegment(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
-                        double speed_mps) {
+  int StartServoSegment(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double speed_mps) {
     const double distance = (b.translation() - a.translation()).norm();
     const double duration = std::max(
         {distance / speed_mps, ServoTurnAngle(a, b) / options_.arm_turn_speed_radps, 1e-3});
@@ -394,7 +393,8 @@ class MujocoWorld::Impl {
   // Follows the action's arm path (model::PlanArmPath) from where the palm is, stopping at
   // the first sensed contact. The transit belongs to the motion: it is swept too.
   void GuardedArmMove(const std::vector<Eigen::Isometry3d>& waypoints, MotionObservation* arm) {
-    const model::ArmPath plan = model::PlanArmPath(BodyPose(palm_body_), waypoints, options_.motion);
+    const model::ArmPath plan =
+        model::PlanArmPath(BodyPose(palm_body_), waypoints, options_.motion);
     const std::vector<Eigen::Isometry3d>& path = plan.poses;
 
     arm->swept_path.push_back(MeasuredConfiguration());

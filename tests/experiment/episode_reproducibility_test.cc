@@ -1,7 +1,7 @@
 // The same episode config gives byte-identical episode JSON, timings aside (every *_ms
 // field): run twice, with the planner's tables compiled or read back from the cache, and
-// with any number of worker threads in the filter and the lookahead (STYLE.md,
-// "Randomness and reproducibility").
+// with any number of worker threads in the filter and the lookahead (docs/architecture.md,
+// "Conventions").
 //
 // The RRG-Info episodes use the long box on a coarse 17 × 17 × 13 grid, the planning
 // tests' fixture (tests/planning/info_policy_test.cc): its planner tables compile in
@@ -15,8 +15,9 @@
 #include <string>
 
 #include "tactex/experiment/episode.h"
-#include "testing/temp_dir.h"
+#include "testing/paths.h"
 #include "testing/shipped.h"
+#include "testing/temp_dir.h"
 
 namespace tactex::experiment {
 namespace {
@@ -54,7 +55,7 @@ EpisodeConfig Config(planning::Strategy strategy, uint64_t seed, int depth = 1) 
   return config;
 }
 
-// Every wall-clock time is a key ending in "_ms" (DESIGN.md's episode JSON): removed at any
+// Every wall-clock time is a key ending in "_ms" (docs/experiments.md): removed at any
 // depth. Nothing else may differ.
 nlohmann::json WithoutTimings(nlohmann::json json) {
   if (json.is_object()) {
@@ -94,12 +95,12 @@ TEST(EpisodeReproducibilityTest, AnRrgInfoEpisodeIsTheSameTwiceAndFromTheCache) 
   const Models& box = Box();
   const EpisodeConfig config = Config(planning::Strategy::kRrgInfo, 7);
 
-  const EpisodeRunner compiling(box.object, box.hand, box.sdf);
+  const EpisodeRunner compiling(box.object, box.hand, box.sdf, tactex::testing::CacheDir());
   ASSERT_FALSE(compiling.Compiled(config).loaded_from_cache);
   const EpisodeResult first = compiling.Run(config);
   const EpisodeResult again = compiling.Run(config);
   // A second runner reads the tables the first one wrote.
-  const EpisodeRunner loading(box.object, box.hand, box.sdf);
+  const EpisodeRunner loading(box.object, box.hand, box.sdf, tactex::testing::CacheDir());
   ASSERT_TRUE(loading.Compiled(config).loaded_from_cache);
   const EpisodeResult cached = loading.Run(config);
 
@@ -116,7 +117,7 @@ TEST(EpisodeReproducibilityTest, AnRrgInfoEpisodeDoesNotDependOnTheThreadCount) 
   const testing::TempDir cache;
   const ScopedCacheDir scoped(cache.path());
   const Models& box = Box();
-  const EpisodeRunner runner(box.object, box.hand, box.sdf);
+  const EpisodeRunner runner(box.object, box.hand, box.sdf, tactex::testing::CacheDir());
   for (const int depth : {1, 2}) {
     SCOPED_TRACE(depth);
     EpisodeConfig one = Config(planning::Strategy::kRrgInfo, 11, depth);
@@ -132,7 +133,7 @@ TEST(EpisodeReproducibilityTest, AnRrgInfoEpisodeDoesNotDependOnTheThreadCount) 
 
 TEST(EpisodeReproducibilityTest, OpenLoopAndRrgGoalEpisodesAreTheSameForAnyThreadCount) {
   const Models& box = Box();
-  const EpisodeRunner runner(box.object, box.hand, box.sdf);
+  const EpisodeRunner runner(box.object, box.hand, box.sdf, tactex::testing::CacheDir());
   for (const planning::Strategy strategy :
        {planning::Strategy::kOpenLoop, planning::Strategy::kRrgGoal}) {
     SCOPED_TRACE(std::string(planning::StrategyName(strategy)));

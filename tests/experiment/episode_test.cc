@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
+#include "testing/paths.h"
 #include "testing/shipped.h"
 
 namespace tactex::experiment {
@@ -24,7 +27,7 @@ EpisodeConfig HighUncertainty(planning::Strategy strategy, uint64_t seed) {
 
 TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
   const Models& can = Can();
-  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
   constexpr int kEpisodes = 20;
   int rrg_successes = 0;
   int open_loop_successes = 0;
@@ -54,7 +57,7 @@ TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
 
 TEST(EpisodeTest, RunsInTheGeometricWorldWhereTouchesNeverMoveTheObject) {
   const Models& can = Can();
-  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
   EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgGoal, 4);
   config.world_kind = world::WorldKind::kGeometric;
   const EpisodeResult result = runner.Run(config);
@@ -95,7 +98,7 @@ TEST(EpisodeTest, MakeWorldRefusesAGeometricWorldWithoutADistanceField) {
 
 TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
   const Models& can = Can();
-  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
   const EpisodeResult a = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 5));
   const EpisodeResult b = runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 5));
   nlohmann::json ja = ToJson(a);
@@ -113,7 +116,7 @@ TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
 
 TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   const Models& can = Can();
-  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
   const nlohmann::json json = ToJson(runner.Run(HighUncertainty(planning::Strategy::kRrgGoal, 2)));
   for (const char* key : {"object", "strategy", "depth", "seed", "target_success", "true_pose",
                           "prior", "steps", "outcome"}) {
@@ -144,7 +147,7 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
 
 TEST(EpisodeTest, BadConfigurationIsRejected) {
   const Models& can = Can();
-  const EpisodeRunner runner(can.object, can.hand, can.sdf);
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
   EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgGoal, 1);
   config.target_success = 1.0;
   EXPECT_THROW(runner.Run(config), Error);
@@ -162,6 +165,54 @@ TEST(EpisodeTest, BadConfigurationIsRejected) {
   EXPECT_DOUBLE_EQ(custom.sigma_x_m, 0.02);
   EXPECT_DOUBLE_EQ(custom.sigma_y_m, 0.03);
   EXPECT_THROW(planning::ParseStrategy("greedy"), Error);
+}
+
+TEST(EpisodeConfigTest, ValidationNamesTheFieldByItsPathInTheEpisodeConfig) {
+  EpisodeConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.filter.observation.sigma_penetration_m = -1.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "filter.observation.sigma_penetration_m must be finite and > 0, got -1");
+  config = {};
+  config.lookahead.reduction.branch_mass = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "lookahead.reduction.branch_mass must be in (0, 1], got 0");
+  config = {};
+  config.uncertainty.sigma_y_m = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "uncertainty.sigma_y_m must be in [0.0001, 1], got 0");
+  config = {};
+  config.target_success = 1.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "target_success must be in (0, 1), got 1");
+  // What Run throws for it, before any work.
+  const testing::ShippedScene& box = testing::Shipped("box");
+  const EpisodeRunner runner(box.object, box.hand, box.sdf, tactex::testing::CacheDir());
+  config = {};
+  config.depth = 4;
+  try {
+    runner.Run(config);
+    ADD_FAILURE() << "ran at depth 4";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "depth must be 1 to 3, got 4");
+  }
+}
+
+TEST(EpisodeConfigTest, TheEpisodeJsonRecordsTheWholeConfigWithoutThreadCounts) {
+  EpisodeResult result;
+  result.object = "box";
+  result.config.filter.observation.oriented_bounds = false;
+  result.config.lookahead.num_threads = 1;
+  const nlohmann::json json = ToJson(result);
+  EXPECT_EQ(json.at("config"), io::ConfigToJson(result.config, io::ConfigFields::kResults));
+  EXPECT_EQ(json.at("config").at("filter").at("observation").at("oriented_bounds"), false);
+  EXPECT_FALSE(json.at("config").at("lookahead").contains("num_threads"));
+  // The stable keys (docs/architecture.md) stay.
+  for (const char* key : {"object", "strategy", "depth", "seed", "target_success", "true_pose",
+                          "prior", "steps", "outcome"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
+  }
 }
 
 }  // namespace

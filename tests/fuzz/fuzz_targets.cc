@@ -34,7 +34,7 @@ class Scratch {
     root_ = base / ("tactex-fuzz-" + std::to_string(::getpid()));
     fs::create_directories(root_ / "box");
     // The box's own meshes, so that a valid object.yaml loads whole.
-    const fs::path box = model::DataDir() / "objects" / "box";
+    const fs::path box = model::SourceDataDir() / "objects" / "box";
     fs::copy_file(box / "mesh.obj", root_ / "box" / "mesh.obj",
                   fs::copy_options::overwrite_existing);
     fs::copy_file(box / "convex_parts.obj", root_ / "box" / "convex_parts.obj",

@@ -15,8 +15,8 @@ TEST(RigidMotionTest, RotationAngleIsTheAngleOfTheRelativeRotation) {
   EXPECT_NEAR(RotationAngle(a, b), 0.7, 1e-12);
   EXPECT_NEAR(RotationAngle(b, a), 0.7, 1e-12);
   EXPECT_NEAR(RotationAngle(a, a), 0.0, 1e-7);
-  const Eigen::Matrix3d flip = Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitZ())
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d flip =
+      Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_NEAR(RotationAngle(Eigen::Matrix3d::Identity(), flip), 3.14159265358979, 1e-6);
 }
 

@@ -541,37 +541,12 @@ TEST_F(SdfCacheTest, UnwritableCacheStillGivesTheField) {
   ExpectSameField(sdf, SignedDistanceField::Build(mesh_, options_));
 }
 
-class ScopedEnv {
- public:
-  explicit ScopedEnv(const char* name) : name_(name) {
-    if (const char* value = std::getenv(name)) saved_ = value;
-  }
-  ~ScopedEnv() {
-    if (saved_) {
-      setenv(name_, saved_->c_str(), 1);
-    } else {
-      unsetenv(name_);
-    }
-  }
-  void Set(const char* value) { value ? setenv(name_, value, 1) : unsetenv(name_); }
-
- private:
-  const char* name_;
-  std::optional<std::string> saved_;
-};
-
-TEST(DefaultCacheDirTest, FollowsTheEnvironmentInOrder) {
-  ScopedEnv tactex("TACTEX_CACHE_DIR"), xdg("XDG_CACHE_HOME"), home("HOME");
-  tactex.Set("/tmp/tactex-explicit");
-  xdg.Set("/tmp/xdg");
-  home.Set("/tmp/home");
-  EXPECT_EQ(DefaultCacheDir(), fs::path("/tmp/tactex-explicit"));
-  tactex.Set(nullptr);
-  EXPECT_EQ(DefaultCacheDir(), fs::path("/tmp/xdg/tactex"));
-  xdg.Set("");
-  EXPECT_EQ(DefaultCacheDir(), fs::path("/tmp/home/.cache/tactex"));
-  home.Set(nullptr);
-  const fs::path fallback = DefaultCacheDir();
+TEST(DefaultCacheDirTest, FollowsTheEnvironmentsValuesInOrder) {
+  EXPECT_EQ(DefaultCacheDir("/tmp/tactex-explicit", "/tmp/xdg", "/tmp/home"),
+            fs::path("/tmp/tactex-explicit"));
+  EXPECT_EQ(DefaultCacheDir("", "/tmp/xdg", "/tmp/home"), fs::path("/tmp/xdg/tactex"));
+  EXPECT_EQ(DefaultCacheDir("", "", "/tmp/home"), fs::path("/tmp/home/.cache/tactex"));
+  const fs::path fallback = DefaultCacheDir("", "", "");
   EXPECT_EQ(fallback.parent_path(), fs::temp_directory_path());
   EXPECT_NE(fallback.filename().string().find("tactex"), std::string::npos);
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "tactex/common/error.h"
+#include "tactex/model/hand_model.h"
 #include "testing/temp_dir.h"
 
 namespace tactex::model {
@@ -826,14 +827,17 @@ TEST(ObjectLibraryTest, MissingRootIsAnError) {
                   "'/nonexistent/tactex/objects' is not a folder");
 }
 
-TEST(DataDirTest, EnvironmentOverridesTheSourceTree) {
+TEST(DataDirTest, TheSourceTreesDataIsCompiledInAndNoEnvironmentChangesIt) {
   const char* saved = std::getenv("TACTEX_DATA_DIR");
   const std::string restore = saved ? saved : "";
   ::setenv("TACTEX_DATA_DIR", "/somewhere/else", 1);
-  EXPECT_EQ(DataDir(), fs::path("/somewhere/else"));
-  ::unsetenv("TACTEX_DATA_DIR");
-  EXPECT_TRUE(fs::equivalent(DataDir(), fs::path(TACTEX_DATA_DIR)));
-  if (saved) ::setenv("TACTEX_DATA_DIR", restore.c_str(), 1);
+  EXPECT_TRUE(fs::equivalent(SourceDataDir(), fs::path(TACTEX_DATA_DIR)));
+  EXPECT_NO_THROW(HandModel::LoadDefault());
+  if (saved) {
+    ::setenv("TACTEX_DATA_DIR", restore.c_str(), 1);
+  } else {
+    ::unsetenv("TACTEX_DATA_DIR");
+  }
 }
 
 }  // namespace

@@ -8,8 +8,8 @@ namespace tactex::model {
 namespace {
 
 Eigen::Isometry3d Hand(const Eigen::Vector3d& position, const Eigen::Vector3d& approach) {
-  const Eigen::Vector3d side = std::abs(approach.z()) > 0.9 ? Eigen::Vector3d::UnitY()
-                                                            : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d side =
+      std::abs(approach.z()) > 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
   return HandPoseFromApproach(position, approach, side);
 }
 

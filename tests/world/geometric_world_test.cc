@@ -54,7 +54,8 @@ TEST(GeometricWorldTest, TheGoalGraspAtTheTruePoseIsInTheGoalAndLifts) {
   const TablePose pose{0.0, 0.01, 0.1};
   GeometricWorld world(scene.object, Hand(), scene.sdf, pose);
   const GraspOutcome good = world.GraspAndLift(scene.object.goal(), pose);
-  EXPECT_TRUE(experiment::InGoal(scene.object, world.last_truth(), pose, good.observation.feasible));
+  EXPECT_TRUE(
+      experiment::InGoal(scene.object, world.last_truth(), pose, good.observation.feasible));
   EXPECT_TRUE(good.lifted);
   const GraspOutcome bad = world.GraspAndLift(scene.object.goal(), {0.0, 0.04, 0.1});
   EXPECT_FALSE(experiment::InGoal(scene.object, world.last_truth(), {0.0, 0.04, 0.1},

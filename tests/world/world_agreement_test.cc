@@ -88,9 +88,8 @@ TEST_P(WorldAgreementTest, BothWorldsStopTheHandAtTheSamePlaceWithTheSameFingers
   for (int m = 0; m < estimation::kNumMotions; ++m) {
     const MotionObservation& a = physical.motions[m];
     const MotionObservation& b = geometrical.motions[m];
-    SCOPED_TRACE(c.object + " " + c.wrt + " motion " + std::to_string(m) +
-                 "\n  mujoco:   " + Describe(a, scene.hand) +
-                 "\n  geometric:" + Describe(b, scene.hand));
+    SCOPED_TRACE(c.object + " " + c.wrt + " motion " + std::to_string(m) + "\n  mujoco:   " +
+                 Describe(a, scene.hand) + "\n  geometric:" + Describe(b, scene.hand));
     EXPECT_EQ(FingersFired(a, scene.hand), FingersFired(b, scene.hand));
     EXPECT_LT((a.stop.hand_in_world.translation() - b.stop.hand_in_world.translation()).norm(),
               kPalmToleranceM);

@@ -35,8 +35,8 @@ namespace internal {
     throw ::tactex::Error(tactex_throw_stream_.str()); \
   } while (false)
 
-/// The one always-on invariant check (STYLE.md): a failure is a bug in tactex, not bad
-/// input, and throws std::logic_error naming the condition and the place.
+/// The one always-on invariant check (docs/architecture.md, "Conventions"): a failure is a bug in
+/// tactex, not bad input, and throws std::logic_error naming the condition and the place.
 #define TACTEX_CHECK(condition)                                                         \
   do {                                                                                  \
     if (!(condition)) ::tactex::internal::ThrowCheckFailure(#condition, __FILE__, __LINE__, ""); \

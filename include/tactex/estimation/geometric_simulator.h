@@ -4,6 +4,7 @@
 #include <memory>
 #include <random>
 
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
@@ -25,6 +26,18 @@ enum class UnsensedContact {
   /// then penetrates the object at its true pose.
   kIgnore,
 };
+
+}  // namespace tactex::estimation
+
+template <>
+struct tactex::EnumNames<tactex::estimation::UnsensedContact> {
+  static constexpr std::array<EnumEntry<estimation::UnsensedContact>, 2> kEntries = {{
+      {estimation::UnsensedContact::kStop, "stop"},
+      {estimation::UnsensedContact::kIgnore, "ignore"},
+  }};
+};
+
+namespace tactex::estimation {
 
 /// How the geometric simulator moves the hand and decides contacts. Lengths in metres,
 /// angles in radians. The motion is every world's (model::MotionPlanOptions).
@@ -56,6 +69,23 @@ struct GeometricSimulatorOptions {
   /// Simulated fingertip noise (0: noise-free, the nominal observation).
   double fingertip_location_noise_m = 0.0;
   double fingertip_normal_noise_rad = 0.0;
+
+  /// Every field, once: the planner's cache key, the config JSON and manifests visit them.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(motion));
+    a->Visit(TACTEX_NVP(include_transit));
+    a->Visit(TACTEX_NVP(table));
+    a->Visit(TACTEX_NVP(arm_unsensed));
+    a->Visit(TACTEX_NVP(contact_tolerance_m));
+    a->Visit(TACTEX_NVP(simultaneous_contact_m));
+    a->Visit(TACTEX_NVP(arm_resolution_m));
+    a->Visit(TACTEX_NVP(finger_resolution_rad));
+    a->Visit(TACTEX_NVP(min_step_m));
+    a->Visit(TACTEX_NVP(record_swept_paths));
+    a->Visit(TACTEX_NVP(fingertip_location_noise_m));
+    a->Visit(TACTEX_NVP(fingertip_normal_noise_rad));
+  }
 };
 
 /// What happened geometrically during one simulated action (for tests and diagnostics).

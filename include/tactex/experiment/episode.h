@@ -1,6 +1,8 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "tactex/belief/pose_grid.h"
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/filter.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
@@ -21,6 +24,18 @@
 #include "tactex/world/geometric_world.h"
 #include "tactex/world/mujoco_world.h"
 #include "tactex/world/simulated_world.h"
+
+// Strategy's names in configs are StrategyName's (beside the enum once planning/policy.h is
+// free to change: another part of issue 12 reshapes the policies).
+template <>
+struct tactex::EnumNames<tactex::planning::Strategy> {
+  static constexpr std::array<EnumEntry<planning::Strategy>, 4> kEntries = {{
+      {planning::Strategy::kOpenLoop, "open-loop"},
+      {planning::Strategy::kRrgGoal, "rrg-goal"},
+      {planning::Strategy::kRrgInfo, "rrg-info"},
+      {planning::Strategy::kRrgInfoEntropy, "rrg-info-entropy"},
+  }};
+};
 
 namespace tactex::experiment {
 
@@ -41,6 +56,17 @@ struct Uncertainty {
   static constexpr double kMaxSigmaCm = 100.0;
   static constexpr double kMinSigmaDeg = 0.01;
   static constexpr double kMaxSigmaDeg = 180.0;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(sigma_x_m));
+    a->Visit(TACTEX_NVP(sigma_y_m));
+    a->Visit(TACTEX_NVP(sigma_theta_rad));
+  }
+  /// Whether each sigma is within the range Parse accepts (kMinSigmaCm … kMaxSigmaCm,
+  /// kMinSigmaDeg … kMaxSigmaDeg, in metres and radians here); otherwise false, with the
+  /// first that is not in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// The deepest lookahead an episode accepts (the paper's deepest; each layer costs ~10×).
@@ -73,6 +99,28 @@ struct EpisodeConfig {
   /// Where the running world's arm reaches (world.workspace, or geometric_world.workspace):
   /// the lookahead's WRTs must be reachable there.
   const model::Workspace& workspace() const;
+  /// Every field: the episode JSON's "config" and the results manifest's (io::ConfigToJson).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(strategy));
+    a->Visit(TACTEX_NVP(depth));
+    a->Visit(TACTEX_NVP(uncertainty));
+    a->Visit(TACTEX_NVP(prior_mean));
+    a->Visit(TACTEX_NVP(target_success));
+    a->Visit(TACTEX_NVP(seed));
+    a->Visit(TACTEX_NVP(max_actions));
+    a->Visit(TACTEX_NVP(belief));
+    a->Visit(TACTEX_NVP(filter));
+    a->Visit(TACTEX_NVP(world_kind));
+    a->Visit(TACTEX_NVP(world));
+    a->Visit(TACTEX_NVP(geometric_world));
+    a->Visit(TACTEX_NVP(lookahead));
+  }
+  /// Whether the episode can run: depth 1 to kMaxEpisodeDepth, target_success in (0, 1), a
+  /// finite prior mean, max_actions >= 1 and valid nested configs (the world's options are
+  /// not checked here); otherwise false, with the first field that is not, by its path, in
+  /// `error` ("filter.observation.sigma_penetration_m must be finite and > 0, got -1").
+  bool IsValid(std::string* error) const;
 };
 
 /// One action of an episode and the belief after it.
@@ -121,17 +169,19 @@ struct EpisodeResult {
 /// fresh simulated world (EpisodeConfig::world_kind), updates the belief with the filter
 /// after every action, and ends with the final grasp. The policy loop sees the world only
 /// as a world::World; the world's truth (world::GroundTruth) only records where each action
-/// left the object and judges the final grasp. Holds references to the models, which must outlive it; const and so
-/// usable from several threads at once.
+/// left the object and judges the final grasp. Holds references to the models, which must outlive
+/// it; const and so usable from several threads at once.
 class EpisodeRunner {
  public:
+  /// `cache_dir` is where the planner's compiled tables are read and written (the CLI's
+  /// default: geometry::DefaultCacheDir of the environment).
   EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
-                const geometry::SignedDistanceField& sdf);
+                const geometry::SignedDistanceField& sdf, std::filesystem::path cache_dir);
   /// @throws tactex::Error for a bad config (target success outside (0, 1), depth < 1, ...).
   EpisodeResult Run(const EpisodeConfig& config) const;
 
   /// The planner's compiled model for the config's prior, grid and filter (RRG-Info
-  /// strategies): read from geometry::DefaultCacheDir(), or compiled there on first use
+  /// strategies): read from the cache folder, or compiled there on first use
   /// (about a minute per object on 2 cores), then kept in memory. Thread-safe.
   const planning::CompiledModel& Compiled(const EpisodeConfig& config) const;
   /// Whether Compiled(config) would return without compiling: the model is in memory or in
@@ -147,6 +197,7 @@ class EpisodeRunner {
   const model::ObjectModel& object_;
   const model::HandModel& hand_;
   const geometry::SignedDistanceField& sdf_;
+  std::filesystem::path cache_dir_;
   mutable std::mutex compiled_mutex_;
   mutable std::map<uint64_t, std::unique_ptr<planning::CompiledModel>> compiled_;
 };
@@ -155,12 +206,9 @@ class EpisodeRunner {
 /// `true_pose`, sensor noise from `seed`. `sdf` is the object's distance field, which the
 /// geometric world needs (MuJoCo collides the object's convex parts instead).
 /// @throws tactex::Error as the world's constructor, or for a geometric world without `sdf`.
-std::unique_ptr<world::SimulatedWorld> MakeWorld(const EpisodeConfig& config,
-                                                 const model::ObjectModel& object,
-                                                 const model::HandModel& hand,
-                                                 const geometry::SignedDistanceField* sdf,
-                                                 const geometry::TablePose& true_pose,
-                                                 uint64_t seed);
+std::unique_ptr<world::SimulatedWorld> MakeWorld(
+    const EpisodeConfig& config, const model::ObjectModel& object, const model::HandModel& hand,
+    const geometry::SignedDistanceField* sdf, const geometry::TablePose& true_pose, uint64_t seed);
 
 /// The paper's success criterion, judged from the truth: the final grasp at `at` was
 /// feasible and the object's true pose before it (truth.object_before) lay in the goal
@@ -168,13 +216,16 @@ std::unique_ptr<world::SimulatedWorld> MakeWorld(const EpisodeConfig& config,
 bool InGoal(const model::ObjectModel& object, const world::ActionTruth& truth,
             const geometry::TablePose& at, bool feasible);
 
-/// The estimator's SDF of an object (2.5 mm), from the on-disk cache when it is there.
+/// The estimator's SDF of an object (2.5 mm), from the cache in `cache_dir` when it is there
+/// (else built and cached there).
 geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
+                                            const std::filesystem::path& cache_dir,
                                             bool* loaded_from_cache = nullptr);
 
-/// The episode JSON of DESIGN.md: object, strategy, depth, seed, target_success, true_pose,
-/// prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}; timings
-/// only in the steps' *_ms fields, compile_ms and wall_ms.
+/// The episode JSON (docs/experiments.md): object, strategy, depth, seed, target_success,
+/// true_pose, prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}, and
+/// "config": the whole EpisodeConfig (io::ConfigToJson with ConfigFields::kResults, so
+/// without thread counts); timings only in the steps' *_ms fields, compile_ms and wall_ms.
 nlohmann::json ToJson(const EpisodeResult& result);
 
 /// A 64-bit seed derived from a seed and a stream tag (SplitMix64), so one episode seed

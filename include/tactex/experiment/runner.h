@@ -94,10 +94,11 @@ ResumePoint FindResumePoint(const std::vector<Trial>& trials,
 /// library's own thread counts, so the times they report are those of a lone episode.
 class ExperimentRunner {
  public:
-  /// Loads the objects of `suite` from `library`, the default hand, and each object's SDF
-  /// (from the cache, or built and cached). Its trials run in `suite.world`. @throws tactex::Error for an object that fails
-  /// to load.
-  ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library);
+  /// Loads the objects of `suite` from `library` and each object's SDF (from `cache_dir`, or
+  /// built and cached there, where the planner's tables are cached too). Its trials run in
+  /// `suite.world` with `hand`. @throws tactex::Error for an object that fails to load.
+  ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library, model::HandModel hand,
+                   const std::filesystem::path& cache_dir);
   ~ExperimentRunner();
 
   /// Reads or compiles every planner model that `trials` need (RRG-Info strategies, timing

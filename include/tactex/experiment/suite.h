@@ -11,6 +11,11 @@
 
 namespace tactex::experiment {
 
+/// The configuration every trial starts from: the library's defaults. An episode trial sets
+/// its strategy, depth, prior, target success and seed over it (Trial::EpisodeConfigFor), a
+/// timing trial its depth, prior and seed; the results manifest records it whole.
+EpisodeConfig BaseTrialConfig();
+
 /// What a trial does, and so which fields of its result line carry the outcome.
 enum class TrialKind {
   kEpisode,      ///< A whole episode (EpisodeRunner::Run): figures 4, 5 and 6.
@@ -114,7 +119,7 @@ std::vector<std::string> SuiteNames();
 /// The ten objects of the figures and the calibration table.
 std::vector<std::string> PaperObjects();
 
-/// Builds a suite's trial list (DESIGN.md, "The paper's experiments"):
+/// Builds a suite's trial list (docs/experiments.md):
 /// - fig4: the paper objects at low uncertainty (1 cm, 1 cm, 3°), open-loop, rrg-goal and
 ///   rrg-info depth 2, target success 0.9;
 /// - fig5: the same at high uncertainty (5 cm, 5 cm, 30°);

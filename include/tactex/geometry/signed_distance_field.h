@@ -3,8 +3,11 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/mesh.h"
 
 namespace tactex::geometry {
@@ -13,6 +16,15 @@ namespace tactex::geometry {
 struct SdfOptions {
   double resolution_m = 0.0025;  ///< Voxel edge length.
   double padding_m = 0.03;       ///< Margin added around the mesh's bounds on every side.
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(resolution_m));
+    a->Visit(TACTEX_NVP(padding_m));
+  }
+  /// Whether resolution_m is finite and > 0 and padding_m finite and >= 0; otherwise says
+  /// which is not in `error` ("resolution_m must be finite and > 0, got 0").
+  bool IsValid(std::string* error) const;
 };
 
 /// A signed distance field of a mesh on a regular grid in the mesh's frame: negative
@@ -67,8 +79,11 @@ class SignedDistanceField {
   std::vector<float> values_;
 };
 
-/// The default cache folder: $TACTEX_CACHE_DIR, else $XDG_CACHE_HOME/tactex, else
-/// ~/.cache/tactex, else a folder under the system's temporary directory.
-std::filesystem::path DefaultCacheDir();
+/// The default cache folder, from the values of the environment variables TACTEX_CACHE_DIR,
+/// XDG_CACHE_HOME and HOME (empty when unset), which the caller reads (the library reads no
+/// environment): `tactex_cache_dir`, else `xdg_cache_home`/tactex, else `home`/.cache/tactex,
+/// else a folder under the system's temporary directory.
+std::filesystem::path DefaultCacheDir(std::string_view tactex_cache_dir,
+                                      std::string_view xdg_cache_home, std::string_view home);
 
 }  // namespace tactex::geometry

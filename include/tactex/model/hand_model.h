@@ -75,7 +75,7 @@ class HandModel {
   /// hand_free is not a free joint carrying the palm.
   static HandModel Load(const std::filesystem::path& mjcf_path);
 
-  /// The shipped Barrett hand, `data/hands/bh280.xml`.
+  /// The shipped Barrett hand of the source tree, `SourceDataDir()/hands/bh280.xml`.
   static HandModel LoadDefault();
 
   const std::filesystem::path& mjcf_path() const { return mjcf_path_; }

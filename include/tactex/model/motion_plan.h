@@ -6,15 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/workspace.h"
 #include "tactex/model/wrt.h"
 
 namespace tactex::model {
 
-/// How every world moves the hand through an action (DESIGN.md, "Action"), so that the
-/// action is defined once: MujocoWorld, GeometricWorld and the estimator's geometric
-/// simulator all embed this struct. World frame; metres and radians.
+/// How every world moves the hand through an action (docs/architecture.md, "One action, end to
+/// end"), so that the action is defined once: MujocoWorld, GeometricWorld and the estimator's
+/// geometric simulator all embed this struct. World frame; metres and radians.
 struct MotionPlanOptions {
   /// The common start configuration: palm here, approach pointing down, finger 3 toward +y
   /// (at the default height the fingertips hang 16 cm lower).
@@ -27,6 +28,16 @@ struct MotionPlanOptions {
   double path_sample_spacing_rad = 0.05;
   /// and a finger's path whenever its proximal flexion has changed this much.
   double finger_sample_spacing_rad = 0.05;
+
+  /// Every field, once: the planner's cache key, the config JSON and manifests visit them.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(start_position_m));
+    a->Visit(TACTEX_NVP(transit_height_m));
+    a->Visit(TACTEX_NVP(path_sample_spacing_m));
+    a->Visit(TACTEX_NVP(path_sample_spacing_rad));
+    a->Visit(TACTEX_NVP(finger_sample_spacing_rad));
+  }
 };
 
 /// The common start pose of every action: the palm at options.start_position_m, its
@@ -54,8 +65,7 @@ struct ArmPath {
 /// start, the waypoints alone (every segment kWrt).
 /// @throws tactex::Error when `waypoints` is empty.
 ArmPath PlanArmPath(const std::optional<Eigen::Isometry3d>& start,
-                    std::span<const Eigen::Isometry3d> waypoints,
-                    const MotionPlanOptions& options);
+                    std::span<const Eigen::Isometry3d> waypoints, const MotionPlanOptions& options);
 
 /// Why τ(at) cannot run in `workspace` ("WRT 'grasp' at (…) leaves the workspace: waypoint 2:
 /// …"), or empty when every waypoint is reachable. `waypoints` is wrt.Instantiate(at).

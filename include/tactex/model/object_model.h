@@ -74,8 +74,8 @@ class ObjectLibrary {
   std::vector<std::pair<std::string, std::filesystem::path>> entries_;
 };
 
-/// The folder of shipped data (hands, objects): $TACTEX_DATA_DIR when set, else the
-/// source tree's `data/`.
-std::filesystem::path DataDir();
+/// The source tree's `data/` (hands, objects), as compiled in. The library reads no
+/// environment: the CLI lets TACTEX_DATA_DIR override this and passes folders in.
+std::filesystem::path SourceDataDir();
 
 }  // namespace tactex::model

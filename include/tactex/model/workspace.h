@@ -5,6 +5,8 @@
 #include <span>
 #include <string>
 
+#include "tactex/common/serialize.h"
+
 namespace tactex::model {
 
 /// Where the robot can put its hand, relative to its base (an arm standing at the table's
@@ -26,6 +28,16 @@ struct Workspace {
 
   /// The first unreachable pose of a path and why, or empty when all are reachable.
   std::optional<std::string> CheckPath(std::span<const Eigen::Isometry3d> hand_in_world) const;
+
+  /// Every field, once: the planner's cache key, the config JSON and manifests visit them.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(base_in_world));
+    a->Visit(TACTEX_NVP(shoulder_height_m));
+    a->Visit(TACTEX_NVP(reach_radius_m));
+    a->Visit(TACTEX_NVP(min_horizontal_reach_m));
+    a->Visit(TACTEX_NVP(max_approach_angle_rad));
+  }
 };
 
 }  // namespace tactex::model

@@ -6,11 +6,11 @@
 
 #include "tactex/belief/belief.h"
 #include "tactex/belief/pose_grid.h"
+#include "tactex/estimation/geometric_simulator.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/wrt.h"
-#include "tactex/estimation/geometric_simulator.h"
 
 namespace tactex::planning {
 
@@ -45,7 +45,7 @@ estimation::Observation ToObservation(const NominalObservation& nominal,
                                       const geometry::TablePose& at);
 
 /// r = at⁻¹ ∘ state: where the object sits as seen from the WRT's parameterization. What the
-/// hand meets when τ(at) runs against an object at `state` depends only on r (DESIGN.md).
+/// hand meets when τ(at) runs against an object at `state` depends only on r (docs/planning.md).
 geometry::TablePose RelativePose(const geometry::TablePose& at, const geometry::TablePose& state);
 
 /// The grid of relative poses on which nominal observations are tabulated for beliefs on
@@ -88,16 +88,15 @@ struct NominalTable {
 /// the geometric simulator (the estimator's SDF and hand samples, never MuJoCo), the WRT
 /// parameterized at the identity and the object at each relative pose. Deterministic; the
 /// same for any thread count.
-NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator, const model::Wrt& wrt,
-                                 const belief::PoseGrid& relative_grid, int num_threads = 2);
+NominalTable ComputeNominalTable(const estimation::GeometricSimulator& simulator,
+                                 const model::Wrt& wrt, const belief::PoseGrid& relative_grid,
+                                 int num_threads = 2);
 
 /// The nominal observations of τ(at) for the object at the canonical pose of each of `cells`
 /// of `grid`, computed directly (no table): the reference the table is checked against.
-std::vector<NominalObservation> NominalObservationsAt(const estimation::GeometricSimulator& simulator,
-                                                      const model::Wrt& wrt,
-                                                      const geometry::TablePose& at,
-                                                      const belief::PoseGrid& grid,
-                                                      std::span<const int> cells,
-                                                      int num_threads = 2);
+std::vector<NominalObservation> NominalObservationsAt(
+    const estimation::GeometricSimulator& simulator, const model::Wrt& wrt,
+    const geometry::TablePose& at, const belief::PoseGrid& grid, std::span<const int> cells,
+    int num_threads = 2);
 
 }  // namespace tactex::planning

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <random>
 
+#include "tactex/common/serialize.h"
 #include "tactex/estimation/geometric_simulator.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/signed_distance_field.h"
@@ -22,9 +23,17 @@ struct GeometricWorldOptions {
   /// Whether Execute refuses WRTs whose waypoints leave `workspace` (as MujocoWorld does).
   bool check_workspace = true;
   model::Workspace workspace;
+
+  /// Every field, once: the planner's cache key, the config JSON and manifests visit them.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(simulator));
+    a->Visit(TACTEX_NVP(check_workspace));
+    a->Visit(TACTEX_NVP(workspace));
+  }
 };
 
-/// A World whose physics is estimation::GeometricSimulator: the test world of DESIGN.md.
+/// A World whose physics is estimation::GeometricSimulator: the test world (docs/architecture.md).
 /// The object stays where it is when touched; a re-orientation WRT that holds it with at
 /// least two fingers turns it about the vertical through its centre of mass at the WRT's
 /// parameterization by Wrt::reorient_rad, as MujocoWorld's carry does. Its truth

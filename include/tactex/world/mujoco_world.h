@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/motion_plan.h"
@@ -34,7 +35,7 @@ struct MujocoWorldOptions {
   double fingertip_location_noise_m = 0.002;
   double fingertip_normal_noise_rad = 0.17;  // ~10°
   double lift_height_m = 0.10;
-  double lifted_threshold_m = 0.05;    ///< The object rose at least this much with the hand.
+  double lifted_threshold_m = 0.05;  ///< The object rose at least this much with the hand.
   /// The arm's Cartesian servo: stiffness, damping and the largest force and torque it
   /// exerts (a guarded move pushes an object it meets on an unsensed surface, but never
   /// crushes it).
@@ -45,9 +46,34 @@ struct MujocoWorldOptions {
   double arm_rot_damping_nmsprad = 1.5;
   double arm_max_torque_nm = 6.0;
   model::Workspace workspace;
+
+  /// Every field, once: the planner's cache key, the config JSON and manifests visit them.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(timestep_s));
+    a->Visit(TACTEX_NVP(arm_speed_mps));
+    a->Visit(TACTEX_NVP(transit_speed_mps));
+    a->Visit(TACTEX_NVP(descent_speed_mps));
+    a->Visit(TACTEX_NVP(arm_turn_speed_radps));
+    a->Visit(TACTEX_NVP(finger_speed_radps));
+    a->Visit(TACTEX_NVP(motion));
+    a->Visit(TACTEX_NVP(pad_threshold_n));
+    a->Visit(TACTEX_NVP(fingertip_threshold_n));
+    a->Visit(TACTEX_NVP(fingertip_location_noise_m));
+    a->Visit(TACTEX_NVP(fingertip_normal_noise_rad));
+    a->Visit(TACTEX_NVP(lift_height_m));
+    a->Visit(TACTEX_NVP(lifted_threshold_m));
+    a->Visit(TACTEX_NVP(arm_stiffness_npm));
+    a->Visit(TACTEX_NVP(arm_damping_nspm));
+    a->Visit(TACTEX_NVP(arm_max_force_n));
+    a->Visit(TACTEX_NVP(arm_rot_stiffness_nmprad));
+    a->Visit(TACTEX_NVP(arm_rot_damping_nmsprad));
+    a->Visit(TACTEX_NVP(arm_max_torque_nm));
+    a->Visit(TACTEX_NVP(workspace));
+  }
 };
 
-/// The physics ground truth (DESIGN.md, "Honest simulation"): a MuJoCo scene of table,
+/// The physics ground truth (docs/architecture.md, "Honest simulation"): a MuJoCo scene of table,
 /// object (a free body colliding as its convex parts) and the Barrett hand driven by a
 /// Cartesian servo. Contacts are decided by MuJoCo, the object moves when it is bumped,
 /// readings carry noise from the seeded generator, and unsensed surfaces stay silent.

@@ -2,13 +2,14 @@
 
 #include <string_view>
 
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/world/world.h"
 
 namespace tactex::world {
 
 /// What a simulator saw during one action and the estimator must not: for experiments and
-/// reports only (DESIGN.md, "Honest simulation").
+/// reports only (docs/architecture.md, "Honest simulation").
 struct ActionTruth {
   geometry::TablePose object_before;
   /// Where the action left the object. For a grasp and lift: where the object was once the
@@ -48,3 +49,11 @@ std::string_view WorldKindName(WorldKind kind);
 WorldKind ParseWorldKind(std::string_view name);
 
 }  // namespace tactex::world
+
+template <>
+struct tactex::EnumNames<tactex::world::WorldKind> {
+  static constexpr std::array<EnumEntry<world::WorldKind>, 2> kEntries = {{
+      {world::WorldKind::kMujoco, "mujoco"},
+      {world::WorldKind::kGeometric, "geometric"},
+  }};
+};

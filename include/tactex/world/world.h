@@ -14,8 +14,8 @@ struct GraspOutcome {
 };
 
 /// Where actions are executed: a simulator, or one day a real robot. The estimator and the
-/// planner see the world only through what these calls return (DESIGN.md); nothing in them
-/// reads a simulator's state. A simulator's truth is a separate interface (GroundTruth,
+/// planner see the world only through what these calls return (docs/architecture.md); nothing in
+/// them reads a simulator's state. A simulator's truth is a separate interface (GroundTruth,
 /// simulated_world.h) that only experiment/ holds.
 class World {
  public:

@@ -1,0 +1,20 @@
+#pragma once
+
+#include <filesystem>
+
+#include "tactex/model/hand_model.h"
+
+namespace tactex::cli {
+
+/// The data folder (hands, objects): $TACTEX_DATA_DIR when set, else the source tree's
+/// `data/`. The CLI resolves it; the library reads no environment.
+std::filesystem::path DataDir();
+
+/// The cache folder of distance fields and planner tables: geometry::DefaultCacheDir of
+/// $TACTEX_CACHE_DIR, $XDG_CACHE_HOME and $HOME.
+std::filesystem::path CacheDir();
+
+/// The Barrett hand of the data folder, `DataDir()/hands/bh280.xml`.
+model::HandModel LoadHand();
+
+}  // namespace tactex::cli
