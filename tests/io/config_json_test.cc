@@ -61,8 +61,12 @@ TEST(ConfigJsonTest, KeysAreFieldNamesWithEnumsByNameAndArraysAsLists) {
   EXPECT_EQ(json.at("filter").at("transition").at("reorient_pivot"), "parameterization");
   EXPECT_EQ(json.at("prior_mean"),
             nlohmann::json({{"x_m", 0.0}, {"y_m", 0.0}, {"theta_rad", 0.0}}));
-  EXPECT_EQ(json.at("world").at("start_position_m"), nlohmann::json({0.0, -0.30, 0.45}));
+  EXPECT_EQ(json.at("world_kind"), "mujoco");
+  EXPECT_EQ(json.at("world").at("motion").at("start_position_m"),
+            nlohmann::json({0.0, -0.30, 0.45}));
   EXPECT_EQ(json.at("world").at("workspace").at("reach_radius_m"), 0.95);
+  EXPECT_EQ(json.at("geometric_world").at("simulator").at("arm_unsensed"), "stop");
+  EXPECT_EQ(json.at("geometric_world").at("simulator").at("fingertip_location_noise_m"), 0.002);
   EXPECT_EQ(json.at("lookahead").at("update"), "compiled");
   EXPECT_EQ(json.at("lookahead").at("num_threads"), 2);
   // The search's depth, leaves, threshold and workspace come from the episode's own fields.

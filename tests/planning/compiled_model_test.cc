@@ -201,7 +201,7 @@ TEST(CompiledModelKeyTest, EveryResultFieldOfTheConfigChangesTheKeyAndThreadCoun
   for (const char* field :
        {"observation.oriented_bounds", "observation.bound_slack_voxels",
         "observation.leaf_radius_m", "observation.penetration_tolerance_m",
-        "observation.penetration_tolerance_fraction", "world.workspace.reach_radius_m",
+        "observation.penetration_tolerance_fraction", "world.motion.transit_height_m",
         "belief.support_threshold", "reduction.max_branches"}) {
     EXPECT_TRUE(changed_key.contains(field)) << field;
   }
