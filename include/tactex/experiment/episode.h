@@ -25,18 +25,6 @@
 #include "tactex/world/mujoco_world.h"
 #include "tactex/world/simulated_world.h"
 
-// Strategy's names in configs are StrategyName's (beside the enum once planning/policy.h is
-// free to change: another part of issue 12 reshapes the policies).
-template <>
-struct tactex::EnumNames<tactex::planning::Strategy> {
-  static constexpr std::array<EnumEntry<planning::Strategy>, 4> kEntries = {{
-      {planning::Strategy::kOpenLoop, "open-loop"},
-      {planning::Strategy::kRrgGoal, "rrg-goal"},
-      {planning::Strategy::kRrgInfo, "rrg-info"},
-      {planning::Strategy::kRrgInfoEntropy, "rrg-info-entropy"},
-  }};
-};
-
 namespace tactex::experiment {
 
 /// The standard deviations of the Gaussian prior over the object's pose.
@@ -169,8 +157,8 @@ struct EpisodeResult {
 /// fresh simulated world (EpisodeConfig::world_kind), updates the belief with the filter
 /// after every action, and ends with the final grasp. The policy loop sees the world only
 /// as a world::World; the world's truth (world::GroundTruth) only records where each action
-/// left the object and judges the final grasp. Holds references to the models, which must outlive
-/// it; const and so usable from several threads at once.
+/// left the object and judges the final grasp. Holds references to the models, which must
+/// outlive it; const and so usable from several threads at once.
 class EpisodeRunner {
  public:
   /// `cache_dir` is where the planner's compiled tables are read and written (the CLI's

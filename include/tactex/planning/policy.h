@@ -1,11 +1,13 @@
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/object_model.h"
 #include "tactex/planning/risk.h"
@@ -14,6 +16,21 @@ namespace tactex::planning {
 
 /// The decision procedures of the paper's experiments (section V-A).
 enum class Strategy { kOpenLoop, kRrgGoal, kRrgInfo, kRrgInfoEntropy };
+
+}  // namespace tactex::planning
+
+// Strategy's names in configs are StrategyName's.
+template <>
+struct tactex::EnumNames<tactex::planning::Strategy> {
+  static constexpr std::array<EnumEntry<planning::Strategy>, 4> kEntries = {{
+      {planning::Strategy::kOpenLoop, "open-loop"},
+      {planning::Strategy::kRrgGoal, "rrg-goal"},
+      {planning::Strategy::kRrgInfo, "rrg-info"},
+      {planning::Strategy::kRrgInfoEntropy, "rrg-info-entropy"},
+  }};
+};
+
+namespace tactex::planning {
 
 /// "open-loop", "rrg-goal", "rrg-info", "rrg-info-entropy".
 std::string_view StrategyName(Strategy strategy);
