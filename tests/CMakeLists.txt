@@ -61,6 +61,7 @@ tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
   world/mujoco_world_test.cc
   world/geometric_world_test.cc
+  world/simulated_world_test.cc
   world/world_agreement_test.cc
   world/object_set_test.cc
   world/ycb_objects_test.cc

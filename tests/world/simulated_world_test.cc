@@ -1,0 +1,30 @@
+#include "tactex/world/simulated_world.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tactex/common/error.h"
+
+namespace tactex::world {
+namespace {
+
+TEST(WorldKindTest, NamesParseBackToTheirKind) {
+  for (const WorldKind kind : {WorldKind::kMujoco, WorldKind::kGeometric}) {
+    EXPECT_EQ(ParseWorldKind(WorldKindName(kind)), kind);
+  }
+  EXPECT_EQ(WorldKindName(WorldKind::kMujoco), "mujoco");
+  EXPECT_EQ(WorldKindName(WorldKind::kGeometric), "geometric");
+}
+
+TEST(WorldKindTest, AnUnknownNameIsAnErrorListingTheValidOnes) {
+  try {
+    ParseWorldKind("MuJoCo");
+    FAIL() << "no exception";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "unknown world 'MuJoCo'; valid: mujoco, geometric");
+  }
+}
+
+}  // namespace
+}  // namespace tactex::world
