@@ -191,15 +191,19 @@ nlohmann::json ExperimentRunner::RunTrial(const Trial& trial, int threads) const
   return line;
 }
 
-EpisodeConfig ExperimentRunner::WorldConfig() const {
-  EpisodeConfig config;
-  config.world_kind = world_kind_;
-  return config;
-}
-
 EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
-  EpisodeConfig config =
-      trial.kind == TrialKind::kEpisode ? trial.EpisodeConfigFor() : TimingConfig(trial);
+  EpisodeConfig config;
+  switch (trial.kind) {
+    case TrialKind::kEpisode:
+      config = trial.EpisodeConfigFor();
+      break;
+    case TrialKind::kTiming:
+      config = TimingConfig(trial);
+      break;
+    case TrialKind::kCalibration:
+      config = BaseTrialConfig();  // Only its world is used.
+      break;
+  }
   config.world_kind = world_kind_;
   return config;
 }
@@ -236,7 +240,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
   }
 
   const std::unique_ptr<world::SimulatedWorld> world =
-      MakeWorld(WorldConfig(), object, hand_, Entry(trial.object).sdf.get(), requested,
+      MakeWorld(ConfigFor(trial), object, hand_, Entry(trial.object).sdf.get(), requested,
                 DeriveSeed(trial.seed, 2));
   // The error is taken from where the object settled, which is what the goal region judges.
   const geometry::TablePose settled = world->TruePose();

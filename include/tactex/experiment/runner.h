@@ -131,10 +131,8 @@ class ExperimentRunner {
   nlohmann::json RunEpisode(const Trial& trial, int threads) const;
   nlohmann::json RunCalibration(const Trial& trial) const;
   nlohmann::json RunTiming(const Trial& trial) const;
-  // The config of an episode or timing trial, in the suite's world.
+  // The config a trial runs with, in the suite's world (a calibration trial uses its world).
   EpisodeConfig ConfigFor(const Trial& trial) const;
-  // The defaults, in the suite's world (calibration trials).
-  EpisodeConfig WorldConfig() const;
 
   model::HandModel hand_;
   world::WorldKind world_kind_;
