@@ -9,7 +9,8 @@ function(tactex_add_test_binary name)
   target_compile_definitions(${name} PRIVATE
     TACTEX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
     TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    TACTEX_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/meshes/ycb")
+    TACTEX_YCB_DIR="${PROJECT_SOURCE_DIR}/../shared/meshes/ycb"
+    TACTEX_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -91,16 +91,24 @@ double ExactBoxDistance(const Eigen::Vector3d& p) {
 }
 
 // The smallest signed distance from any hand sample on the path to the box at `pose`.
-double Clearance(const std::vector<HandConfiguration>& path, const TablePose& pose) {
-  const Eigen::Isometry3d world_to_object = pose.ToIsometry().inverse();
-  double clearance = 1e9;
+// The hand's surface samples in the world frame at every configuration of `path`.
+std::vector<Eigen::Vector3d> SweptPoints(const std::vector<HandConfiguration>& path) {
+  std::vector<Eigen::Vector3d> points;
   for (const HandConfiguration& config : path) {
     const std::vector<Eigen::Isometry3d> links = Hand().LinkPoses(config);
     for (const model::SurfaceSample& sample : Hand().surface_samples()) {
-      clearance =
-          std::min(clearance,
-                   ExactBoxDistance(world_to_object * (links[sample.link] * sample.point_in_link)));
+      points.push_back(links[sample.link] * sample.point_in_link);
     }
+  }
+  return points;
+}
+
+// How far the swept points stay outside the box at `pose` (negative: how deep they go).
+double Clearance(const std::vector<Eigen::Vector3d>& swept_points, const TablePose& pose) {
+  const Eigen::Isometry3d world_to_object = pose.ToIsometry().inverse();
+  double clearance = 1e9;
+  for (const Eigen::Vector3d& point : swept_points) {
+    clearance = std::min(clearance, ExactBoxDistance(world_to_object * point));
   }
   return clearance;
 }
@@ -153,10 +161,15 @@ TEST(FilterTest, NoContactSweepRemovesTheSweptCellsAndKeepsTheOthersRatios) {
   EXPECT_EQ(result.transition_dropped_mass, 0.0);  // No contact: the identity transition.
   ExpectNormalizedAndFinite(result.belief);
 
+  const std::vector<Eigen::Vector3d> swept_points = SweptPoints(path);
+  std::vector<double> clearances(prior.num_cells());
+  for (int s = 0; s < prior.num_cells(); s += 41) {
+    clearances[s] = Clearance(swept_points, prior.grid().CanonicalPose(s));
+  }
   double untouched_ratio = -1.0;
   int swept = 0, untouched = 0;
   for (int s = 0; s < prior.num_cells(); s += 41) {
-    const double clearance = Clearance(path, prior.grid().CanonicalPose(s));
+    const double clearance = clearances[s];
     const double ratio = result.belief.probability(s) / prior.probability(s);
     if (clearance >= 0.01) {
       // Cells the hand stayed 1 cm clear of all scale alike.
@@ -167,7 +180,7 @@ TEST(FilterTest, NoContactSweepRemovesTheSweptCellsAndKeepsTheOthersRatios) {
   }
   ASSERT_GT(untouched, 50);
   for (int s = 0; s < prior.num_cells(); s += 41) {
-    const double clearance = Clearance(path, prior.grid().CanonicalPose(s));
+    const double clearance = clearances[s];
     if (clearance <= -0.025) {
       // Cells the hand went 2.5 cm deep into lose (almost) all their mass.
       EXPECT_LT(result.belief.probability(s) / prior.probability(s), 1e-4 * untouched_ratio);

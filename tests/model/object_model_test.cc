@@ -221,14 +221,15 @@ TEST(ObjectLibraryTest, ListsTheShippedObjectsSorted) {
 
 class ShippedObjectTest : public ::testing::TestWithParam<std::string> {
  protected:
+  // Loaded on first use, one object at a time: ctest runs every case in a process of its
+  // own, and loading all ten there costs seconds (half a minute sanitized).
   static const ObjectModel& Object(const std::string& name) {
-    static const auto* objects = [] {
-      auto* loaded = new std::map<std::string, ObjectModel>;
-      const ObjectLibrary library({kObjectsDir});
-      for (const std::string& n : library.names()) loaded->emplace(n, library.Load(n));
-      return loaded;
-    }();
-    return objects->at(name);
+    static auto* objects = new std::map<std::string, ObjectModel>;
+    auto found = objects->find(name);
+    if (found == objects->end()) {
+      found = objects->emplace(name, ObjectLibrary({kObjectsDir}).Load(name)).first;
+    }
+    return found->second;
   }
   const ObjectModel& object() const { return Object(GetParam()); }
 };

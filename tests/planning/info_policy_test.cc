@@ -9,6 +9,7 @@
 
 #include "tactex/common/error.h"
 #include "tactex/planning/risk.h"
+#include "testing/paths.h"
 
 namespace tactex::planning {
 namespace {
@@ -36,7 +37,7 @@ const Box& LongBox() {
                 {},
                 {{0, 0, 0}, {1, 1, 1}, {1, 1, 1}},
                 nullptr};
-    made->sdf = geometry::SignedDistanceField::Build(made->object.mesh);
+    made->sdf = testing::CachedSdf(made->object.mesh);
     belief::BeliefConfig belief;
     belief.counts = {17, 17, 13};
     const CompiledModelConfig config =

@@ -9,6 +9,7 @@
 #include "tactex/common/error.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/object_model.h"
+#include "testing/paths.h"
 
 namespace tactex::planning {
 namespace {
@@ -198,7 +199,7 @@ TEST(ObservationClustersTest, TheDrillAtHighUncertaintyKeepsAboutFiftyClustersPe
   const model::HandModel hand = model::HandModel::LoadDefault();
   const model::ObjectModel object =
       model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / "power_drill");
-  const geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
+  const geometry::SignedDistanceField sdf = testing::CachedSdf(object.mesh);
   estimation::GeometricSimulatorOptions options;
   options.record_swept_paths = false;
   const estimation::GeometricSimulator simulator(hand, object, sdf, options);

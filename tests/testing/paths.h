@@ -20,4 +20,16 @@ inline std::filesystem::path CacheDir() {
   return geometry::DefaultCacheDir(env("TACTEX_CACHE_DIR"), env("XDG_CACHE_HOME"), env("HOME"));
 }
 
+/// The build tree's own cache folder (never the user's): the distance fields of the shipped
+/// meshes are built once per build tree instead of once per test process, which under the
+/// sanitizers costs 20-30 s each.
+inline std::filesystem::path TestCacheDir() { return TACTEX_TEST_CACHE_DIR; }
+
+/// The signed distance field of `mesh`, loaded from TestCacheDir() or built and written there
+/// (atomically, so parallel test processes may race for it).
+inline geometry::SignedDistanceField CachedSdf(const geometry::TriangleMesh& mesh,
+                                               const geometry::SdfOptions& options = {}) {
+  return geometry::SignedDistanceField::LoadOrBuild(mesh, options, TestCacheDir());
+}
+
 }  // namespace tactex::testing

@@ -9,12 +9,12 @@
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
+#include "testing/paths.h"
 
 namespace tactex::testing {
 
 /// A shipped object (data/objects/NAME) with the default hand and the object's SDF at the
-/// default resolution, built in memory (no disk cache, so a test never depends on the
-/// user's).
+/// default resolution, from the build tree's cache (TestCacheDir(), never the user's).
 struct ShippedScene {
   model::HandModel hand;
   model::ObjectModel object;
@@ -30,7 +30,7 @@ inline const ShippedScene& Shipped(const std::string& name) {
   if (!scene) {
     model::ObjectModel object =
         model::LoadObject(std::filesystem::path(TACTEX_DATA_DIR) / "objects" / name);
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
+    geometry::SignedDistanceField sdf = CachedSdf(object.mesh);
     scene = std::make_unique<ShippedScene>(
         ShippedScene{model::HandModel::LoadDefault(), std::move(object), std::move(sdf)});
   }

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,18 +38,16 @@ const model::HandModel& Hand() {
   return hand;
 }
 
+// A shipped object, loaded on first use: ctest runs every case in a process of its own, and
+// loading all ten there costs seconds (half a minute sanitized).
 const model::ObjectModel& Object(const std::string& name) {
-  static const auto* objects = [] {
-    auto* loaded = new std::vector<model::ObjectModel>;
-    const model::ObjectLibrary library(
-        {std::filesystem::path(TACTEX_DATA_DIR) / "objects"});
-    for (const std::string& n : library.names()) loaded->push_back(library.Load(n));
-    return loaded;
-  }();
-  for (const model::ObjectModel& object : *objects) {
-    if (object.name == name) return object;
+  static auto* objects = new std::map<std::string, model::ObjectModel>;
+  auto found = objects->find(name);
+  if (found == objects->end()) {
+    const model::ObjectLibrary library({std::filesystem::path(TACTEX_DATA_DIR) / "objects"});
+    found = objects->emplace(name, library.Load(name)).first;
   }
-  throw std::logic_error("no shipped object " + name);
+  return found->second;
 }
 
 // A sweep is an information WRT whose job is a first contact, not a new surface.
