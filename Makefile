@@ -56,7 +56,9 @@ fuzz:
 	  mesh_stl_fuzzer mesh_ply_fuzzer cli_options_fuzzer results_file_fuzzer
 	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
-demo: build
+# The demo builds the CLI alone, not every test and benchmark.
+demo: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target tactex_cli
 	@$(TACTEX) episode --object can --strategy rrg-goal --uncertainty high --seed 1
 
 bench: build

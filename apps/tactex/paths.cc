@@ -26,6 +26,8 @@ std::filesystem::path CacheDir() {
                                    Environment("HOME"));
 }
 
+std::string SearchPath() { return Environment("PATH"); }
+
 model::HandModel LoadHand() { return model::HandModel::Load(DataDir() / "hands" / "bh280.xml"); }
 
 }  // namespace tactex::cli

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "tactex/model/hand_model.h"
 
@@ -13,6 +14,9 @@ std::filesystem::path DataDir();
 /// The cache folder of distance fields and planner tables: geometry::DefaultCacheDir of
 /// $TACTEX_CACHE_DIR, $XDG_CACHE_HOME and $HOME.
 std::filesystem::path CacheDir();
+
+/// $PATH (empty when unset), where `tactex report` looks for gnuplot.
+std::string SearchPath();
 
 /// The Barrett hand of the data folder, `DataDir()/hands/bh280.xml`.
 model::HandModel LoadHand();

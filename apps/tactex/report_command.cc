@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "paths.h"
 #include "tactex/common/error.h"
 #include "tactex/experiment/figures.h"
 #include "tactex/experiment/report.h"
@@ -57,7 +58,8 @@ int RunReport(const ReportOptions& options) {
     // No Fig. 4-6 suite in these results: tables only.
   } else if (options.no_figures) {
     note = "not drawn (--no-figures); the gnuplot scripts and data are beside this file";
-  } else if (const std::optional<fs::path> gnuplot = report::FindGnuplot(); !gnuplot) {
+  } else if (const std::optional<fs::path> gnuplot = report::FindGnuplot(SearchPath());
+             !gnuplot) {
     note = "skipped: gnuplot was not found; the scripts and data are beside this file";
     failure = "gnuplot not found on PATH, so " + (out_dir / "report.md").string() +
               " has no figures; install gnuplot-nox (scripts/install-deps.sh) or pass "

@@ -40,12 +40,14 @@ std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
     // The search's WRTs must be reachable where the simulator's arm stands.
     case planning::Strategy::kRrgInfo:
       return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
-                                                       planning::LeafValue::kRisk, config.depth,
-                                                       config.workspace(), config.lookahead);
+                                                       planning::LeafValue::kRisk,
+                                                       *SearchDepth(config), config.workspace(),
+                                                       config.lookahead);
     case planning::Strategy::kRrgInfoEntropy:
       return std::make_unique<planning::RrgInfoPolicy>(object, filter, *compiled, rule,
-                                                       planning::LeafValue::kEntropy, 1,
-                                                       config.workspace(), config.lookahead);
+                                                       planning::LeafValue::kEntropy,
+                                                       *SearchDepth(config), config.workspace(),
+                                                       config.lookahead);
   }
   TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
 }
@@ -103,6 +105,19 @@ bool Uncertainty::IsValid(std::string* error) const {
          within(sigma_y_m, kMinSigmaCm / 100.0, kMaxSigmaCm / 100.0, "sigma_y_m") &&
          within(sigma_theta_rad, geometry::DegToRad(kMinSigmaDeg), geometry::DegToRad(kMaxSigmaDeg),
                 "sigma_theta_rad");
+}
+
+std::optional<int> SearchDepth(const EpisodeConfig& config) {
+  switch (config.strategy) {
+    case planning::Strategy::kRrgInfo:
+      return config.depth;
+    case planning::Strategy::kRrgInfoEntropy:
+      return 1;
+    case planning::Strategy::kOpenLoop:
+    case planning::Strategy::kRrgGoal:
+      return std::nullopt;
+  }
+  return std::nullopt;
 }
 
 bool EpisodeConfig::IsValid(std::string* error) const {
@@ -323,10 +338,11 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"simulate_ms", step.simulate_ms}});
   }
   const Uncertainty& u = config.uncertainty;
+  const std::optional<int> depth = SearchDepth(config);
   return {
       {"object", result.object},
       {"strategy", std::string(planning::StrategyName(config.strategy))},
-      {"depth", config.depth},
+      {"depth", depth ? nlohmann::json(*depth) : nlohmann::json(nullptr)},
       {"seed", config.seed},
       {"world", std::string(world::WorldKindName(config.world_kind))},
       {"target_success", config.target_success},

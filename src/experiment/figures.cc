@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -258,10 +257,8 @@ std::vector<FigureScript> WriteFigureScripts(const ResultSet& results, const fs:
   return scripts;
 }
 
-std::optional<fs::path> FindGnuplot() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return std::nullopt;
-  std::stringstream entries(path);
+std::optional<fs::path> FindGnuplot(std::string_view search_path) {
+  std::stringstream entries{std::string(search_path)};
   std::string entry;
   while (std::getline(entries, entry, ':')) {
     if (entry.empty()) continue;

@@ -114,6 +114,19 @@ TEST(EpisodeTest, SameSeedGivesTheSameEpisode) {
   EXPECT_EQ(ja.dump(), jb.dump());
 }
 
+TEST(EpisodeTest, TheSearchDepthIsTheConfigsForRrgInfoOneForEntropyLeavesAndNoneOtherwise) {
+  EpisodeConfig config;
+  config.depth = 3;
+  config.strategy = planning::Strategy::kRrgInfo;
+  EXPECT_EQ(SearchDepth(config), 3);
+  config.strategy = planning::Strategy::kRrgInfoEntropy;
+  EXPECT_EQ(SearchDepth(config), 1);
+  config.strategy = planning::Strategy::kRrgGoal;
+  EXPECT_EQ(SearchDepth(config), std::nullopt);
+  config.strategy = planning::Strategy::kOpenLoop;
+  EXPECT_EQ(SearchDepth(config), std::nullopt);
+}
+
 TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   const Models& can = Can();
   const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir());
@@ -125,6 +138,7 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   for (const char* key : {"in_goal", "lifted", "success", "actions"}) {
     EXPECT_TRUE(json["outcome"].contains(key)) << key;
   }
+  EXPECT_TRUE(json["depth"].is_null()) << "RRG-Goal does not search: " << json["depth"];
   ASSERT_FALSE(json["steps"].empty());
   for (const char* key : {"wrt", "at", "num_contacts", "map", "risk", "entropy", "select_ms",
                           "update_ms"}) {

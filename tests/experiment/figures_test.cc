@@ -9,6 +9,7 @@
 
 #include "experiment/results_fixture.h"
 #include "tactex/common/error.h"
+#include "testing/paths.h"
 
 namespace tactex::experiment::report {
 namespace {
@@ -16,6 +17,7 @@ namespace {
 using nlohmann::json;
 using testing::AppendLines;
 using testing::EpisodeLine;
+using tactex::testing::SearchPath;
 using testing::TempFolder;
 using testing::WriteText;
 
@@ -92,7 +94,7 @@ TEST(FiguresTest, TradeOffDataHasOneBlockPerStrategyOrderedByTarget) {
 }
 
 TEST(FiguresTest, GnuplotDrawsEveryFigureWhenItIsInstalled) {
-  const std::optional<std::filesystem::path> gnuplot = FindGnuplot();
+  const std::optional<std::filesystem::path> gnuplot = FindGnuplot(SearchPath());
   if (!gnuplot) GTEST_SKIP() << "gnuplot is not on PATH";
   TempFolder tmp;
   const std::filesystem::path out = tmp.Sub("report");
@@ -110,7 +112,7 @@ TEST(FiguresTest, GnuplotDrawsEveryFigureWhenItIsInstalled) {
 }
 
 TEST(FiguresTest, AFailingGnuplotScriptIsAnErrorPointingAtItsLog) {
-  const std::optional<std::filesystem::path> gnuplot = FindGnuplot();
+  const std::optional<std::filesystem::path> gnuplot = FindGnuplot(SearchPath());
   if (!gnuplot) GTEST_SKIP() << "gnuplot is not on PATH";
   TempFolder tmp;
   WriteText(tmp.path() / "bad.gp", "plot no_such_function(x)\n");

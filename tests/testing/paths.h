@@ -20,6 +20,12 @@ inline std::filesystem::path CacheDir() {
   return geometry::DefaultCacheDir(env("TACTEX_CACHE_DIR"), env("XDG_CACHE_HOME"), env("HOME"));
 }
 
+/// This process's PATH (empty when unset), for what the CLI looks up there.
+inline std::string SearchPath() {
+  const char* value = std::getenv("PATH");
+  return value != nullptr ? value : "";
+}
+
 /// The build tree's own cache folder (never the user's): the distance fields of the shipped
 /// meshes are built once per build tree instead of once per test process, which under the
 /// sanitizers costs 20-30 s each.

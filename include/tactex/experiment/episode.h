@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -110,6 +111,11 @@ struct EpisodeConfig {
   bool IsValid(std::string* error) const;
 };
 
+/// How deep the episode's policy searches: `depth` for RRG-Info, 1 for RRG-Info-Entropy (its
+/// entropy leaves look one action ahead, as the paper's baseline does), none for the
+/// strategies that do not search.
+std::optional<int> SearchDepth(const EpisodeConfig& config);
+
 /// One action of an episode and the belief after it.
 struct EpisodeStep {
   std::string wrt;
@@ -209,7 +215,8 @@ geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
                                             const std::filesystem::path& cache_dir,
                                             bool* loaded_from_cache = nullptr);
 
-/// The episode JSON (docs/experiments.md): object, strategy, depth, seed, target_success,
+/// The episode JSON (docs/experiments.md): object, strategy, depth (SearchDepth, null when the
+/// strategy does not search), seed, target_success,
 /// true_pose, prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}, and
 /// "config": the whole EpisodeConfig (io::ConfigToJson with ConfigFields::kResults, so
 /// without thread counts); timings only in the steps' *_ms fields, compile_ms and wall_ms.

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tactex/experiment/report.h"
@@ -28,8 +29,9 @@ struct FigureScript {
 std::vector<FigureScript> WriteFigureScripts(const ResultSet& results,
                                              const std::filesystem::path& out_dir);
 
-/// The `gnuplot` executable on PATH, if there is one.
-std::optional<std::filesystem::path> FindGnuplot();
+/// The `gnuplot` executable in `search_path` (a PATH: folders separated by ':'; the caller
+/// reads the environment), if there is one.
+std::optional<std::filesystem::path> FindGnuplot(std::string_view search_path);
 
 /// Runs `gnuplot` on each script inside `out_dir` (its output goes to out_dir/gnuplot.log)
 /// and returns the figures it drew, relative to `out_dir`.
