@@ -85,6 +85,7 @@ set(TACTEX_SOURCES
   src/experiment/report.cc
   src/experiment/figures.cc
   src/experiment/episode.cc
+  src/experiment/push_survey.cc
   src/experiment/suite.cc
   src/experiment/results.cc
   src/experiment/runner.cc

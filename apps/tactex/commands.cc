@@ -9,6 +9,7 @@
 
 #include "paths.h"
 #include "tactex/experiment/episode.h"
+#include "tactex/experiment/push_survey.h"
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
@@ -176,6 +177,96 @@ int RunSimulate(const SimulateOptions& options) {
                 outcome.lifted ? "came up with the hand (lifted)" : "was not lifted");
   }
   std::printf("  (%.1f s simulated in %.0f ms)\n", truth.sim_seconds, wall_ms);
+  return 0;
+}
+
+int RunPushes(const PushesOptions& options) {
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  const model::ObjectModel object = library.Load(options.object);
+  std::vector<const model::Wrt*> wrts;
+  for (const std::string& name : options.wrts) wrts.push_back(&object.FindWrt(name));
+  if (wrts.empty()) {
+    for (const model::Wrt& wrt : object.wrts) wrts.push_back(&wrt);
+  }
+  const model::HandModel hand = LoadHand();
+  experiment::PushSurveyConfig config;
+  config.episode.uncertainty = experiment::Uncertainty::Parse(options.uncertainty);
+  config.episode.world_kind = world::ParseWorldKind(options.world);
+  config.aims = options.aims;
+  config.seed = options.seed;
+  std::optional<geometry::SignedDistanceField> sdf;
+  if (config.episode.world_kind == world::WorldKind::kGeometric)
+    sdf = experiment::LoadObjectSdf(object, CacheDir());
+  const experiment::PushThreshold& threshold = config.threshold;
+
+  if (!options.json_path || *options.json_path != "-") {
+    std::printf("%s: %d aims per WRT at the prior's mean, the object drawn from the %s prior "
+                "(seed %llu, %s); a push moves it more than %.0f mm or %.0f deg\n",
+                object.name.c_str(), config.aims, options.uncertainty.c_str(),
+                static_cast<unsigned long long>(config.seed), options.world.c_str(),
+                1000 * threshold.distance_m, RadToDeg(threshold.angle_rad));
+    std::printf("  %-14s %8s %8s %7s %7s %9s %8s %12s %9s %9s   %s\n", "wrt", "feasible",
+                "touched", "pushed", "unfelt", "unsensed", "toppled", "median push",
+                "max push", "max turn", "pushes by phase");
+  }
+  nlohmann::json surveys = nlohmann::json::array();
+  for (const model::Wrt* wrt : wrts) {
+    const std::vector<experiment::PushSample> samples =
+        experiment::SurveyPushes(object, hand, sdf ? &*sdf : nullptr, *wrt, config);
+    const experiment::PushSummary summary = experiment::Summarize(samples);
+    nlohmann::json phases = nlohmann::json::object();
+    std::string by_phase;
+    for (int phase = 0; phase < experiment::kNumPushPhases; ++phase) {
+      const std::string name(experiment::PushPhaseName(static_cast<experiment::PushPhase>(phase)));
+      phases[name] = summary.pushed_in_phase[phase];
+      by_phase += (by_phase.empty() ? "" : " ") + name + " " +
+                  std::to_string(summary.pushed_in_phase[phase]);
+    }
+    nlohmann::json aims = nlohmann::json::array();
+    for (const experiment::PushSample& sample : samples) {
+      aims.push_back({{"true_pose", io::ToJson(sample.true_pose)},
+                      {"feasible", sample.feasible},
+                      {"sensed_contacts", sample.sensed_contacts},
+                      {"unsensed_contact_steps", sample.unsensed_contacts},
+                      {"object_moved", io::ToJson(sample.moved)},
+                      {"object_toppled", sample.toppled},
+                      {"pushed", sample.pushed},
+                      {"phase", sample.phase ? nlohmann::json(std::string(
+                                                   experiment::PushPhaseName(*sample.phase)))
+                                             : nlohmann::json(nullptr)}});
+    }
+    surveys.push_back({{"wrt", wrt->name},
+                       {"aims", summary.aims},
+                       {"feasible", summary.feasible},
+                       {"touched", summary.touched},
+                       {"pushed", summary.pushed},
+                       {"pushed_unfelt", summary.pushed_unfelt},
+                       {"pushed_unsensed", summary.pushed_unsensed},
+                       {"toppled", summary.toppled},
+                       {"pushed_by_phase", phases},
+                       {"median_push_m", summary.median_push_m},
+                       {"max_push_m", summary.max_push_m},
+                       {"max_turn_deg", RadToDeg(summary.max_turn_rad)},
+                       {"samples", aims}});
+    if (!options.json_path || *options.json_path != "-") {
+      std::printf("  %-14s %8d %8d %7d %7d %9d %8d %9.1f mm %6.1f mm %5.1f deg   %s\n",
+                  wrt->name.c_str(), summary.feasible, summary.touched, summary.pushed,
+                  summary.pushed_unfelt, summary.pushed_unsensed, summary.toppled,
+                  1000 * summary.median_push_m, 1000 * summary.max_push_m,
+                  RadToDeg(summary.max_turn_rad), by_phase.c_str());
+      std::fflush(stdout);
+    }
+  }
+  if (options.json_path) {
+    io::WriteJson({{"object", object.name},
+                   {"uncertainty", options.uncertainty},
+                   {"seed", config.seed},
+                   {"world", options.world},
+                   {"push_distance_m", threshold.distance_m},
+                   {"push_angle_deg", RadToDeg(threshold.angle_rad)},
+                   {"wrts", surveys}},
+                  *options.json_path);
+  }
   return 0;
 }
 

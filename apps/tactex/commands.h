@@ -31,6 +31,20 @@ struct SimulateOptions {
 };
 int RunSimulate(const SimulateOptions& options);
 
+/// `tactex pushes`: how often each WRT pushes the object when aimed at the prior's mean
+/// while the object lies where the prior puts it (docs/objects.md, "Pushes by WRT").
+struct PushesOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string object;
+  std::vector<std::string> wrts;  ///< --wrt NAME (repeatable): empty for every WRT.
+  int aims = 200;
+  std::string uncertainty = "high";
+  uint64_t seed = 1;
+  std::string world = "mujoco";
+  std::optional<std::string> json_path;
+};
+int RunPushes(const PushesOptions& options);
+
 /// `tactex episode`: one tactile localization and grasp episode in a simulated world.
 struct EpisodeOptions {
   std::vector<std::filesystem::path> extra_roots;

@@ -137,6 +137,28 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   return episode_cmd;
 }
 
+CLI::App* AddPushesVerb(CLI::App& app, tactex::cli::PushesOptions& pushes) {
+  CLI::App* pushes_cmd = app.add_subcommand(
+      "pushes",
+      "Count how often each WRT pushes the object (more than 5 mm or 3 deg): each is aimed at\n"
+      "the prior's mean while the object lies at poses drawn from the prior, as at an\n"
+      "episode's first action");
+  pushes_cmd->add_option("--object", pushes.object, "Object name (see `tactex objects`)")
+      ->required();
+  pushes_cmd->add_option("--wrt", pushes.wrts, "WRT name, repeatable (default: every WRT)");
+  pushes_cmd->add_option("--aims", pushes.aims, "Aims per WRT (default 200)")
+      ->check(CLI::Range(1, 100000));
+  pushes_cmd->add_option("--uncertainty", pushes.uncertainty,
+                         "Prior: low, high, or SX_CM,SY_CM,STHETA_DEG (default high)");
+  pushes_cmd->add_option("--seed", pushes.seed, "Seed of the poses and the sensor noise")
+      ->check(kSeed);
+  pushes_cmd->add_option("--world", pushes.world, kWorldHelp)->check(kWorld);
+  pushes_cmd->add_option("--json", pushes.json_path,
+                         "Write every aim and the counts as JSON to FILE, or - for stdout");
+  pushes_cmd->add_option("--path", pushes.extra_roots, "Also load objects from this folder");
+  return pushes_cmd;
+}
+
 CLI::App* AddDiagnoseVerb(CLI::App& app, tactex::cli::DiagnoseOptions& diagnose) {
   CLI::App* diagnose_cmd = app.add_subcommand(
       "diagnose",
@@ -251,6 +273,7 @@ int main(int argc, char** argv) {
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"
       "  tactex diagnose --object box\n"
+      "  tactex pushes --object tea_box --wrt sweep --aims 50\n"
       "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
       "Run `tactex VERB --help` for a verb's options.");
 
@@ -259,12 +282,14 @@ int main(int argc, char** argv) {
   std::string true_pose_text, at_text;
   cli::EpisodeOptions episode;
   cli::DiagnoseOptions diagnose;
+  cli::PushesOptions pushes;
   cli::ExperimentOptions experiment;
   cli::ReportOptions report;
   const CLI::App* objects_cmd = AddObjectsVerb(app, objects);
   const CLI::App* simulate_cmd = AddSimulateVerb(app, simulate, true_pose_text, at_text);
   const CLI::App* episode_cmd = AddEpisodeVerb(app, episode);
   const CLI::App* diagnose_cmd = AddDiagnoseVerb(app, diagnose);
+  const CLI::App* pushes_cmd = AddPushesVerb(app, pushes);
   const CLI::App* experiment_cmd = AddExperimentVerb(app, experiment);
   const CLI::App* report_cmd = AddReportVerb(app, report);
 
@@ -288,6 +313,7 @@ int main(int argc, char** argv) {
     if (*episode_cmd) return cli::RunEpisode(episode);
     if (*report_cmd) return cli::RunReport(report);
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
+    if (*pushes_cmd) return cli::RunPushes(pushes);
     if (*experiment_cmd) return cli::RunExperiment(experiment);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";

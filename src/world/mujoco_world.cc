@@ -96,6 +96,8 @@ class MujocoWorld::Impl {
 
   double sim_time() const { return data_->time; }
   int unsensed_steps() const { return unsensed_steps_; }
+  /// The last Run's phases; absent when its action was infeasible.
+  const std::optional<ActionPhases>& phases() const { return phases_; }
 
   // Runs one action: guarded move, closing, then (for a grasp) squeeze and lift, or (for a
   // re-orientation) carry and turn; then open and retract. Returns the observation. For a
@@ -104,11 +106,13 @@ class MujocoWorld::Impl {
   Observation Run(const model::Wrt& wrt, const TablePose& at, bool grasp_and_lift, bool* lifted,
                   ObjectState* held) {
     const std::vector<Eigen::Isometry3d> waypoints = wrt.Instantiate(at);
+    phases_.reset();
     if (auto reason = model::InfeasibleReason(wrt, at, waypoints, options_.workspace)) {
       return estimation::InfeasibleObservation(*reason);
     }
     Observation observation = estimation::LabelledObservation();
     unsensed_steps_ = 0;
+    phases_ = ActionPhases{};
     ResetHandToStart();
     spread_target_ = wrt.spread_rad;
     flex_target_.fill(wrt.preshape_flex_rad);
@@ -117,6 +121,7 @@ class MujocoWorld::Impl {
 
     GuardedArmMove(waypoints, &observation.motions[0]);
     CloseFingers(&observation);
+    phases_->fingers = ObjectPose();
 
     if (grasp_and_lift || wrt.kind == model::WrtKind::kReorient) {
       const double height_before = ObjectHeight();
@@ -419,9 +424,11 @@ class MujocoWorld::Impl {
         }
       }
     }
+    phases_->approach = ObjectPose();
     // Hold where the arm is (it stopped, or the trajectory ended).
     arm_target_.pose = BodyPose(palm_body_);
     HoldArm(0.05);
+    phases_->stop = ObjectPose();
     arm->stop = MeasuredConfiguration();
     arm->swept_path.push_back(arm->stop);
   }
@@ -561,6 +568,7 @@ class MujocoWorld::Impl {
   double spread_target_ = 0.0;
   std::array<double, model::kNumFingers> flex_target_{};
   int unsensed_steps_ = 0;
+  std::optional<ActionPhases> phases_;
 };
 
 MujocoWorld::MujocoWorld(const model::ObjectModel& object, const model::HandModel& hand,
@@ -584,6 +592,7 @@ Observation MujocoWorld::Execute(const model::Wrt& wrt, const TablePose& at) {
   last_truth_.object_after = impl_->ObjectPose();
   last_truth_.object_toppled = impl_->ObjectToppled();
   last_truth_.unsensed_contacts = impl_->unsensed_steps();
+  last_truth_.phases = impl_->phases();
   last_truth_.sim_seconds = impl_->sim_time() - t0;
   return observation;
 }
@@ -602,6 +611,7 @@ GraspOutcome MujocoWorld::GraspAndLift(const model::Wrt& wrt, const TablePose& a
   last_truth_.object_after = held.pose;
   last_truth_.object_toppled = held.toppled;
   last_truth_.unsensed_contacts = impl_->unsensed_steps();
+  last_truth_.phases = impl_->phases();
   last_truth_.sim_seconds = impl_->sim_time() - t0;
   return outcome;
 }

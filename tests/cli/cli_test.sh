@@ -52,6 +52,16 @@ else
   fail "--world geometric: $(cat "$work/err")"
 fi
 
+# The push survey: every aim's record and the counts, which agree with each other.
+if "$TACTEX" pushes --object tea_box --wrt sweep --aims 3 --seed 2 --json - >"$work/pushes.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["object"] == "tea_box" and d["world"] == "mujoco"; [w] = d["wrts"]; assert w["wrt"] == "sweep" and w["aims"] == 3 and len(w["samples"]) == 3; p=[s for s in w["samples"] if s["pushed"]]; assert w["pushed"] == len(p); assert sum(w["pushed_by_phase"].values()) == len(p); assert all(s["phase"] in ("approach","stop","fingers","after") for s in p)' "$work/pushes.json" &&
+   "$TACTEX" pushes --object box --aims 2 --world geometric >"$work/pushes.txt" 2>"$work/err" &&
+   grep -q "^  sweep " "$work/pushes.txt" && grep -q "^  grasp " "$work/pushes.txt"; then
+  pass
+else
+  fail "pushes: $(cat "$work/err")"
+fi
+
 # The planner: RRG-Info's values per step, and the box's diagnosis (the paper, III-D).
 if "$TACTEX" episode --object power_drill --strategy rrg-info --depth 1 --seed 3 --json - >"$work/info.json" 2>"$work/err" &&
    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["strategy"] == "rrg-info" and d["depth"] == 1 and d["compile_ms"] >= 0; s=d["steps"][0]; assert s["nodes_expanded"] >= 1; c=s["candidates"]; assert [x["wrt"] for x in c] == ["grasp","info1","info2","sweep","reorient"], c; assert s["wrt"] == min((x for x in c if x["feasible"] and not x["pruned"]), key=lambda x: x["value"])["wrt"]' "$work/info.json"; then

@@ -52,6 +52,26 @@ TEST(MujocoWorldTest, GuardedMoveStopsAtFirstContactOnTheFaceItTouched) {
   EXPECT_NEAR(world.TruePose().x_m, 0.1, 0.002);
 }
 
+TEST(MujocoWorldTest, TheTruthRecordsWhereEachPhaseLeftTheObject) {
+  const model::ObjectModel box = FixedBox();
+  const model::Wrt wrt = testing::StraightWrt("push_x", {-0.30, 0, 0.10}, {0.0, 0, 0.10},
+                                              {1, 0, 0}, {0, 0, 1});
+  MujocoWorld world(box, Hand(), TablePose{0.1, 0.05, 0.0}, 7);
+  ASSERT_TRUE(world.Execute(wrt, TablePose{0.1, 0.05, 0.0}).feasible);
+  const ActionTruth& truth = world.last_truth();
+  ASSERT_TRUE(truth.phases.has_value());
+  // The fixture does not move, so every phase ends where the action began.
+  for (const TablePose& pose : {truth.phases->approach, truth.phases->stop, truth.phases->fingers}) {
+    EXPECT_NEAR(pose.x_m, truth.object_before.x_m, 0.002) << pose.ToString();
+    EXPECT_NEAR(pose.y_m, truth.object_before.y_m, 0.002) << pose.ToString();
+  }
+  // An action that does not run has no phases.
+  const model::Wrt far = testing::StraightWrt("far", {-3.0, 0, 0.10}, {-2.7, 0, 0.10}, {1, 0, 0},
+                                              {0, 0, 1});
+  ASSERT_FALSE(world.Execute(far, TablePose{0.1, 0.05, 0.0}).feasible);
+  EXPECT_FALSE(world.last_truth().phases.has_value());
+}
+
 TEST(MujocoWorldTest, PadContactReportsThePadCentre) {
   // A narrow post, taller than the fingers are long, passes between the open fingers and
   // meets the palm pad from below.

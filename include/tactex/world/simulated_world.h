@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string_view>
 
 #include "tactex/common/serialize.h"
@@ -10,6 +11,17 @@ namespace tactex::world {
 
 /// What a simulator saw during one action and the estimator must not: for experiments and
 /// reports only (docs/architecture.md, "Honest simulation").
+/// Where a contact action left the object at the end of each of its phases, so that a push
+/// can be traced to the phase that made it (`tactex pushes`): the guarded approach (until a
+/// sensor fired or the trajectory ended), the arm's hold at its stop (its stopping distance,
+/// the servo pressing on), and the fingers' closing. What follows (opening and retracting,
+/// or a grasp's squeeze) ends at ActionTruth::object_after.
+struct ActionPhases {
+  geometry::TablePose approach;
+  geometry::TablePose stop;
+  geometry::TablePose fingers;
+};
+
 struct ActionTruth {
   geometry::TablePose object_before;
   /// Where the action left the object. For a grasp and lift: where the object was once the
@@ -19,6 +31,9 @@ struct ActionTruth {
   /// The object's z axis tilted more than 20°, judged at the moment object_after is taken.
   bool object_toppled = false;
   int unsensed_contacts = 0;  ///< Hand-object contacts that no sensor noticed (steps).
+  /// The object at the ends of the action's phases: recorded by a physics world whose
+  /// object moves (MuJoCo), absent otherwise and for an action that did not run.
+  std::optional<ActionPhases> phases;
   double sim_seconds = 0.0;
 };
 
