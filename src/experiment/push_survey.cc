@@ -16,22 +16,25 @@
 namespace tactex::experiment {
 namespace {
 
-// How far the object moved from `from` to `to`, in units of the push threshold.
+// How far the object moved from `from` to `to`, in units of the push threshold; a turn of
+// a symmetric object about its axis changes nothing and does not count.
 double PushScore(const geometry::TablePose& from, const geometry::TablePose& to,
-                 const PushThreshold& threshold) {
-  return std::max(std::hypot(to.x_m - from.x_m, to.y_m - from.y_m) / threshold.distance_m,
-                  std::abs(geometry::WrapAngle(to.theta_rad - from.theta_rad)) /
-                      threshold.angle_rad);
+                 const PushThreshold& threshold, bool symmetric) {
+  const double distance =
+      std::hypot(to.x_m - from.x_m, to.y_m - from.y_m) / threshold.distance_m;
+  if (symmetric) return distance;
+  return std::max(distance, std::abs(geometry::WrapAngle(to.theta_rad - from.theta_rad)) /
+                                threshold.angle_rad);
 }
 
 // The phase of the action that moved the object most.
 PushPhase LargestPhase(const world::ActionTruth& truth, const world::ActionPhases& phases,
-                       const PushThreshold& threshold) {
+                       const PushThreshold& threshold, bool symmetric) {
   const std::array<double, kNumPushPhases> scores = {
-      PushScore(truth.object_before, phases.approach, threshold),
-      PushScore(phases.approach, phases.stop, threshold),
-      PushScore(phases.stop, phases.fingers, threshold),
-      PushScore(phases.fingers, truth.object_after, threshold)};
+      PushScore(truth.object_before, phases.approach, threshold, symmetric),
+      PushScore(phases.approach, phases.stop, threshold, symmetric),
+      PushScore(phases.stop, phases.fingers, threshold, symmetric),
+      PushScore(phases.fingers, truth.object_after, threshold, symmetric)};
   return static_cast<PushPhase>(std::max_element(scores.begin(), scores.end()) - scores.begin());
 }
 
@@ -85,10 +88,10 @@ std::vector<PushSample> SurveyPushes(const model::ObjectModel& object, const mod
                     geometry::WrapAngle(truth.object_after.theta_rad -
                                         truth.object_before.theta_rad)};
     sample.toppled = truth.object_toppled;
-    sample.pushed = std::hypot(sample.moved.x_m, sample.moved.y_m) > config.threshold.distance_m ||
-                    std::abs(sample.moved.theta_rad) > config.threshold.angle_rad;
+    sample.pushed = PushScore(truth.object_before, truth.object_after, config.threshold,
+                              object.symmetric) > 1.0;
     if (sample.pushed && truth.phases) {
-      sample.phase = LargestPhase(truth, *truth.phases, config.threshold);
+      sample.phase = LargestPhase(truth, *truth.phases, config.threshold, object.symmetric);
     }
     samples.push_back(sample);
   }

@@ -95,6 +95,19 @@ TEST(PushSurveyTest, InMujocoEveryPushIsTracedToAPhase) {
   std::printf("tea_box sweep: %d of %zu aims pushed\n", pushed, samples.size());
 }
 
+TEST(PushSurveyTest, AnAsymmetricObjectsTurnIsAPushASymmetricOnesIsNot) {
+  const testing::ShippedScene& can = testing::Shipped("can");
+  ASSERT_TRUE(can.object.symmetric);
+  PushSurveyConfig config;
+  config.aims = 6;
+  const std::vector<PushSample> samples =
+      SurveyPushes(can.object, can.hand, nullptr, can.object.FindWrt("grasp"), config);
+  for (const PushSample& sample : samples) {
+    EXPECT_EQ(sample.pushed, std::hypot(sample.moved.x_m, sample.moved.y_m) > 0.005)
+        << sample.moved.ToString();
+  }
+}
+
 TEST(PushSurveyTest, ASurveyNeedsAnAim) {
   const testing::ShippedScene& box = testing::Shipped("box");
   PushSurveyConfig config;

@@ -16,7 +16,7 @@
 namespace tactex::experiment {
 
 /// How far one action must move the object to count as a push (issue 13: more than 5 mm or
-/// more than 3°).
+/// more than 3°; a turn of a symmetric object does not count).
 struct PushThreshold {
   double distance_m = 0.005;
   double angle_rad = geometry::DegToRad(3.0);
