@@ -66,6 +66,7 @@ set(TACTEX_SOURCES
   src/model/workspace.cc
   src/model/motion_plan.cc
   # belief
+  src/belief/adaptive_grid.cc
   src/belief/pose_grid.cc
   src/belief/belief.cc
   # estimation

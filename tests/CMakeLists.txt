@@ -38,6 +38,7 @@ tactex_add_test_binary(tactex_model_tests
   model/motion_plan_test.cc
 )
 tactex_add_test_binary(tactex_belief_tests
+  belief/adaptive_grid_test.cc
   belief/pose_grid_test.cc
   belief/belief_test.cc
 )

@@ -272,6 +272,12 @@ int RunPushes(const PushesOptions& options) {
   return 0;
 }
 
+bool ParseBeliefKind(const std::string& text) {
+  if (text == "adaptive") return true;
+  if (text == "fixed") return false;
+  TACTEX_THROW("unknown belief '" << text << "'; valid: adaptive, fixed");
+}
+
 int RunEpisode(const EpisodeOptions& options) {
   experiment::EpisodeConfig config;
   config.strategy = planning::ParseStrategy(options.strategy);
@@ -280,6 +286,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.target_success = options.target_success;
   config.seed = options.seed;
   config.world_kind = world::ParseWorldKind(options.world);
+  config.filter.adaptive_grid.enabled = ParseBeliefKind(options.belief);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
   const model::HandModel hand = LoadHand();

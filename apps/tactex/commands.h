@@ -55,6 +55,7 @@ struct EpisodeOptions {
   double target_success = 0.9;
   uint64_t seed = 1;
   std::string world = "mujoco";  ///< --world mujoco|geometric
+  std::string belief = "adaptive";  ///< --belief adaptive|fixed
   std::optional<std::string> json_path;
 };
 int RunEpisode(const EpisodeOptions& options);
@@ -81,7 +82,12 @@ struct ExperimentOptions {
   std::string shard = "0/1";
   std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
   std::string world = "mujoco";   ///< --world mujoco|geometric
+  std::string belief = "adaptive";  ///< --belief adaptive|fixed
 };
 int RunExperiment(const ExperimentOptions& options);
+
+/// --belief: true for "adaptive" (FilterConfig::adaptive_grid on), false for "fixed".
+/// @throws tactex::Error for anything else.
+bool ParseBeliefKind(const std::string& text);
 
 }  // namespace tactex::cli

@@ -144,7 +144,8 @@ int RunExperiment(const ExperimentOptions& options) {
                              .trials = options.trials,
                              .seed = options.seed,
                              .only = options.only,
-                             .world = world::ParseWorldKind(options.world)},
+                             .world = world::ParseWorldKind(options.world),
+                             .adaptive_belief = ParseBeliefKind(options.belief)},
                             library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);

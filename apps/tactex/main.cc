@@ -71,6 +71,22 @@ const CLI::Validator kWorld(
     },
     "mujoco|geometric", "world");
 
+const CLI::Validator kBelief(
+    [](std::string& text) -> std::string {
+      try {
+        tactex::cli::ParseBeliefKind(text);
+        return "";
+      } catch (const tactex::Error& e) {
+        return e.what();
+      }
+    },
+    "adaptive|fixed", "belief");
+
+constexpr const char* kBeliefHelp =
+    "The estimator's belief: adaptive (the default: a coarse lattice that follows the mass and a "
+    "fine one, down to 1 mm and 0.25 deg, where the mass is concentrated) or fixed (the paper's "
+    "31 x 31 x 25 grid over the prior's 3 sigma)";
+
 constexpr const char* kWorldHelp =
     "Where the robot acts: mujoco (physics, the default) or geometric (the estimator's own "
     "geometry; the object never moves when touched: fast, for tests and questions that are "
@@ -140,6 +156,7 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   episode_cmd->add_option("--seed", episode.seed, "Seed of the true pose and the sensor noise")
       ->check(kSeed);
   episode_cmd->add_option("--world", episode.world, kWorldHelp)->check(kWorld);
+  episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
   return episode_cmd;
@@ -220,6 +237,7 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
                    "--trial goal-calibration/box/outside/3 (same seed, same result)")
       ->delimiter(',');
   experiment_cmd->add_option("--world", experiment.world, kWorldHelp)->check(kWorld);
+  experiment_cmd->add_option("--belief", experiment.belief, kBeliefHelp)->check(kBelief);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

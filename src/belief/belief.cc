@@ -195,31 +195,87 @@ std::vector<int> Belief::Support(double threshold) const {
   return cells;
 }
 
-Belief Belief::Resample(const PoseGrid& new_grid) const {
-  if (new_grid == grid_) return *this;
-  std::array<int, kNumAxes> parts{};
-  for (int a = 0; a < kNumAxes; ++a) {
-    const Axis axis = static_cast<Axis>(a);
-    parts[a] = std::max(
-        1, static_cast<int>(std::ceil(grid_.cell_size(axis) / new_grid.cell_size(axis) - 1e-9)));
+namespace {
+
+// The new cells an old cell of `from` overlaps along one axis, and the fraction of the old
+// cell in each: the old cell is [u, u + w) in the new grid's coordinates (w its width in new
+// cells), new cell c is [c − 0.5, c + 0.5), and a wrapping axis takes c modulo n.
+struct Overlap {
+  int cell;
+  double fraction;
+};
+
+std::vector<std::vector<Overlap>> AxisOverlaps(const PoseGrid& from, const PoseGrid& to,
+                                               Axis axis) {
+  const int n = to.count(axis);
+  const bool wraps = axis == Axis::kTheta && to.theta_wraps();
+  const double width = from.cell_size(axis) / to.cell_size(axis);
+  std::vector<std::vector<Overlap>> overlaps(from.count(axis));
+  for (int c = 0; c < from.count(axis); ++c) {
+    const double low = to.Coordinate(axis, from.AxisValue(axis, c)) - 0.5 * width;
+    const double high = low + width;
+    for (int t = static_cast<int>(std::floor(low + 0.5)); t - 0.5 < high; ++t) {
+      const double part = std::min(high, t + 0.5) - std::max(low, t - 0.5);
+      if (part <= 0.0) continue;
+      int cell = t;
+      if (wraps) {
+        cell = ((t % n) + n) % n;
+      } else if (t < 0 || t >= n) {
+        continue;
+      }
+      overlaps[c].push_back({cell, part / width});
+    }
   }
-  const double part_mass = 1.0 / (static_cast<double>(parts[0]) * parts[1] * parts[2]);
-  std::vector<double> weights(new_grid.num_cells(), 0.0);
+  return overlaps;
+}
+
+}  // namespace
+
+void Belief::set_excluded_mass(double mass) {
+  excluded_mass_ = std::isfinite(mass) ? std::clamp(mass, 0.0, 1.0) : 1.0;
+}
+
+double Belief::MassIn(const PoseGrid& region) const {
+  std::array<std::vector<std::vector<Overlap>>, kNumAxes> overlaps;
+  std::array<std::vector<double>, kNumAxes> inside;
+  for (int a = 0; a < kNumAxes; ++a) {
+    overlaps[a] = AxisOverlaps(grid_, region, static_cast<Axis>(a));
+    for (const std::vector<Overlap>& cell : overlaps[a]) {
+      double fraction = 0.0;
+      for (const Overlap& o : cell) fraction += o.fraction;
+      inside[a].push_back(fraction);
+    }
+  }
+  double mass = 0.0;
   for (int s = 0; s < num_cells(); ++s) {
     const double p = probabilities_[s];
     if (p <= 0.0) continue;
-    const geometry::TablePose centre = grid_.CanonicalPose(s);
-    for (int pk = 0; pk < parts[2]; ++pk) {
-      const double theta =
-          centre.theta_rad + ((pk + 0.5) / parts[2] - 0.5) * grid_.cell_size(Axis::kTheta);
-      for (int pj = 0; pj < parts[1]; ++pj) {
-        const double y = centre.y_m + ((pj + 0.5) / parts[1] - 0.5) * grid_.cell_size(Axis::kY);
-        for (int pi = 0; pi < parts[0]; ++pi) {
-          const double x = centre.x_m + ((pi + 0.5) / parts[0] - 0.5) * grid_.cell_size(Axis::kX);
-          if (const std::optional<int> cell = new_grid.CellOf({x, y, theta})) {
-            weights[*cell] += p * part_mass;
-          }
-        }
+    const CellIndex cell = grid_.Cell(s);
+    mass += p * inside[0][cell.i] * inside[1][cell.j] * inside[2][cell.k];
+  }
+  return mass;
+}
+
+Belief Belief::Resample(const PoseGrid& new_grid) const {
+  if (new_grid == grid_) return *this;
+  // The grids' axes are parallel, so the overlap of an old cell with a new one is a product of
+  // per-axis overlaps.
+  std::array<std::vector<std::vector<Overlap>>, kNumAxes> overlaps;
+  for (int a = 0; a < kNumAxes; ++a) {
+    overlaps[a] = AxisOverlaps(grid_, new_grid, static_cast<Axis>(a));
+  }
+  std::vector<double> weights(new_grid.num_cells(), 0.0);
+  const int nx = new_grid.count(Axis::kX);
+  const int ny = new_grid.count(Axis::kY);
+  for (int s = 0; s < num_cells(); ++s) {
+    const double p = probabilities_[s];
+    if (p <= 0.0) continue;
+    const CellIndex cell = grid_.Cell(s);
+    for (const Overlap& ok : overlaps[2][cell.k]) {
+      for (const Overlap& oj : overlaps[1][cell.j]) {
+        const double pjk = p * ok.fraction * oj.fraction;
+        const int row = (ok.cell * ny + oj.cell) * nx;
+        for (const Overlap& oi : overlaps[0][cell.i]) weights[row + oi.cell] += pjk * oi.fraction;
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -67,7 +68,8 @@ bool FilterConfig::IsValid(std::string* error) const {
   return CheckNested(observation, "observation", error) &&
          CheckNested(transition, "transition", error) &&
          CheckPositive(explain_sigmas, "explain_sigmas", error) &&
-         CheckNonNegative(support_threshold, "support_threshold", error);
+         CheckNonNegative(support_threshold, "support_threshold", error) &&
+         CheckNested(adaptive_grid, "adaptive_grid", error);
 }
 
 Filter::Filter(const model::HandModel& hand, const model::ObjectModel& object,
@@ -162,28 +164,87 @@ belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& o
   return belief::Belief(prior.grid(), std::move(weights));
 }
 
+belief::Belief Filter::Grow(const belief::Belief& belief, const model::Wrt& wrt,
+                            const Observation& observation, UpdateResult* result) const {
+  const belief::AdaptiveGridConfig& adaptive = config_.adaptive_grid;
+  if (!adaptive.enabled) return belief;
+  belief::PoseBox box = belief::RegionToCover(belief, adaptive);
+  transition_model_.Reach(belief, wrt, observation, &box);
+  const belief::PoseGrid grid = belief::GrownGrid(belief.grid(), box, adaptive);
+  if (grid == belief.grid()) return belief;
+  result->grid_changed = true;
+  return belief.Resample(grid);
+}
+
 UpdateResult Filter::Update(const belief::Belief& belief, const model::Wrt& wrt,
                             const geometry::TablePose& at, const Observation& observation) const {
+  return UpdateLattice(belief, wrt, at, observation, /*grow=*/false);
+}
+
+belief::AdaptiveGridConfig Filter::RefitConfig() const {
+  belief::AdaptiveGridConfig config = config_.adaptive_grid;
+  // A symmetric object's θ says nothing the goal needs: its fine lattice keeps coarse θ cells.
+  if (observation_model_.object().symmetric) config.min_cell[2] = 2.0 * geometry::kPi;
+  return config;
+}
+
+belief::AdaptiveBelief Filter::Start(const belief::Belief& prior) const {
+  return belief::AdaptiveBelief::Refit(prior, std::nullopt, RefitConfig());
+}
+
+AdaptiveUpdateResult Filter::Update(const belief::AdaptiveBelief& belief, const model::Wrt& wrt,
+                                    const geometry::TablePose& at,
+                                    const Observation& observation) const {
+  AdaptiveUpdateResult result{
+      .coarse = UpdateLattice(belief.coarse(), wrt, at, observation, /*grow=*/true),
+      .belief = belief::AdaptiveBelief(belief.coarse())};
+  std::optional<belief::Belief> fine;
+  // A re-orientation turns the mass far beyond the fine lattice: it is made anew afterwards.
+  if (belief.fine() && observation.feasible && wrt.kind != model::WrtKind::kReorient) {
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      UpdateResult fine_result =
+          UpdateLattice(*belief.fine(), wrt, at, observation, /*grow=*/false);
+      // The fine lattice is trusted only where the coarse one agrees that the observation is
+      // explained: otherwise the truth may lie outside it.
+      if (fine_result.explained || !result.coarse.explained) fine = std::move(fine_result.belief);
+      result.fine_cells_evaluated = fine_result.num_cells_evaluated;
+    } catch (const Error&) {
+      // Every component moved the fine mass off its lattice: the coarse one keeps it.
+    }
+    result.fine_ms = MillisecondsSince(start);
+  }
+  result.belief =
+      belief::AdaptiveBelief::Refit(result.coarse.belief, std::move(fine), RefitConfig());
+  return result;
+}
+
+UpdateResult Filter::UpdateLattice(const belief::Belief& belief, const model::Wrt& wrt,
+                                   const geometry::TablePose& at, const Observation& observation,
+                                   bool grow) const {
   UpdateResult result{.belief = belief};
   if (!observation.feasible) {
     result.applied = false;
     return result;
   }
+  auto start = std::chrono::steady_clock::now();
+  const belief::Belief adapted = grow ? Grow(belief, wrt, observation, &result) : belief;
+  result.adapt_ms = MillisecondsSince(start);
   if (wrt.kind == model::WrtKind::kReorient) {
-    const belief::Belief observed = Observe(belief, observation, &result);
-    const auto start = std::chrono::steady_clock::now();
+    const belief::Belief observed = Observe(adapted, observation, &result);
+    start = std::chrono::steady_clock::now();
     TransitionResult transition = transition_model_.Apply(observed, wrt, at, observation);
     result.transition_ms = MillisecondsSince(start);
     result.belief = std::move(transition.belief);
     result.transition_dropped_mass = transition.dropped_mass;
-    result.grid_changed = transition.grid_changed;
+    result.grid_changed = result.grid_changed || transition.grid_changed;
     return result;
   }
-  const auto start = std::chrono::steady_clock::now();
-  TransitionResult transition = transition_model_.Apply(belief, wrt, at, observation);
+  start = std::chrono::steady_clock::now();
+  TransitionResult transition = transition_model_.Apply(adapted, wrt, at, observation);
   result.transition_ms = MillisecondsSince(start);
   result.transition_dropped_mass = transition.dropped_mass;
-  result.grid_changed = transition.grid_changed;
+  result.grid_changed = result.grid_changed || transition.grid_changed;
   result.belief = Observe(transition.belief, observation, &result);
   return result;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 #include "tactex/common/config_check.h"
@@ -284,6 +285,45 @@ TablePose TransitionModel::Reorient(const TablePose& pose, const model::Wrt& wrt
   const double ry = pose.y_m - pivot.y();
   return {pivot.x() + c * rx - s * ry, pivot.y() + s * rx + c * ry,
           geometry::WrapAngle(pose.theta_rad + turn)};
+}
+
+void TransitionModel::Reach(const Belief& belief, const model::Wrt& wrt,
+                            const Observation& observation, belief::PoseBox* box) const {
+  if (!observation.feasible || observation.num_contacts() == 0 ||
+      wrt.kind == model::WrtKind::kReorient) {
+    return;
+  }
+  const double k = config_.truncate_sigmas;
+  const auto margin = [&](double sigma_m) {
+    return std::array<double, kNumAxes>{k * sigma_m, k * sigma_m,
+                                        k * sigma_m / config_.metres_per_radian};
+  };
+  belief::PoseBox reach = *box;
+  if (config_.p_bump < 1.0) reach.Widen(margin(config_.sigma_stay_m));
+  if (config_.p_bump > 0.0) {
+    // Where the bump sends each cell with mass, widened by its spread.
+    const PoseGrid& grid = belief.grid();
+    const NetPush push = SumPushes(observation);
+    std::optional<belief::PoseBox> bumped;
+    for (int s : belief.Support(0.0)) {
+      const TablePose target = ApplyBump(grid.CanonicalPose(s), push, center_of_mass_, config_);
+      if (!bumped) {
+        bumped = belief::PoseBox{.origin = box->origin};
+        const double middle = 0.5 * (box->low[2] + box->high[2]);
+        const double theta =
+            middle + geometry::WrapAngle(target.theta_rad - box->origin.theta_rad - middle);
+        bumped->low = bumped->high = {target.x_m - box->origin.x_m,
+                                      target.y_m - box->origin.y_m, theta};
+      }
+      bumped->Include(target);
+    }
+    bumped->Widen(margin(config_.sigma_bump_m));
+    for (int a = 0; a < kNumAxes; ++a) {
+      reach.low[a] = std::min(reach.low[a], bumped->low[a]);
+      reach.high[a] = std::max(reach.high[a], bumped->high[a]);
+    }
+  }
+  *box = reach;
 }
 
 TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& wrt,

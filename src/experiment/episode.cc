@@ -26,6 +26,13 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+void RecordGrid(const belief::PoseGrid& grid, EpisodeStep* step) {
+  step->grid_counts = grid.counts();
+  for (int a = 0; a < belief::kNumAxes; ++a) {
+    step->grid_cells[a] = grid.cell_size(static_cast<belief::Axis>(a));
+  }
+}
+
 // `compiled` is needed by the RRG-Info strategies only.
 std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
                                              const model::ObjectModel& object,
@@ -161,7 +168,7 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   const belief::Belief prior = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
                                                             u.sigma_y_m, u.sigma_theta_rad, grid);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
-  result.true_pose = prior.Sample(pose_rng);
+  result.true_pose = DrawTruePose(config, pose_rng);
 
   const estimation::Filter filter(hand_, object_, sdf_, context_, config.filter);
   const auto compile_start = Clock::now();
@@ -182,13 +189,15 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
 void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::Policy& policy,
                                   const estimation::Filter& filter, world::World& world,
                                   const world::GroundTruth& truth, EpisodeResult& result) const {
-  belief::Belief belief = prior;
+  belief::AdaptiveBelief state = filter.Start(prior);
   std::optional<planning::Decision> last;
   while (true) {
+    // Decisions are made on the finest lattice that holds the belief.
+    const belief::Belief& current = state.best();
     EpisodeStep step;
     auto start = Clock::now();
     const planning::Decision decision =
-        policy.Decide(belief, result.actions, last ? &*last : nullptr);
+        policy.Decide(current, result.actions, last ? &*last : nullptr);
     step.select_ms = MillisecondsSince(start);
     step.candidates = decision.candidates;
     step.nodes_expanded = decision.nodes_expanded;
@@ -227,9 +236,10 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
       // The final grasp repeats the last goal WRT when the MAP did not move: not a new action.
       const bool repeat = last && last->wrt == decision.wrt && SamePose(last->at, decision.at);
       if (!repeat) ++result.actions;
-      step.map = belief.Map();
-      step.risk = planning::Risk(belief, object_);
-      step.entropy = belief.Entropy();
+      step.map = current.Map();
+      step.risk = planning::Risk(current, object_);
+      step.entropy = current.Entropy();
+      RecordGrid(current.grid(), &step);
       result.steps.push_back(step);
       result.in_goal = InGoal(object_, truth.last_truth(), decision.at, observation.feasible);
       result.lifted = grasp.lifted;
@@ -239,15 +249,17 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
 
     ++result.actions;
     start = Clock::now();
-    estimation::UpdateResult update =
-        filter.Update(belief, *decision.wrt, decision.at, observation);
+    estimation::AdaptiveUpdateResult update =
+        filter.Update(state, *decision.wrt, decision.at, observation);
     step.update_ms = MillisecondsSince(start);
-    belief = std::move(update.belief);
-    step.explained = update.explained;
-    step.recovery = std::string(estimation::RecoveryName(update.recovery));
-    step.map = belief.Map();
-    step.risk = planning::Risk(belief, object_);
-    step.entropy = belief.Entropy();
+    state = std::move(update.belief);
+    step.explained = update.coarse.explained;
+    step.recovery = std::string(estimation::RecoveryName(update.coarse.recovery));
+    const belief::Belief& posterior = state.best();
+    step.map = posterior.Map();
+    step.risk = planning::Risk(posterior, object_);
+    step.entropy = posterior.Entropy();
+    RecordGrid(posterior.grid(), &step);
     result.steps.push_back(step);
     last = decision;
   }
@@ -263,6 +275,16 @@ world::GeometricWorldOptions EpisodeConfig::DefaultGeometricWorld() {
 
 const model::Workspace& EpisodeConfig::workspace() const {
   return world_kind == world::WorldKind::kGeometric ? geometric_world.workspace : world.workspace;
+}
+
+geometry::TablePose DrawTruePose(const EpisodeConfig& config, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Uncertainty& u = config.uncertainty;
+  const geometry::TablePose& mean = config.prior_mean;
+  const double x = mean.x_m + u.sigma_x_m * normal(rng);
+  const double y = mean.y_m + u.sigma_y_m * normal(rng);
+  const double theta = geometry::WrapAngle(mean.theta_rad + u.sigma_theta_rad * normal(rng));
+  return {x, y, theta};
 }
 
 std::unique_ptr<world::SimulatedWorld> MakeWorld(
@@ -352,6 +374,10 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"map", io::ToJson(step.map)},
                      {"risk", step.risk},
                      {"entropy", step.entropy},
+                     {"grid",
+                      {{"counts", step.grid_counts},
+                       {"cells", {step.grid_cells[0], step.grid_cells[1],
+                                  geometry::RadToDeg(step.grid_cells[2])}}}},
                      {"explained", step.explained},
                      {"recovery", step.recovery},
                      {"reason", step.reason},

@@ -7,8 +7,6 @@
 #include <random>
 #include <string>
 
-#include "tactex/belief/belief.h"
-#include "tactex/belief/pose_grid.h"
 #include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 #include "tactex/world/simulated_world.h"
@@ -61,11 +59,6 @@ std::vector<PushSample> SurveyPushes(const model::ObjectModel& object, const mod
   if (!CheckAtLeast(config.aims, 1, "aims", &error)) TACTEX_THROW("push survey: " << error);
   ThrowIfInvalid(config.episode, "push survey");
   const EpisodeConfig& episode = config.episode;
-  const Uncertainty& u = episode.uncertainty;
-  const belief::Belief prior = belief::Belief::FromGaussian(
-      episode.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad,
-      belief::PoseGrid::ForPrior(episode.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad,
-                                 episode.belief));
 
   std::vector<PushSample> samples;
   samples.reserve(config.aims);
@@ -74,7 +67,7 @@ std::vector<PushSample> SurveyPushes(const model::ObjectModel& object, const mod
     const uint64_t aim_seed = DeriveSeed(config.seed, static_cast<uint64_t>(aim));
     std::mt19937_64 pose_rng(DeriveSeed(aim_seed, 1));
     const std::unique_ptr<world::SimulatedWorld> world =
-        MakeWorld(episode, object, hand, sdf, prior.Sample(pose_rng), DeriveSeed(aim_seed, 2));
+        MakeWorld(episode, object, hand, sdf, DrawTruePose(episode, pose_rng), DeriveSeed(aim_seed, 2));
 
     PushSample sample;
     sample.true_pose = world->TruePose();

@@ -79,7 +79,7 @@ std::string Describe(const Manifest& m) {
       << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
       << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
   if (!m.only.empty()) out << ", only " << Join(m.only);
-  out << ", world " << m.world << ", tactex " << m.version << " format " << m.results_format;
+  out << ", world " << m.world << ", belief " << m.belief << ", tactex " << m.version << " format " << m.results_format;
   return out.str();
 }
 
@@ -142,6 +142,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.trials_per_group = suite.trials_per_group;
   manifest.only = suite.only;
   manifest.world = std::string(world::WorldKindName(suite.world));
+  manifest.belief = suite.adaptive_belief ? "adaptive" : "fixed";
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
@@ -158,6 +159,7 @@ nlohmann::json Manifest::ToJson() const {
            trials_per_group ? nlohmann::json(*trials_per_group) : nlohmann::json(nullptr)},
           {"only", only},
           {"world", world},
+          {"belief", belief},
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
@@ -177,6 +179,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.only = json.at("only").get<std::vector<std::string>>();
     // Folders written before the geometric world existed ran in MuJoCo.
     m.world = json.value("world", std::string(world::WorldKindName(world::WorldKind::kMujoco)));
+    // Folders written before the adaptive belief existed ran on the fixed grid.
+    m.belief = json.value("belief", std::string("fixed"));
     m.suite_trials = json.at("suite_trials").get<int>();
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();

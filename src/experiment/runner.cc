@@ -104,7 +104,10 @@ struct ExperimentRunner::ObjectEntry {
 ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrary& library,
                                    model::HandModel hand, const std::filesystem::path& cache_dir,
                                    ExecutionContext& context)
-    : hand_(std::move(hand)), world_kind_(suite.world), context_(context) {
+    : hand_(std::move(hand)),
+      world_kind_(suite.world),
+      adaptive_belief_(suite.adaptive_belief),
+      context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
     entry->object = std::make_unique<model::ObjectModel>(library.Load(name));
@@ -212,6 +215,7 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
       break;
   }
   config.world_kind = world_kind_;
+  config.filter.adaptive_grid.enabled = adaptive_belief_;
   return config;
 }
 
@@ -341,7 +345,7 @@ nlohmann::json ExperimentRunner::RunTiming(const Trial& trial) const {
     // The first of a fixed sequence of draws from the prior whose grasp touches.
     for (draws = 1; draws <= kContactDraws; ++draws) {
       std::mt19937_64 pose_rng(DeriveSeed(trial.seed, 2 * draws + 1));
-      true_pose = prior.Sample(pose_rng);
+      true_pose = DrawTruePose(config, pose_rng);
       observation = MakeWorld(config, object, hand_, entry.sdf.get(), true_pose,
                               DeriveSeed(trial.seed, 2 * draws + 2))
                         ->Execute(wrt, at);

@@ -278,7 +278,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
   Suite suite{.name = options.name,
               .seed = options.seed,
               .trials_per_group = options.trials,
-              .world = options.world};
+              .world = options.world,
+              .adaptive_belief = options.adaptive_belief};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

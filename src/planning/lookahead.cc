@@ -28,6 +28,7 @@ struct LookaheadSearch::Node {
   std::vector<int> support;
   std::vector<double> p;  // parallel to support
   int map = 0;            // the MAP cell (lowest index on ties)
+  double excluded = 0.0;  // Belief::excluded_mass: counted as outside the goal region
 };
 
 struct LookaheadSearch::Stats {
@@ -149,13 +150,16 @@ LookaheadSearch::Node LookaheadSearch::MakeNode(const Belief& belief) const {
     }
   }
   TACTEX_CHECK(Finalize(cells, weights, config_.support_threshold, &node));
+  node.excluded = belief.excluded_mass();
   return node;
 }
 
 Belief LookaheadSearch::ToBelief(const Node& node) const {
   std::vector<double> dense(node.grid.num_cells(), 0.0);
   for (size_t i = 0; i < node.support.size(); ++i) dense[node.support[i]] = node.p[i];
-  return Belief(node.grid, std::move(dense));
+  Belief belief(node.grid, std::move(dense));
+  belief.set_excluded_mass(node.excluded);
+  return belief;
 }
 
 LookaheadSearch::NodeContext LookaheadSearch::Context(const Node& node) const {
@@ -189,8 +193,14 @@ LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContex
   const model::Wrt& action = object_.wrts[wrt];
   const CompiledCluster& compiled = compiled_wrts_[wrt]->clusters.at(cluster);
   const estimation::Observation observation = ToObservation(compiled.representative, context.at);
+  // A posterior leaves out what its prior did (the filter's and the transition's beliefs do
+  // not carry Belief::excluded_mass).
+  const auto inherit = [&node](Node posterior) {
+    posterior.excluded = node.excluded;
+    return posterior;
+  };
   if (config_.update == BeliefUpdate::kFilter) {
-    return MakeNode(filter_.Update(ToBelief(node), action, context.at, observation).belief);
+    return inherit(MakeNode(filter_.Update(ToBelief(node), action, context.at, observation).belief));
   }
   if (compiled.log_likelihood_steps.empty()) {
     TACTEX_THROW("cluster " << cluster << " of WRT '" << action.name
@@ -202,8 +212,8 @@ LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContex
   std::optional<Node> moved;
   const Node* source = &node;
   if (!reorient && config_.transition && touched) {
-    moved = MakeNode(
-        filter_.transition_model().Apply(ToBelief(node), action, context.at, observation).belief);
+    moved = inherit(MakeNode(
+        filter_.transition_model().Apply(ToBelief(node), action, context.at, observation).belief));
     source = &*moved;
   }
   std::vector<int> cells;
@@ -219,22 +229,23 @@ LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContex
     cells.push_back(s);
     weights.push_back(source->p[i] * step_weight_[step]);
   }
-  Node posterior{source->grid, {}, {}, 0};
+  Node posterior{source->grid, {}, {}, 0, node.excluded};
   if (!Finalize(cells, weights, config_.support_threshold, &posterior)) {
     // No cell with mass explains the representative: it teaches nothing here.
     posterior = *source;
   }
   if (reorient && touched) {
-    return MakeNode(filter_.transition_model()
-                        .Apply(ToBelief(posterior), action, context.at, observation)
-                        .belief);
+    return inherit(MakeNode(filter_.transition_model()
+                                .Apply(ToBelief(posterior), action, context.at, observation)
+                                .belief));
   }
   return posterior;
 }
 
 double LookaheadSearch::NodeRisk(const Node& node) const {
   // planning::Risk's arithmetic (GoalRegion::Contains through TablePose::Inverse and
-  // Compose), with the trigonometry hoisted per θ slice: equal to it bit for bit.
+  // Compose, the excluded mass counted outside), with the trigonometry hoisted per θ slice:
+  // equal to it bit for bit.
   const PoseGrid& grid = node.grid;
   const TablePose at = Aim(object_, grid.CanonicalPose(node.map));
   const model::GoalRegion& region = object_.goal_region;
@@ -286,7 +297,7 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
     }
     if (!inside) outside += node.p[n];
   }
-  return std::clamp(outside, 0.0, 1.0);
+  return std::clamp(node.excluded + (1.0 - node.excluded) * outside, 0.0, 1.0);
 }
 
 double LookaheadSearch::Leaf(const Node& node) const {

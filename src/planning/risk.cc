@@ -23,7 +23,9 @@ double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, boo
     if (p <= 0.0) continue;
     if (!region.Contains(grid.CanonicalPose(s), at, symmetric)) outside += p;
   }
-  return std::clamp(outside, 0.0, 1.0);
+  // What the belief leaves out (a fine lattice's share outside it) is counted as a miss.
+  const double excluded = belief.excluded_mass();
+  return std::clamp(excluded + (1.0 - excluded) * outside, 0.0, 1.0);
 }
 
 double Risk(const belief::Belief& belief, const model::ObjectModel& object) {

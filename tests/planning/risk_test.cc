@@ -37,6 +37,15 @@ TEST(RiskTest, AllMassAtTheMapHasNoRisk) {
   EXPECT_EQ(Risk(point, Object(false)), 0.0);
 }
 
+TEST(RiskTest, MassTheBeliefLeavesOutCountsAsAMiss) {
+  const PoseGrid grid = Grid();
+  Belief point = Mass(grid, {{grid.Index({3, 17, 5}), 3.0}, {grid.Index({20, 0, 5}), 1.0}});
+  const double risk = Risk(point, Object(false));
+  EXPECT_NEAR(risk, 0.25, 1e-12);
+  point.set_excluded_mass(0.1);
+  EXPECT_NEAR(Risk(point, Object(false)), 0.1 + 0.9 * 0.25, 1e-12);
+}
+
 TEST(RiskTest, RiskIsTheMassOutsideTheGoalSetAroundTheMap) {
   const PoseGrid grid = Grid();
   const int map = grid.Index({10, 10, 10});            // (0, 0, 0)

@@ -68,14 +68,26 @@ class Belief {
   std::vector<int> Support(double threshold = BeliefConfig{}.support_threshold) const;
 
   /// The belief moved onto another grid (a different centre, span or resolution), keeping
-  /// mass where it was: each old cell with mass is split into m_x · m_y · m_θ equal parts
-  /// at evenly spaced points, m_a = ceil(old width / new width) (1 when coarsening), and each
-  /// part goes to the new cell that contains it. This is the piecewise-constant density of
-  /// the old belief integrated over the new cells (approximately, at the sub-cell points),
-  /// and unlike a lookup at the new cell centres it never loses a narrow peak when
-  /// coarsening. Mass outside the new grid is dropped and the rest renormalized.
+  /// mass where it was: each new cell gets, from each old cell, the old cell's mass times the
+  /// fraction of the old cell it overlaps (the grids' axes are parallel, so the fraction is a
+  /// product of per-axis overlaps). This is the piecewise-constant density of the old belief
+  /// integrated exactly over the new cells: a narrow peak is never lost when coarsening, and a
+  /// grid on the same lattice (same cell sizes, centres a whole number of cells apart) moves
+  /// each cell's mass unchanged. Mass outside the new grid is dropped and the rest
+  /// renormalized.
   /// @throws tactex::Error when the new grid holds none of the belief's mass.
   Belief Resample(const PoseGrid& new_grid) const;
+
+  /// The share of the whole belief that this one leaves out: a fine lattice's (AdaptiveBelief)
+  /// mass outside it, 0 otherwise. planning::Risk counts it as outside the goal region, so that
+  /// a risk measured on the fine lattice is never lower than the whole belief's; nothing else
+  /// reads it, and the beliefs that operations make (Resample, the filter's update) carry 0.
+  double excluded_mass() const { return excluded_mass_; }
+  /// Clamped to [0, 1].
+  void set_excluded_mass(double mass);
+
+  /// The mass inside `region`'s cells (the overlap of each cell with mass, as Resample).
+  double MassIn(const PoseGrid& region) const;
 
   /// Bytes held: the probabilities plus the object itself.
   size_t memory_bytes() const { return sizeof(*this) + probabilities_.capacity() * sizeof(double); }
@@ -83,6 +95,7 @@ class Belief {
  private:
   PoseGrid grid_;
   std::vector<double> probabilities_;
+  double excluded_mass_ = 0.0;
 };
 
 }  // namespace tactex::belief

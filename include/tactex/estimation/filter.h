@@ -4,6 +4,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tactex/belief/adaptive_grid.h"
 #include "tactex/belief/belief.h"
 #include "tactex/common/execution_context.h"
 #include "tactex/common/serialize.h"
@@ -28,6 +29,8 @@ struct FilterConfig {
   /// Cells at or below this probability (after the transition) are not evaluated and get
   /// probability 0.
   double support_threshold = belief::BeliefConfig{}.support_threshold;
+  /// How the belief's grid follows its mass (belief::AdaptedGrid); on by default.
+  belief::AdaptiveGridConfig adaptive_grid;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -35,8 +38,9 @@ struct FilterConfig {
     a->Visit(TACTEX_NVP(transition));
     a->Visit(TACTEX_NVP(explain_sigmas));
     a->Visit(TACTEX_NVP(support_threshold));
+    a->Visit(TACTEX_NVP(adaptive_grid));
   }
-  /// Whether both models' configs are valid, explain_sigmas is finite and > 0 and
+  /// Whether both models' configs and adaptive_grid are valid, explain_sigmas is finite and > 0 and
   /// support_threshold finite and >= 0; otherwise false, with the first field that is not in
   /// `error` ("observation.sigma_penetration_m must be finite and > 0, got -1").
   bool IsValid(std::string* error) const;
@@ -82,10 +86,23 @@ struct UpdateResult {
   int num_terms = 0;
   /// Mass the transition pushed off the grid (dropped before renormalizing).
   double transition_dropped_mass = 0.0;
-  /// Whether the belief moved to another grid (a widened re-orientation grid).
+  /// Whether the belief moved to another grid: a lattice grown over where the mass lies and
+  /// the transition can send it (FilterConfig::adaptive_grid), or a widened re-orientation grid.
   bool grid_changed = false;
+  double adapt_ms = 0.0;  ///< Growing the lattice (FilterConfig::adaptive_grid).
   double transition_ms = 0.0;
   double observation_ms = 0.0;
+};
+
+/// What Filter::Update did to an AdaptiveBelief.
+struct AdaptiveUpdateResult {
+  /// The coarse lattice's update (its belief is the whole posterior, and its fields say
+  /// whether the observation was explained and how it was recovered).
+  UpdateResult coarse;
+  /// The posterior on both lattices, the fine one re-fitted (AdaptiveBelief::Refit).
+  belief::AdaptiveBelief belief;
+  int fine_cells_evaluated = 0;
+  double fine_ms = 0.0;  ///< The fine lattice's update.
 };
 
 /// The belief update SE(b, a, o)(s') ∝ Pr(o | s', a) Σ_s Pr(s' | s, a) b(s) (the paper,
@@ -120,11 +137,36 @@ class Filter {
   UpdateResult Update(const belief::Belief& belief, const model::Wrt& wrt,
                       const geometry::TablePose& at, const Observation& observation) const;
 
+  /// The prior as the filter carries it: AdaptiveBelief::Refit of `prior` alone (a fine
+  /// lattice when the prior is already narrow enough for one).
+  belief::AdaptiveBelief Start(const belief::Belief& prior) const;
+
+  /// SE on both lattices of an AdaptiveBelief (FilterConfig::adaptive_grid):
+  /// - the coarse one as above, after its lattice grows (same cells) over where its mass lies
+  ///   and where the transition can send it (belief::GrownGrid over RegionToCover grown by
+  ///   TransitionModel::Reach), so that no mass is pushed off it;
+  /// - the fine one with the same models on its own lattice (the transition's mass that
+  ///   leaves it is the coarse one's to hold), kept only when it explains the observation or
+  ///   the coarse one does not either, and dropped for re-orientation WRTs;
+  /// - then AdaptiveBelief::Refit, θ kept at the coarse cells for a symmetric object.
+  AdaptiveUpdateResult Update(const belief::AdaptiveBelief& belief, const model::Wrt& wrt,
+                              const geometry::TablePose& at, const Observation& observation) const;
+
   const ObservationModel& observation_model() const { return observation_model_; }
   const TransitionModel& transition_model() const { return transition_model_; }
   const FilterConfig& config() const { return config_; }
 
  private:
+  // The belief on a lattice grown over where its mass lies and where the transition can send
+  // it (itself when the grid already covers that).
+  belief::Belief Grow(const belief::Belief& belief, const model::Wrt& wrt,
+                      const Observation& observation, UpdateResult* result) const;
+  // The adaptive_grid config Refit uses for this object.
+  belief::AdaptiveGridConfig RefitConfig() const;
+  // SE(b, a, o) on one lattice, grown first when `grow` (and adaptive_grid.enabled).
+  UpdateResult UpdateLattice(const belief::Belief& belief, const model::Wrt& wrt,
+                             const geometry::TablePose& at, const Observation& observation,
+                             bool grow) const;
   // Applies the likelihood to `prior`, filling the observation fields of `result`.
   belief::Belief Observe(const belief::Belief& prior, const Observation& observation,
                          UpdateResult* result) const;

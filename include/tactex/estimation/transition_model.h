@@ -4,6 +4,7 @@
 #include <array>
 #include <string>
 
+#include "tactex/belief/adaptive_grid.h"
 #include "tactex/belief/belief.h"
 #include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
@@ -131,6 +132,13 @@ class TransitionModel {
   /// b' = Σ_s Pr(s' | s, a) b(s) for the action τ = `wrt` at `at` that observed `observation`.
   TransitionResult Apply(const belief::Belief& belief, const model::Wrt& wrt,
                          const geometry::TablePose& at, const Observation& observation) const;
+
+  /// Grows `box` (of `belief`'s mass) over where Apply can send that mass for a goal or
+  /// information WRT: the "stayed" component's spread around the box, and the bump's image
+  /// of every cell with mass widened by its spread (each cut at truncate_sigmas). Unchanged
+  /// without contacts, and for re-orientation WRTs (reorient_widens_grid covers those).
+  void Reach(const belief::Belief& belief, const model::Wrt& wrt, const Observation& observation,
+             belief::PoseBox* box) const;
 
   /// bump(w, φ, c): a unit force at each contact location l_i along −n_i; the net force F
   /// and the vertical torque τ about the centre of mass at w; the object turns by

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <random>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -132,6 +133,10 @@ struct EpisodeStep {
   geometry::TablePose object_after;
   double risk = 0.0;        ///< ρ0 after the update.
   double entropy = 0.0;     ///< Nats, after the update.
+  /// The belief's grid after the update (FilterConfig::adaptive_grid): cells along x, y, θ,
+  /// and their widths (metres, metres, radians).
+  std::array<int, 3> grid_counts{};
+  std::array<double, 3> grid_cells{};
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
   std::string reason;    ///< Why the policy chose this action (Decision::message).
@@ -205,6 +210,11 @@ class EpisodeRunner {
   mutable std::mutex compiled_mutex_;
   mutable std::map<uint64_t, std::unique_ptr<planning::CompiledModel>> compiled_;
 };
+
+/// A true pose drawn from the prior itself, N(prior_mean, diag(σx², σy², σθ²)) with θ
+/// wrapped: not confined to the estimator's grid, which spans ±BeliefConfig::span_sigmas,
+/// so that the truth can lie where the grid does not yet reach (about 0.8% of draws at 3σ).
+geometry::TablePose DrawTruePose(const EpisodeConfig& config, std::mt19937_64& rng);
 
 /// The world an episode runs in: `config.world_kind` with its options, the object at
 /// `true_pose`, sensor noise from `seed`. `sdf` is the object's distance field, which the

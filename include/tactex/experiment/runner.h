@@ -141,6 +141,7 @@ class ExperimentRunner {
 
   model::HandModel hand_;
   world::WorldKind world_kind_;
+  bool adaptive_belief_ = true;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };
