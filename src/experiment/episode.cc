@@ -26,8 +26,10 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-void RecordGrid(const belief::PoseGrid& grid, EpisodeStep* step) {
+void RecordGrid(const belief::Belief& belief, EpisodeStep* step) {
+  const belief::PoseGrid& grid = belief.grid();
   step->grid_counts = grid.counts();
+  step->excluded_mass = belief.excluded_mass();
   for (int a = 0; a < belief::kNumAxes; ++a) {
     step->grid_cells[a] = grid.cell_size(static_cast<belief::Axis>(a));
   }
@@ -197,7 +199,7 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     EpisodeStep step;
     auto start = Clock::now();
     const planning::Decision decision =
-        policy.Decide(current, result.actions, last ? &*last : nullptr);
+        policy.DecideOn(state, result.actions, last ? &*last : nullptr);
     step.select_ms = MillisecondsSince(start);
     step.candidates = decision.candidates;
     step.nodes_expanded = decision.nodes_expanded;
@@ -239,7 +241,7 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
       step.map = current.Map();
       step.risk = planning::Risk(current, object_);
       step.entropy = current.Entropy();
-      RecordGrid(current.grid(), &step);
+      RecordGrid(current, &step);
       result.steps.push_back(step);
       result.in_goal = InGoal(object_, truth.last_truth(), decision.at, observation.feasible);
       result.lifted = grasp.lifted;
@@ -259,7 +261,7 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     step.map = posterior.Map();
     step.risk = planning::Risk(posterior, object_);
     step.entropy = posterior.Entropy();
-    RecordGrid(posterior.grid(), &step);
+    RecordGrid(posterior, &step);
     result.steps.push_back(step);
     last = decision;
   }
@@ -377,7 +379,8 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"grid",
                       {{"counts", step.grid_counts},
                        {"cells", {step.grid_cells[0], step.grid_cells[1],
-                                  geometry::RadToDeg(step.grid_cells[2])}}}},
+                                  geometry::RadToDeg(step.grid_cells[2])}},
+                       {"excluded_mass", step.excluded_mass}}},
                      {"explained", step.explained},
                      {"recovery", step.recovery},
                      {"reason", step.reason},

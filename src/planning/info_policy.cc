@@ -78,13 +78,24 @@ Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
 
 Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
                                const Decision* last, SearchResult* report) const {
-  Decision decision = ApplyTerminationRule(object_, rule_, belief, actions_taken, last);
+  return Decide(belief, belief, actions_taken, last, report);
+}
+
+Decision RrgInfoPolicy::DecideOn(const belief::AdaptiveBelief& belief, int actions_taken,
+                                 const Decision* last) const {
+  return Decide(belief.best(), belief.coarse(), actions_taken, last, nullptr);
+}
+
+Decision RrgInfoPolicy::Decide(const belief::Belief& ending, const belief::Belief& searched,
+                               int actions_taken, const Decision* last,
+                               SearchResult* report) const {
+  Decision decision = ApplyTerminationRule(object_, rule_, ending, actions_taken, last);
   if (decision.final_grasp) return decision;
   // Not ending: the search chooses, after the risk that did not end the episode, if any.
   const std::string prefix = decision.reason == DecisionReason::kRiskAtOrAboveThreshold
                                  ? decision.message + "; "
                                  : std::string();
-  SearchResult result = search_.Search(belief);
+  SearchResult result = search_.Search(searched);
   if (result.best != nullptr) {
     decision.wrt = result.best;
     decision.reason = DecisionReason::kSearch;

@@ -133,10 +133,13 @@ struct EpisodeStep {
   geometry::TablePose object_after;
   double risk = 0.0;        ///< ρ0 after the update.
   double entropy = 0.0;     ///< Nats, after the update.
-  /// The belief's grid after the update (FilterConfig::adaptive_grid): cells along x, y, θ,
-  /// and their widths (metres, metres, radians).
+  /// The grid of the belief decisions are made on after the update (the fine lattice of
+  /// FilterConfig::adaptive_grid when there is one): cells along x, y, θ, their widths
+  /// (metres, metres, radians), and the whole belief's mass outside it
+  /// (belief::Belief::excluded_mass, which the risk counts as a miss).
   std::array<int, 3> grid_counts{};
   std::array<double, 3> grid_cells{};
+  double excluded_mass = 0.0;
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
   std::string reason;    ///< Why the policy chose this action (Decision::message).

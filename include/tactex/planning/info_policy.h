@@ -45,6 +45,12 @@ class RrgInfoPolicy final : public Policy {
   /// the decision needed no search: a termination).
   Decision Decide(const belief::Belief& belief, int actions_taken, const Decision* last,
                   SearchResult* report) const;
+  /// Ends (ApplyTerminationRule) on the best lattice, and otherwise searches on the coarse
+  /// one: the compiled tables are built for the prior's cells, which the coarse lattice keeps,
+  /// and cannot tell fine cells within one of their cells apart. Every WRT is aimed at the
+  /// best lattice's Aim.
+  Decision DecideOn(const belief::AdaptiveBelief& belief, int actions_taken,
+                    const Decision* last) const override;
   /// kRrgInfo for risk leaves, kRrgInfoEntropy for entropy leaves.
   Strategy strategy() const override;
   int depth() const { return search_.objective().depth; }
@@ -52,6 +58,10 @@ class RrgInfoPolicy final : public Policy {
   const LookaheadSearch& search() const { return search_; }
 
  private:
+  // The rule on `ending`, then (when it does not end) the search on `searched`.
+  Decision Decide(const belief::Belief& ending, const belief::Belief& searched, int actions_taken,
+                  const Decision* last, SearchResult* report) const;
+
   const model::ObjectModel& object_;
   TerminationRule rule_;
   LookaheadSearch search_;

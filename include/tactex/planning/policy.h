@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tactex/belief/adaptive_grid.h"
 #include "tactex/belief/belief.h"
 #include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
@@ -100,6 +101,12 @@ class Policy {
   virtual ~Policy() = default;
   virtual Decision Decide(const belief::Belief& belief, int actions_taken,
                           const Decision* last) const = 0;
+  /// The decision on a belief the filter carries on two lattices (belief::AdaptiveBelief):
+  /// Decide on its best() one unless a policy says otherwise (RrgInfoPolicy).
+  virtual Decision DecideOn(const belief::AdaptiveBelief& belief, int actions_taken,
+                            const Decision* last) const {
+    return Decide(belief.best(), actions_taken, last);
+  }
   virtual Strategy strategy() const = 0;
 };
 
