@@ -55,7 +55,7 @@ struct EpisodeOptions {
   double target_success = 0.9;
   uint64_t seed = 1;
   std::string world = "mujoco";  ///< --world mujoco|geometric
-  std::string belief = "adaptive";  ///< --belief adaptive|fixed
+  std::string belief = "fixed";  ///< --belief fixed|adaptive
   std::optional<std::string> json_path;
 };
 int RunEpisode(const EpisodeOptions& options);
@@ -82,7 +82,7 @@ struct ExperimentOptions {
   std::string shard = "0/1";
   std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
   std::string world = "mujoco";   ///< --world mujoco|geometric
-  std::string belief = "adaptive";  ///< --belief adaptive|fixed
+  std::string belief = "fixed";   ///< --belief fixed|adaptive
 };
 int RunExperiment(const ExperimentOptions& options);
 

@@ -80,12 +80,12 @@ const CLI::Validator kBelief(
         return e.what();
       }
     },
-    "adaptive|fixed", "belief");
+    "fixed|adaptive", "belief");
 
 constexpr const char* kBeliefHelp =
-    "The estimator's belief: adaptive (the default: a coarse lattice that follows the mass and a "
-    "fine one, down to 1 mm and 0.25 deg, where the mass is concentrated) or fixed (the paper's "
-    "31 x 31 x 25 grid over the prior's 3 sigma)";
+    "The estimator's belief: fixed (the default: the paper's 31 x 31 x 25 grid over the prior's "
+    "3 sigma) or adaptive (a coarse lattice that follows the mass and a fine one, down to 1 mm "
+    "and 0.25 deg, where the mass is concentrated; docs/estimation.md)";
 
 constexpr const char* kWorldHelp =
     "Where the robot acts: mujoco (physics, the default) or geometric (the estimator's own "

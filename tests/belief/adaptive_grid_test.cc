@@ -16,6 +16,13 @@ using geometry::DegToRad;
 using geometry::kPi;
 using geometry::TablePose;
 
+// The adaptive belief switched on (it is off by default).
+AdaptiveGridConfig On() {
+  AdaptiveGridConfig config;
+  config.enabled = true;
+  return config;
+}
+
 PoseGrid HighPriorGrid(const TablePose& mean = {0.0, 0.0, 0.0}) {
   return PoseGrid::ForPrior(mean, 0.05, 0.05, DegToRad(30));
 }
@@ -126,7 +133,7 @@ TEST(ResampleTest, IntegratesThePiecewiseConstantDensityExactly) {
 
 TEST(AdaptiveBeliefTest, AWideBeliefHasNoFineLattice) {
   const AdaptiveBelief prior =
-      AdaptiveBelief::Refit(Narrow({0.0, 0.0, 0.0}, 0.05, DegToRad(30)), std::nullopt, {});
+      AdaptiveBelief::Refit(Narrow({0.0, 0.0, 0.0}, 0.05, DegToRad(30)), std::nullopt, On());
   EXPECT_FALSE(prior.fine().has_value());
   EXPECT_EQ(&prior.best(), &prior.coarse());
 }
@@ -134,7 +141,7 @@ TEST(AdaptiveBeliefTest, AWideBeliefHasNoFineLattice) {
 TEST(AdaptiveBeliefTest, ANarrowBeliefGetsFineCellsAroundItsMass) {
   const TablePose mean{0.021, -0.013, 0.2};
   const Belief coarse = Narrow(mean, 0.003, DegToRad(2));
-  const AdaptiveGridConfig config;
+  const AdaptiveGridConfig config = On();
   const AdaptiveBelief state = AdaptiveBelief::Refit(coarse, std::nullopt, config);
   ASSERT_TRUE(state.fine().has_value());
   const Belief& fine = *state.fine();
@@ -152,21 +159,21 @@ TEST(AdaptiveBeliefTest, ANarrowBeliefGetsFineCellsAroundItsMass) {
 
 TEST(AdaptiveBeliefTest, KeepsAFineLatticeThatStillCoversTheMass) {
   const Belief coarse = Narrow({0.0, 0.0, 0.0}, 0.003, DegToRad(2));
-  const AdaptiveBelief first = AdaptiveBelief::Refit(coarse, std::nullopt, {});
+  const AdaptiveBelief first = AdaptiveBelief::Refit(coarse, std::nullopt, On());
   ASSERT_TRUE(first.fine().has_value());
-  const AdaptiveBelief second = AdaptiveBelief::Refit(coarse, first.fine(), {});
+  const AdaptiveBelief second = AdaptiveBelief::Refit(coarse, first.fine(), On());
   ASSERT_TRUE(second.fine().has_value());
   EXPECT_TRUE(second.fine()->grid() == first.fine()->grid());
   // A coarse posterior that moved away takes a new fine lattice where it went.
   const Belief moved = Narrow({0.06, 0.0, 0.0}, 0.003, DegToRad(2));
-  const AdaptiveBelief third = AdaptiveBelief::Refit(moved, first.fine(), {});
+  const AdaptiveBelief third = AdaptiveBelief::Refit(moved, first.fine(), On());
   ASSERT_TRUE(third.fine().has_value());
   EXPECT_NEAR(third.fine()->Map().x_m, 0.06, 0.01);
 }
 
 TEST(AdaptiveBeliefTest, OffKeepsTheCoarseLatticeAlone) {
-  AdaptiveGridConfig config;
-  config.enabled = false;
+  const AdaptiveGridConfig config;  // off by default
+  ASSERT_FALSE(config.enabled);
   const AdaptiveBelief state =
       AdaptiveBelief::Refit(Narrow({0.0, 0.0, 0.0}, 0.003, DegToRad(2)), std::nullopt, config);
   EXPECT_FALSE(state.fine().has_value());

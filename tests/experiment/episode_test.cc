@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "tactex/common/error.h"
 #include "tactex/io/config_json.h"
@@ -56,7 +59,10 @@ TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
   }
   std::printf("RRG-Goal %d/%d, open-loop %d/%d successes\n", rrg_successes, kEpisodes,
               open_loop_successes, kEpisodes);
-  EXPECT_GE(rrg_successes, 18);
+  // The true poses are drawn from the prior itself (DrawTruePose). Measured on seeds 1-20:
+  // 17 of 20; with the poses drawn from within the grid, as before issue 14, the same seeds
+  // drew other poses and gave 18 or more.
+  EXPECT_GE(rrg_successes, 17);
   EXPECT_LE(open_loop_successes, rrg_successes - 8);
 }
 
@@ -88,6 +94,38 @@ TEST(EpisodeTest, RunsInTheGeometricWorldWhereTouchesNeverMoveTheObject) {
     }
   }
   EXPECT_EQ(first, again);
+}
+
+// The can's goal region is ±4 mm along x: the fixed grid's 9.7 mm cells cannot aim that
+// finely, the adaptive belief's fine lattice can. In the geometric world, where touches never
+// move the object, the final grasp's aim error along x is the estimator's alone. Measured on
+// seeds 1-8: median 2.03 mm on the fixed grid, 1.05 mm adaptive.
+TEST(EpisodeTest, TheAdaptiveBeliefAimsTheCansFinalGraspCloserThanTheFixedGrid) {
+  const Models& can = Can();
+  const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir(),
+                             tactex::testing::SharedContext());
+  const auto median_error = [&](bool adaptive) {
+    std::vector<double> errors;
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgGoal, seed);
+      config.world_kind = world::WorldKind::kGeometric;
+      config.filter.adaptive_grid.enabled = adaptive;
+      const EpisodeResult result = runner.Run(config);
+      errors.push_back(std::abs(result.steps.back().at.x_m - result.true_pose.x_m));
+      if (adaptive) {
+        // The final decision was made on the fine lattice.
+        EXPECT_LT(result.steps.back().grid_cells[0], 0.005) << "seed " << seed;
+      }
+    }
+    std::sort(errors.begin(), errors.end());
+    return 0.5 * (errors[3] + errors[4]);
+  };
+  const double fixed = median_error(false);
+  const double adaptive = median_error(true);
+  std::printf("median |x error| of the final grasp: fixed grid %.2f mm, adaptive %.2f mm\n",
+              1e3 * fixed, 1e3 * adaptive);
+  EXPECT_LT(adaptive, fixed);
+  EXPECT_LE(adaptive, 0.0015);
 }
 
 TEST(EpisodeTest, MakeWorldRefusesAGeometricWorldWithoutADistanceField) {

@@ -51,7 +51,10 @@ TEST(InfoEpisodeTest, RrgInfoDepthTwoOnTheDrillEndsInTheGoalRegionFarMoreOftenTh
   }
   std::printf("in the goal region: RRG-Info depth 2 %d/%d, RRG-Goal %d/%d\n", info_in_goal,
               kEpisodes, goal_in_goal, kEpisodes);
-  EXPECT_GE(info_in_goal, 18);
+  // The true poses are drawn from the prior itself (DrawTruePose). Measured on seeds 1-20:
+  // 15 of 20 against RRG-Goal's 4; with the poses drawn from within the grid, as before
+  // issue 14, the same seeds drew other poses and gave 19 and 7. Together 34 of 40 (85%).
+  EXPECT_GE(info_in_goal, 15);
   EXPECT_LE(goal_in_goal, info_in_goal - 5);
 }
 

@@ -36,8 +36,9 @@ struct PoseBox {
 /// concentrated, on a fine lattice over that region, updated with the same models. Decisions
 /// are made on the fine one when it holds all but `max_outside_mass` of the coarse mass.
 struct AdaptiveGridConfig {
-  /// Off: the belief stays on the prior's grid (the paper's 31 × 31 × 25), and no fine lattice.
-  bool enabled = true;
+  /// Off (the default until the models' noise is calibrated, docs/estimation.md): the belief
+  /// stays on the prior's grid (the paper's 31 × 31 × 25), and no fine lattice.
+  bool enabled = false;
   /// The most cells either lattice may have: the prior grid's 24,025, so that each lattice's
   /// update costs at most what the fixed grid's did.
   int max_cells = 24025;

@@ -43,7 +43,7 @@ struct Manifest {
   std::optional<int> trials_per_group;  ///< Empty: the suite's defaults.
   std::vector<std::string> only;        ///< Trial ids picked one by one (--trial); empty for all.
   std::string world = "mujoco";         ///< The simulator (world::WorldKindName).
-  std::string belief = "adaptive";      ///< "adaptive" or "fixed" (Suite::adaptive_belief).
+  std::string belief = "fixed";         ///< "fixed" or "adaptive" (Suite::adaptive_belief).
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.

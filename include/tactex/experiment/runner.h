@@ -141,7 +141,7 @@ class ExperimentRunner {
 
   model::HandModel hand_;
   world::WorldKind world_kind_;
-  bool adaptive_belief_ = true;
+  bool adaptive_belief_ = false;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };

@@ -85,7 +85,7 @@ struct SuiteOptions {
   world::WorldKind world = world::WorldKind::kMujoco;
   /// Whether every trial's filter uses the adaptive belief (FilterConfig::adaptive_grid), or
   /// the paper's fixed grid (not part of a trial's id or seed).
-  bool adaptive_belief = true;
+  bool adaptive_belief = false;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -99,7 +99,7 @@ struct Suite {
   std::optional<int> trials_per_group;  ///< As asked (SuiteOptions::trials).
   std::vector<std::string> only;        ///< As asked (SuiteOptions::only).
   world::WorldKind world = world::WorldKind::kMujoco;  ///< As asked (SuiteOptions::world).
-  bool adaptive_belief = true;  ///< As asked (SuiteOptions::adaptive_belief).
+  bool adaptive_belief = false;  ///< As asked (SuiteOptions::adaptive_belief).
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
