@@ -272,6 +272,13 @@ int RunPushes(const PushesOptions& options) {
   return 0;
 }
 
+planning::AimRule ParseAimRule(const std::string& text) {
+  if (const std::optional<planning::AimRule> rule = EnumFromName<planning::AimRule>(text)) {
+    return *rule;
+  }
+  TACTEX_THROW("unknown aim '" << text << "'; valid: map, goal-mass");
+}
+
 bool ParseBeliefKind(const std::string& text) {
   if (text == "adaptive") return true;
   if (text == "fixed") return false;
@@ -287,6 +294,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.seed = options.seed;
   config.world_kind = world::ParseWorldKind(options.world);
   config.filter.adaptive_grid.enabled = ParseBeliefKind(options.belief);
+  config.aim = ParseAimRule(options.aim);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
   const model::HandModel hand = LoadHand();

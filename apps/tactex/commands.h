@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tactex/geometry/table_pose.h"
+#include "tactex/planning/risk.h"
 
 namespace tactex::cli {
 
@@ -56,6 +57,7 @@ struct EpisodeOptions {
   uint64_t seed = 1;
   std::string world = "mujoco";  ///< --world mujoco|geometric
   std::string belief = "fixed";  ///< --belief fixed|adaptive
+  std::string aim = "map";       ///< --aim map|goal-mass
   std::optional<std::string> json_path;
 };
 int RunEpisode(const EpisodeOptions& options);
@@ -85,6 +87,9 @@ struct ExperimentOptions {
   std::string belief = "fixed";   ///< --belief fixed|adaptive
 };
 int RunExperiment(const ExperimentOptions& options);
+
+/// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
+planning::AimRule ParseAimRule(const std::string& text);
 
 /// --belief: true for "adaptive" (FilterConfig::adaptive_grid on), false for "fixed".
 /// @throws tactex::Error for anything else.

@@ -82,6 +82,17 @@ const CLI::Validator kBelief(
     },
     "fixed|adaptive", "belief");
 
+const CLI::Validator kAim(
+    [](std::string& text) -> std::string {
+      try {
+        tactex::cli::ParseAimRule(text);
+        return "";
+      } catch (const tactex::Error& e) {
+        return e.what();
+      }
+    },
+    "map|goal-mass", "aim");
+
 constexpr const char* kBeliefHelp =
     "The estimator's belief: fixed (the default: the paper's 31 x 31 x 25 grid over the prior's "
     "3 sigma) or adaptive (a coarse lattice that follows the mass and a fine one, down to 1 mm "
@@ -157,6 +168,10 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
       ->check(kSeed);
   episode_cmd->add_option("--world", episode.world, kWorldHelp)->check(kWorld);
   episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
+  episode_cmd->add_option("--aim", episode.aim,
+                          "Where the final grasp is aimed: map (the default, the paper's) or "
+                          "goal-mass (the pose that puts the most belief mass in the goal region)")
+      ->check(kAim);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
   return episode_cmd;

@@ -41,7 +41,8 @@ std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
                                              const estimation::Filter& filter,
                                              const planning::CompiledModel* compiled,
                                              ExecutionContext& context) {
-  const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions};
+  const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions,
+                                       config.aim};
   switch (config.strategy) {
     case planning::Strategy::kOpenLoop:
       return std::make_unique<planning::OpenLoopPolicy>(object);
@@ -192,6 +193,11 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
                                   const estimation::Filter& filter, world::World& world,
                                   const world::GroundTruth& truth, EpisodeResult& result) const {
   belief::AdaptiveBelief state = filter.Start(prior);
+  // ρ0 where the rule aims the goal WRT.
+  const auto risk = [&](const belief::Belief& b) {
+    return planning::RiskAt(b, object_.goal_region, object_.symmetric,
+                            planning::Aim(object_, b, result.config.aim));
+  };
   std::optional<planning::Decision> last;
   while (true) {
     // Decisions are made on the finest lattice that holds the belief.
@@ -239,7 +245,7 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
       const bool repeat = last && last->wrt == decision.wrt && SamePose(last->at, decision.at);
       if (!repeat) ++result.actions;
       step.map = current.Map();
-      step.risk = planning::Risk(current, object_);
+      step.risk = risk(current);
       step.entropy = current.Entropy();
       RecordGrid(current, &step);
       result.steps.push_back(step);
@@ -259,7 +265,7 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     step.recovery = std::string(estimation::RecoveryName(update.coarse.recovery));
     const belief::Belief& posterior = state.best();
     step.map = posterior.Map();
-    step.risk = planning::Risk(posterior, object_);
+    step.risk = risk(posterior);
     step.entropy = posterior.Entropy();
     RecordGrid(posterior, &step);
     result.steps.push_back(step);

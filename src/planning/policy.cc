@@ -62,7 +62,7 @@ void ValidateTerminationRule(const TerminationRule& rule) {
 Decision ApplyTerminationRule(const model::ObjectModel& object, const TerminationRule& rule,
                               const belief::Belief& belief, int actions_taken,
                               const Decision* last) {
-  Decision decision{.wrt = &object.goal(), .at = Aim(object, belief)};
+  Decision decision{.wrt = &object.goal(), .at = Aim(object, belief, rule.aim)};
   if (actions_taken >= rule.max_actions - 1) {
     decision.final_grasp = true;
     decision.reason = DecisionReason::kActionLimit;
@@ -75,7 +75,7 @@ Decision ApplyTerminationRule(const model::ObjectModel& object, const Terminatio
     decision.message = "first touch";
     return decision;
   }
-  const double risk = Risk(belief, object);
+  const double risk = RiskAt(belief, object.goal_region, object.symmetric, decision.at);
   decision.final_grasp = risk < rule.risk_threshold;
   decision.reason = decision.final_grasp ? DecisionReason::kRiskBelowThreshold
                                          : DecisionReason::kRiskAtOrAboveThreshold;

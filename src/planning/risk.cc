@@ -1,6 +1,8 @@
 #include "tactex/planning/risk.h"
 
 #include <algorithm>
+#include <limits>
+#include <vector>
 
 namespace tactex::planning {
 
@@ -26,6 +28,33 @@ double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, boo
   // What the belief leaves out (a fine lattice's share outside it) is counted as a miss.
   const double excluded = belief.excluded_mass();
   return std::clamp(excluded + (1.0 - excluded) * outside, 0.0, 1.0);
+}
+
+geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::Belief& belief,
+                                int candidates) {
+  std::vector<int> cells = belief.Support();
+  const auto more_probable = [&](int a, int b) {
+    return belief.probability(a) > belief.probability(b) ||
+           (belief.probability(a) == belief.probability(b) && a < b);
+  };
+  const int n = std::min(static_cast<int>(cells.size()), std::max(1, candidates));
+  std::partial_sort(cells.begin(), cells.begin() + n, cells.end(), more_probable);
+  geometry::TablePose best;
+  double best_risk = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < n; ++c) {
+    const geometry::TablePose at = Aim(object, belief.grid().CanonicalPose(cells[c]));
+    const double risk = RiskAt(belief, object.goal_region, object.symmetric, at);
+    if (risk < best_risk) {
+      best_risk = risk;
+      best = at;
+    }
+  }
+  return best;
+}
+
+geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
+                        AimRule rule) {
+  return rule == AimRule::kGoalMass ? GoalMassAim(object, belief) : Aim(object, belief);
 }
 
 double Risk(const belief::Belief& belief, const model::ObjectModel& object) {

@@ -46,6 +46,25 @@ TEST(RiskTest, MassTheBeliefLeavesOutCountsAsAMiss) {
   EXPECT_NEAR(Risk(point, Object(false)), 0.1 + 0.9 * 0.25, 1e-12);
 }
 
+TEST(RiskTest, GoalMassAimCentresANarrowRegionOnTheMassRatherThanOnTheMap) {
+  model::ObjectModel object = Object(false);
+  object.goal_region = {0.01, 0.003, DegToRad(8)};  // ±3 mm along y
+  const PoseGrid grid = Grid();                       // 2 mm cells, y = 0 at j = 10
+  const Belief belief = Mass(grid, {{grid.Index({10, 10, 10}), 0.30},
+                                    {grid.Index({10, 11, 10}), 0.25},
+                                    {grid.Index({10, 12, 10}), 0.25},
+                                    {grid.Index({10, 13, 10}), 0.20}});
+  // The MAP (y = 0) holds y = 0 and 2 mm; y = 2 mm holds 0, 2 and 4 mm.
+  EXPECT_NEAR(Risk(belief, object), 0.45, 1e-12);
+  const TablePose at = GoalMassAim(object, belief);
+  EXPECT_NEAR(at.y_m, 0.002, 1e-12);
+  EXPECT_NEAR(RiskAt(belief, object.goal_region, false, at), 0.20, 1e-12);
+  EXPECT_NEAR(Aim(object, belief, AimRule::kGoalMass).y_m, 0.002, 1e-12);
+  EXPECT_NEAR(Aim(object, belief, AimRule::kMap).y_m, 0.0, 1e-12);
+  // One candidate: the MAP's aim.
+  EXPECT_NEAR(GoalMassAim(object, belief, 1).y_m, 0.0, 1e-12);
+}
+
 TEST(RiskTest, RiskIsTheMassOutsideTheGoalSetAroundTheMap) {
   const PoseGrid grid = Grid();
   const int map = grid.Index({10, 10, 10});            // (0, 0, 0)

@@ -72,6 +72,8 @@ struct EpisodeConfig {
   double target_success = 0.9;     ///< δ = 1 − target_success.
   uint64_t seed = 1;
   int max_actions = 10;
+  /// Where the final grasp (and every goal WRT) is aimed: map (the paper) or goal-mass.
+  planning::AimRule aim = planning::AimRule::kMap;
   belief::BeliefConfig belief;
   estimation::FilterConfig filter;
   /// The simulator the episode runs in, and its options (each world reads only its own).
@@ -99,6 +101,7 @@ struct EpisodeConfig {
     a->Visit(TACTEX_NVP(target_success));
     a->Visit(TACTEX_NVP(seed));
     a->Visit(TACTEX_NVP(max_actions));
+    a->Visit(TACTEX_NVP(aim));
     a->Visit(TACTEX_NVP(belief));
     a->Visit(TACTEX_NVP(filter));
     a->Visit(TACTEX_NVP(world_kind));

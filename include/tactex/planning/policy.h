@@ -81,6 +81,8 @@ struct Decision {
 struct TerminationRule {
   double risk_threshold = 0.1;  ///< δ = 1 − target success, in (0, 1).
   int max_actions = 10;         ///< ≥ 1.
+  /// Where the goal WRT is aimed, and ρ0 measured (the paper's: the MAP).
+  AimRule aim = AimRule::kMap;
 };
 
 /// @throws tactex::Error when δ is outside (0, 1) or max_actions < 1.
@@ -89,7 +91,8 @@ void ValidateTerminationRule(const TerminationRule& rule);
 /// The rule applied to the belief after `actions_taken` actions (the last of which, if any,
 /// was `last`): the goal WRT at Aim(object, belief), as the final grasp when the rule ends
 /// the episode (kActionLimit, kRiskBelowThreshold), else not (kRiskAtOrAboveThreshold right
-/// after a goal WRT, kFirstTouch otherwise). ρ0 is planning::Risk, at that same aim.
+/// after a goal WRT, kFirstTouch otherwise). The aim is rule.aim's (Aim(object, belief,
+/// rule.aim)); ρ0 is RiskAt that same aim.
 Decision ApplyTerminationRule(const model::ObjectModel& object, const TerminationRule& rule,
                               const belief::Belief& belief, int actions_taken,
                               const Decision* last);

@@ -1,8 +1,27 @@
 #pragma once
 
+#include <array>
+
 #include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/object_model.h"
+
+namespace tactex::planning {
+
+/// Where the goal WRT is aimed when an episode ends or grasps: at the MAP (the paper), or at
+/// the pose that puts the most belief mass inside the goal region (GoalMassAim).
+enum class AimRule { kMap, kGoalMass };
+
+}  // namespace tactex::planning
+
+template <>
+struct tactex::EnumNames<tactex::planning::AimRule> {
+  static constexpr std::array<EnumEntry<planning::AimRule>, 2> kEntries = {{
+      {planning::AimRule::kMap, "map"},
+      {planning::AimRule::kGoalMass, "goal-mass"},
+  }};
+};
 
 namespace tactex::planning {
 
@@ -21,6 +40,16 @@ geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& 
 /// with the 0-1 loss). A symmetric object ignores θ (model::GoalRegion).
 double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, bool symmetric,
               const geometry::TablePose& at);
+
+/// The aim, among the Aim of each of the `candidates` most probable cells of `belief`, that
+/// puts the most mass inside the goal region (the least RiskAt; ties to the more probable
+/// cell, so the MAP's Aim when it is as good). For a narrow, asymmetric region the MAP can sit
+/// at the edge of its mass along the narrow axis; this aim centres the region on the mass.
+geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::Belief& belief,
+                                int candidates = 32);
+/// Aim(object, belief) for AimRule::kMap, GoalMassAim for kGoalMass.
+geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
+                        AimRule rule);
 
 /// ρ0(b): the risk of the goal WRT executed at Aim(object, belief) (the MAP pose ŵ(b), at
 /// θ = 0 for a symmetric object), with the object's goal region and symmetry.
