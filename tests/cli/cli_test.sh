@@ -52,6 +52,14 @@ else
   fail "--world geometric: $(cat "$work/err")"
 fi
 
+# The adaptive belief and the goal-mass aim: the final decision on the fine lattice.
+if "$TACTEX" episode --object can --seed 3 --world geometric --belief adaptive --aim goal-mass --json - >"$work/adaptive.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); c=d["config"]; assert c["aim"] == "goal-mass" and c["filter"]["adaptive_grid"]["enabled"] is True, c; g=d["steps"][-1]["grid"]; assert g["cells"][0] < 0.005 and 0 <= g["excluded_mass"] <= 0.02, g' "$work/adaptive.json"; then
+  pass
+else
+  fail "--belief adaptive --aim goal-mass: $(cat "$work/err")"
+fi
+
 # The push survey: every aim's record and the counts, which agree with each other.
 if "$TACTEX" pushes --object tea_box --wrt sweep --aims 3 --seed 2 --json - >"$work/pushes.json" 2>"$work/err" &&
    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["object"] == "tea_box" and d["world"] == "mujoco"; [w] = d["wrts"]; assert w["wrt"] == "sweep" and w["aims"] == 3 and len(w["samples"]) == 3; p=[s for s in w["samples"] if s["pushed"]]; assert w["pushed"] == len(p); assert sum(w["pushed_by_phase"].values()) == len(p); assert all(s["phase"] in ("approach","stop","fingers","after") for s in p)' "$work/pushes.json" &&

@@ -274,6 +274,11 @@ case_world_unknown() {
   run simulate --object can --wrt grasp --true-pose 0,0,0 --world ""
   run "${tiny[@]}" --world MuJoCo --out "$work/$id"
 }
+case_belief_unknown() {
+  run episode --object can --belief fine
+  run "${tiny[@]}" --belief "" --out "$work/$id"
+}
+case_aim_unknown() { run episode --object can --aim mean; }
 case_seed_invalid() {
   run episode --object can --seed -1
   run simulate --object can --wrt grasp --true-pose 0,0,0 --seed 99999999999999999999999
