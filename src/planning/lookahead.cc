@@ -503,37 +503,48 @@ void LookaheadSearch::ValueTier(const std::vector<int>& tier, Root* root) const 
   }
   const int depth = objective_.depth;
   std::vector<double> values(tasks.size(), 0.0);
+  std::vector<double> risks(tasks.size(), 0.0);  // ρ0 of each branch's posterior
   std::vector<Stats> task_stats(tasks.size());
-  ParallelFor(
-      context_, static_cast<int>(tasks.size()), config_.num_threads, 1,
-      [&](int begin, int end, int /*worker*/) {
-        for (int t = begin; t < end; ++t) {
-          const Branch& branch = tasks[t];
-          if (branch.cluster < 0) {
-            values[t] = U(root->node, branch.wrt, depth, &task_stats[t]);
-          } else if (branch.posterior >= 0) {
-            values[t] = U(root->posteriors[branch.posterior], branch.wrt, depth, &task_stats[t]);
-          } else {
-            values[t] =
-                U(Update(root->node, root->context, branch.wrt, branch.cluster, &task_stats[t]),
-                  branch.wrt, depth, &task_stats[t]);
-          }
-        }
-      });
+  ParallelFor(context_, static_cast<int>(tasks.size()), config_.num_threads, 1,
+              [&](int begin, int end, int /*worker*/) {
+                for (int t = begin; t < end; ++t) {
+                  const Branch& branch = tasks[t];
+                  std::optional<Node> updated;
+                  const Node* posterior = &root->node;
+                  if (branch.posterior >= 0) {
+                    posterior = &root->posteriors[branch.posterior];
+                  } else if (branch.cluster >= 0) {
+                    updated = Update(root->node, root->context, branch.wrt, branch.cluster,
+                                     &task_stats[t]);
+                    posterior = &*updated;
+                  }
+                  // The one-step prediction the filter's ρ0 will be held to, whatever the
+                  // leaves: the posterior's own aim, as planning::Risk measures it.
+                  risks[t] = NodeRisk(*posterior);
+                  values[t] = U(*posterior, branch.wrt, depth, &task_stats[t]);
+                }
+              });
 
   std::vector<CandidateValue>& candidates = root->result.candidates;
   std::vector<double> weighted(object_.wrts.size(), 0.0);
+  std::vector<double> weighted_risk(object_.wrts.size(), 0.0);
   for (size_t t = 0; t < tasks.size(); ++t) {
     const int j = tasks[t].wrt;
     weighted[j] += tasks[t].probability * values[t];
+    weighted_risk[j] += tasks[t].probability * risks[t];
     candidates[j].branch_mass += tasks[t].probability;
     ++candidates[j].branches;
+    candidates[j].predicted_branches.push_back({tasks[t].cluster, tasks[t].probability, risks[t]});
     root->stats.Add(task_stats[t]);
   }
   for (int j : tier) {
     CandidateValue& candidate = candidates[j];
     if (candidate.branches == 0) continue;
     candidate.value = weighted[j] / candidate.branch_mass;
+    candidate.predicted_risk = std::clamp(weighted_risk[j] / candidate.branch_mass, 0.0, 1.0);
+    for (BranchPrediction& branch : candidate.predicted_branches) {
+      branch.probability /= candidate.branch_mass;
+    }
     const std::vector<Branch>& branches = root->branches[j];
     if (branches.size() == 1 && branches.front().cluster < 0) candidate.branch_mass = 0.0;
   }
@@ -549,6 +560,7 @@ void LookaheadSearch::PickBest(SearchResult* result) const {
          static_cast<ptrdiff_t>(j) < result->best - object_.wrts.data())) {
       result->best_value = candidate.value;
       result->best = candidate.wrt;
+      result->predicted_risk = candidate.predicted_risk;
     }
   }
 }

@@ -181,6 +181,78 @@ TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
   }
 }
 
+// The calibration the episode records (issue 14): the search's one-step prediction is the
+// branches' mean of planning::Risk of their posteriors, each at its own aim, whatever the
+// search then does with those posteriors.
+TEST(LookaheadTest, ThePredictedRiskIsTheBranchMeanOfEachPosteriorsPlanningRisk) {
+  const Box& box = LongBox();
+  LookaheadConfig config;
+  config.exact_root_values = true;  // every candidate searched
+  const LookaheadSearch search = BoxSearch({}, config);
+  const Belief wide = BoxBelief(0.05, 0.01, DegToRad(5));
+  const SearchResult result = search.Search(wide);
+  ASSERT_NE(result.best, nullptr);
+  ASSERT_TRUE(result.predicted_risk.has_value());
+  int compared = 0;
+  for (const CandidateValue& candidate : result.candidates) {
+    SCOPED_TRACE(candidate.wrt->name);
+    ASSERT_TRUE(candidate.predicted_risk.has_value());
+    ASSERT_EQ(static_cast<int>(candidate.predicted_branches.size()), candidate.branches);
+    double sum = 0.0;
+    double mean = 0.0;
+    double last_probability = 1.0;
+    for (const BranchPrediction& branch : candidate.predicted_branches) {
+      EXPECT_LE(branch.probability, last_probability) << "most likely first";
+      last_probability = branch.probability;
+      sum += branch.probability;
+      mean += branch.probability * branch.risk;
+      if (branch.cluster < 0) continue;
+      const Belief posterior = search.Posterior(wide, *candidate.wrt, branch.cluster);
+      // (Posterior's Belief renormalizes the search's node: equal up to rounding.)
+      EXPECT_NEAR(branch.risk, Risk(posterior, box.object), 1e-12) << "cluster " << branch.cluster;
+      ++compared;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_NEAR(*candidate.predicted_risk, mean, 1e-12);
+    // At depth 1 with risk leaves a non-goal WRT's value is its prediction plus its cost.
+    if (candidate.wrt != &box.object.goal()) {
+      EXPECT_NEAR(candidate.value, *candidate.predicted_risk + candidate.wrt->cost, 1e-12);
+    }
+    if (candidate.wrt == result.best) {
+      EXPECT_EQ(candidate.predicted_risk, result.predicted_risk);
+    }
+  }
+  EXPECT_GE(compared, 3);
+  // The end touch settles the length: it must predict less risk than the prior has.
+  EXPECT_LT(*Candidate(result, "end_touch").predicted_risk, Risk(wide, box.object) - 0.1);
+}
+
+TEST(LookaheadTest, ThePredictedRiskIsOneStepAtAnyDepthAndAbsentWhereNothingWasSearched) {
+  const Belief wide = BoxBelief(0.05);
+  const SearchResult depth1 = SearchBox(wide);
+  const SearchResult depth2 = SearchBox(wide, {.depth = 2});
+  for (const SearchResult* result : {&depth1, &depth2}) {
+    ASSERT_NE(result->best, nullptr);
+    ASSERT_TRUE(result->predicted_risk.has_value());
+    EXPECT_GE(*result->predicted_risk, 0.0);
+    EXPECT_LE(*result->predicted_risk, 1.0);
+  }
+  // At depth 2 the end touch's value looks a step further; its prediction is one step, the
+  // mean of its branches' risks.
+  const CandidateValue& deep = Candidate(depth2, "end_touch");
+  ASSERT_TRUE(deep.predicted_risk.has_value());
+  double mean = 0.0;
+  for (const BranchPrediction& branch : deep.predicted_branches) {
+    mean += branch.probability * branch.risk;
+  }
+  EXPECT_NEAR(*deep.predicted_risk, mean, 1e-12);
+  // The sweep (cost 1.5) cannot beat the end touch here and is pruned: no prediction.
+  const CandidateValue& sweep = Candidate(depth1, "sweep");
+  ASSERT_TRUE(sweep.pruned);
+  EXPECT_FALSE(sweep.predicted_risk.has_value());
+  EXPECT_TRUE(sweep.predicted_branches.empty());
+}
+
 // The search must compare WRTs where the policy will execute them (Aim): for a symmetric
 // object at θ = 0, not at the MAP's θ, or it may choose a WRT that the arm cannot reach there.
 TEST(LookaheadTest, ASymmetricObjectsWrtsAreComparedWhereThePolicyAimsThem) {

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,17 @@ struct LookaheadConfig {
   bool IsValid(std::string* error) const;
 };
 
+/// One observation branch of a root action as the search valued it: the outcome the search
+/// expects after one step.
+struct BranchPrediction {
+  int cluster = -1;  ///< The representative's cluster; -1 when the action is uninformative.
+  /// Pr(o | b, τ(ŵ)) renormalized over the branches the search evaluated (they sum to 1).
+  double probability = 0.0;
+  /// ρ0(SE(b, τ, o)): the posterior's risk of the goal WRT aimed at that posterior's own
+  /// Aim (its MAP), the quantity planning::Risk reports once the filter has updated.
+  double risk = 0.0;
+};
+
 /// The search's verdict on one WRT at the root.
 struct CandidateValue {
   const model::Wrt* wrt = nullptr;
@@ -127,12 +139,21 @@ struct CandidateValue {
   int branches = 0;          ///< Observation branches at the root.
   double branch_mass = 0.0;  ///< Their probability under b (before renormalizing).
   double kept_mass = 0.0;    ///< Probability of all kept clusters under b.
+  /// The one-step predicted risk Σ_o Pr(o | b, τ_j(ŵ)) ρ0(SE(b, τ_j, o)) over the same
+  /// branches as `value` (probabilities renormalized), whatever the depth and the leaves:
+  /// what the filter's ρ0 should be, on average, after τ_j is executed. Absent when the
+  /// candidate was not searched (infeasible or pruned).
+  std::optional<double> predicted_risk;
+  /// The branches behind predicted_risk, most likely first (empty when it is absent).
+  std::vector<BranchPrediction> predicted_branches;
 };
 
 /// What a search found, and what it cost.
 struct SearchResult {
   const model::Wrt* best = nullptr;  ///< Least expected value; nullptr when none is feasible.
   double best_value = std::numeric_limits<double>::infinity();
+  /// The best candidate's CandidateValue::predicted_risk; absent when best is nullptr.
+  std::optional<double> predicted_risk;
   std::vector<CandidateValue> candidates;  ///< In the object's WRT order.
   int nodes_expanded = 0;  ///< Belief nodes whose actions were evaluated (the root included).
   int belief_updates = 0;  ///< SE computations.
