@@ -89,13 +89,20 @@ Decision RrgInfoPolicy::Decide(const belief::Belief& belief, int actions_taken,
     decision.wrt = result.best;
     decision.reason = DecisionReason::kSearch;
     decision.message = prefix + DescribeSearch(result, depth());
+    decision.predicted_risk = result.predicted_risk;
+    for (const CandidateValue& candidate : result.candidates) {
+      if (candidate.wrt != result.best) continue;
+      for (const BranchPrediction& branch : candidate.predicted_branches) {
+        decision.predicted_outcomes.push_back({branch.probability, branch.risk});
+      }
+    }
   } else {
     decision.reason = DecisionReason::kNoFeasibleWrt;
     decision.message = prefix + "no WRT is feasible at the MAP; goal WRT";
   }
   for (const CandidateValue& candidate : result.candidates) {
-    decision.candidates.push_back(
-        {candidate.wrt->name, candidate.value, candidate.feasible, candidate.pruned});
+    decision.candidates.push_back({candidate.wrt->name, candidate.value, candidate.feasible,
+                                   candidate.pruned, candidate.predicted_risk});
   }
   decision.nodes_expanded = result.nodes_expanded;
   if (report != nullptr) *report = std::move(result);

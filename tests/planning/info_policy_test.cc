@@ -77,6 +77,34 @@ TEST(InfoPolicyTest, RrgInfoTouchesTheEndThenGraspsAndStopsOnlyAfterTheGrasp) {
   EXPECT_NE(done.message.find(" < 0.100"), std::string::npos) << done.message;
 }
 
+TEST(InfoPolicyTest, ASearchedDecisionCarriesTheSearchsPredictedRiskAndARuleDecisionNone) {
+  const RrgInfoPolicy policy = InfoPolicy();
+  SearchResult report;
+  const Decision searched = policy.Decide(BoxBelief(0.05), 0, nullptr, &report);
+  ASSERT_EQ(searched.reason, DecisionReason::kSearch);
+  ASSERT_TRUE(searched.predicted_risk.has_value());
+  EXPECT_EQ(searched.predicted_risk, report.predicted_risk);
+  double sum = 0.0;
+  double mean = 0.0;
+  for (const PredictedOutcome& outcome : searched.predicted_outcomes) {
+    sum += outcome.probability;
+    mean += outcome.probability * outcome.risk;
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(mean, *searched.predicted_risk, 1e-12);
+  for (const CandidateScore& candidate : searched.candidates) {
+    EXPECT_EQ(candidate.predicted_risk.has_value(), candidate.feasible && !candidate.pruned)
+        << candidate.wrt;
+  }
+  // The rule's final grasp is no search's choice: nothing was predicted.
+  const Belief narrow = BoxBelief(0.003);
+  const Decision grasp{.wrt = &LongBox().object.goal()};
+  const Decision done = policy.Decide(narrow, 1, &grasp);
+  ASSERT_TRUE(done.final_grasp);
+  EXPECT_FALSE(done.predicted_risk.has_value());
+  EXPECT_TRUE(done.predicted_outcomes.empty());
+}
+
 TEST(InfoPolicyTest, AfterAGoalWrtWithHighRiskItSearchesAgain) {
   const RrgInfoPolicy policy = InfoPolicy();
   const Decision grasp{.wrt = &LongBox().object.goal()};

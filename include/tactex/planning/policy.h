@@ -2,6 +2,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,6 +44,15 @@ struct CandidateScore {
   double value = 0.0;  ///< Expected cost to go; a lower bound when `pruned`.
   bool feasible = true;
   bool pruned = false;
+  /// The search's one-step predicted ρ0 after this WRT (CandidateValue::predicted_risk);
+  /// absent when it was not searched (infeasible or pruned).
+  std::optional<double> predicted_risk;
+};
+
+/// One observation outcome the search expected of the chosen WRT (BranchPrediction).
+struct PredictedOutcome {
+  double probability = 0.0;  ///< Renormalized over the branches searched: they sum to 1.
+  double risk = 0.0;         ///< ρ0 of the posterior, at that posterior's aim.
 };
 
 /// Why a policy decided as it did (as Ceres's TerminationType beside Summary::message).
@@ -72,6 +82,12 @@ struct Decision {
   /// The search's values, in the object's WRT order; empty when no search was made.
   std::vector<CandidateScore> candidates;
   int nodes_expanded = 0;  ///< Belief nodes the search expanded (0 without a search).
+  /// The search's one-step prediction of ρ0 once `wrt` is executed and the belief updated,
+  /// Σ_o Pr(o | b, τ(ŵ)) ρ0(SE(b, τ, o)) over the outcomes it searched (`predicted_outcomes`):
+  /// comparable with planning::Risk of the filter's next belief. Absent when no search chose
+  /// `wrt` (the termination rule decided, or no WRT was feasible).
+  std::optional<double> predicted_risk;
+  std::vector<PredictedOutcome> predicted_outcomes;  ///< Most likely first.
 };
 
 /// When the episode must end, shared by every policy that touches before it grasps (the
