@@ -355,7 +355,14 @@ int RunEpisode(const EpisodeOptions& options) {
         }
         values += (values.empty() ? "" : ", ") + std::string(value);
       }
-      std::printf("     values: %s (%d nodes)\n", values.c_str(), step.nodes_expanded);
+      std::string predicted;
+      if (step.predicted_risk) {
+        char text[48];
+        std::snprintf(text, sizeof(text), "; predicted risk %.3f", *step.predicted_risk);
+        predicted = text;
+      }
+      std::printf("     values: %s (%d nodes%s)\n", values.c_str(), step.nodes_expanded,
+                  predicted.c_str());
     }
   }
   // A diverged simulation is no result: the steps before it are shown, then the error.

@@ -192,6 +192,8 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     step.select_ms = MillisecondsSince(start);
     step.candidates = decision.candidates;
     step.nodes_expanded = decision.nodes_expanded;
+    step.predicted_risk = decision.predicted_risk;
+    step.predicted_outcomes = decision.predicted_outcomes;
     step.wrt = decision.wrt->name;
     step.at = decision.at;
     step.reason = decision.message;
@@ -342,6 +344,10 @@ nlohmann::json ToJson(const EpisodeResult& result) {
   const EpisodeConfig& config = result.config;
   nlohmann::json steps = nlohmann::json::array();
   for (const EpisodeStep& step : result.steps) {
+    nlohmann::json outcomes = nlohmann::json::array();
+    for (const planning::PredictedOutcome& outcome : step.predicted_outcomes) {
+      outcomes.push_back({{"probability", outcome.probability}, {"risk", outcome.risk}});
+    }
     steps.push_back({{"wrt", step.wrt},
                      {"at", io::ToJson(step.at)},
                      {"final_grasp", step.final_grasp},
@@ -351,6 +357,9 @@ nlohmann::json ToJson(const EpisodeResult& result) {
                      {"object_after", io::ToJson(step.object_after)},
                      {"map", io::ToJson(step.map)},
                      {"risk", step.risk},
+                     {"predicted_risk", step.predicted_risk ? nlohmann::json(*step.predicted_risk)
+                                                            : nlohmann::json(nullptr)},
+                     {"predicted_outcomes", outcomes},
                      {"entropy", step.entropy},
                      {"explained", step.explained},
                      {"recovery", step.recovery},

@@ -83,7 +83,9 @@ nlohmann::json ToJson(const std::vector<planning::CandidateScore>& candidates) {
         {{"wrt", candidate.wrt},
          {"value", candidate.feasible ? nlohmann::json(candidate.value) : nlohmann::json(nullptr)},
          {"feasible", candidate.feasible},
-         {"pruned", candidate.pruned}});
+         {"pruned", candidate.pruned},
+         {"predicted_risk", candidate.predicted_risk ? nlohmann::json(*candidate.predicted_risk)
+                                                     : nlohmann::json(nullptr)}});
   }
   return out;
 }

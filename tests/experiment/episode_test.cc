@@ -153,6 +153,8 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   // The reason is the policy's message, reason_kind its DecisionReason.
   EXPECT_EQ(json["steps"][0]["reason"], "first touch");
   EXPECT_EQ(json["steps"][0]["reason_kind"], "first_touch");
+  // RRG-Goal never searches: nothing was predicted.
+  EXPECT_TRUE(json["steps"][0]["predicted_risk"].is_null());
   const nlohmann::json& last = json["steps"].back();
   EXPECT_TRUE(last["final_grasp"].get<bool>());
   if (last["reason_kind"] == "action_limit") {
@@ -161,6 +163,52 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
     EXPECT_EQ(last["reason_kind"], "risk_below_threshold");
     EXPECT_EQ(last["reason"].get<std::string>().rfind("risk ", 0), 0u) << last["reason"];
   }
+}
+
+// Each step holds the filter's risk after it and, when a search chose the action, what the
+// search predicted that risk would be (docs/experiments.md).
+TEST(EpisodeTest, SearchedStepsRecordThePredictedRiskAndOtherStepsNull) {
+  const Models& box = testing::LongBox();
+  const EpisodeRunner runner(box.object, box.hand, box.sdf, tactex::testing::CacheDir(),
+                             tactex::testing::SharedContext());
+  EpisodeConfig config = HighUncertainty(planning::Strategy::kRrgInfo, 7);
+  config.depth = 1;
+  config.belief.counts = {17, 17, 13};  // the planning tests' coarse grid: compiles in seconds
+  const nlohmann::json json = ToJson(runner.Run(config));
+  int searched = 0;
+  for (const nlohmann::json& step : json["steps"]) {
+    ASSERT_TRUE(step.contains("predicted_risk")) << step;
+    ASSERT_TRUE(step.contains("predicted_outcomes")) << step;
+    if (step["reason_kind"] != "search") {
+      EXPECT_TRUE(step["predicted_risk"].is_null()) << step;
+      EXPECT_TRUE(step["predicted_outcomes"].empty()) << step;
+      continue;
+    }
+    ++searched;
+    const double predicted = step["predicted_risk"].get<double>();
+    EXPECT_GE(predicted, 0.0);
+    EXPECT_LE(predicted, 1.0);
+    double sum = 0.0;
+    double mean = 0.0;
+    for (const nlohmann::json& outcome : step["predicted_outcomes"]) {
+      sum += outcome["probability"].get<double>();
+      mean += outcome["probability"].get<double>() * outcome["risk"].get<double>();
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9) << step;
+    EXPECT_NEAR(mean, predicted, 1e-9) << step;
+    // The chosen WRT's candidate carries the same prediction.
+    bool found = false;
+    for (const nlohmann::json& candidate : step["candidates"]) {
+      if (candidate["wrt"] == step["wrt"]) {
+        found = true;
+        EXPECT_EQ(candidate["predicted_risk"], step["predicted_risk"]);
+      }
+    }
+    EXPECT_TRUE(found) << step;
+  }
+  EXPECT_GT(searched, 0) << json["steps"];
+  EXPECT_TRUE(json["steps"].back()["final_grasp"].get<bool>());
+  EXPECT_TRUE(json["steps"].back()["predicted_risk"].is_null());
 }
 
 TEST(EpisodeTest, ADivergedSimulationEndsTheEpisodeAsAFailureThatSaysWhy) {

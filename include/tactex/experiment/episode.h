@@ -130,7 +130,12 @@ struct EpisodeStep {
   /// The object's pose after the action in the simulator: ground truth the policy never
   /// sees, recorded so that an evaluation can tell estimation errors from pushes.
   geometry::TablePose object_after;
-  double risk = 0.0;        ///< ρ0 after the update.
+  double risk = 0.0;  ///< ρ0 after the update (planning::Risk, at the new aim).
+  /// What the search predicted `risk` would be (Decision::predicted_risk): absent when no
+  /// search chose the action (RRG-Goal, open-loop, the termination rule, the final grasp).
+  std::optional<double> predicted_risk;
+  /// The outcomes behind predicted_risk (Decision::predicted_outcomes), most likely first.
+  std::vector<planning::PredictedOutcome> predicted_outcomes;
   double entropy = 0.0;     ///< Nats, after the update.
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
