@@ -178,6 +178,39 @@ void ClassifyFailure(const json& root, TrialRecord& record) {
   }
 }
 
+// A step's risk, which the calibration tables average: a number in [0, 1].
+double StepRisk(const json& step, size_t index, const char* key, const SourceLine& source) {
+  const json* value = Find(step, key);
+  if (value == nullptr || !value->is_number() || !(value->get<double>() >= 0.0) ||
+      !(value->get<double>() <= 1.0)) {
+    TACTEX_THROW(source.ToString()
+                 << ": steps[" << index << "]." << key << " must be a number in [0, 1], got "
+                 << (value == nullptr ? std::string("nothing") : Shown(*value)));
+  }
+  return value->get<double>();
+}
+
+// The search's predictions beside the filter's risks, and the risk at the final grasp. A
+// line without steps, or written before "predicted_risk" existed, has neither.
+void ReadRiskSteps(const json& root, const SourceLine& source, TrialRecord& record) {
+  const json* steps = Find(root, "steps");
+  if (steps == nullptr || !steps->is_array()) return;
+  for (size_t i = 0; i < steps->size(); ++i) {
+    const json& step = (*steps)[i];
+    const json* final_flag = Find(step, "final_grasp");
+    if (final_flag != nullptr && final_flag->is_boolean() && final_flag->get<bool>()) {
+      // The final grasp updates nothing: its "risk" is the belief's it was made at.
+      if (Find(step, "risk") != nullptr) {
+        record.final_grasp_risk = StepRisk(step, i, "risk", source);
+      }
+      continue;
+    }
+    if (Find(step, "predicted_risk") == nullptr) continue;  // no search chose this action
+    record.predictions.push_back(
+        {StepRisk(step, i, "predicted_risk", source), StepRisk(step, i, "risk", source)});
+  }
+}
+
 // Timings differ between two runs of the same trial; outcomes must not.
 void DropTimings(json& node) {
   if (node.is_object()) {
@@ -470,6 +503,56 @@ void RenderCalibration(std::ostringstream& out, const ResultSet& results) {
   }
 }
 
+// Both risk calibration tables (docs/report.md, "Risk calibration").
+void RenderRiskCalibration(std::ostringstream& out, const ResultSet& results) {
+  const PredictionCalibration predictions = SummarizePredictions(results);
+  out << "Does the lookahead predict the filter? For every step whose action a search chose, "
+         "the search's one-step predicted risk (Σ_o Pr(o) ρ0 of its posteriors, each at its own "
+         "MAP) against the filter's risk once the step was taken, binned by the prediction.\n\n";
+  if (predictions.steps == 0) {
+    out << "No steps with a prediction.\n";
+  } else {
+    out << "| predicted risk | steps | mean predicted | mean realized (filter) | "
+           "predicted − realized |\n"
+           "|---|---:|---:|---:|---:|\n";
+    for (const PredictionBin& bin : predictions.bins) {
+      char error[32];
+      std::snprintf(error, sizeof(error), "%+.3f", bin.mean_error());
+      out << "| " << RiskBinLabel(bin.bin) << " | " << bin.steps << " | "
+          << Fixed(bin.mean_predicted, 3) << " | " << Fixed(bin.mean_realized, 3) << " | " << error
+          << " |\n";
+    }
+    const MeanInterval& e = *predictions.signed_error;
+    char mean[32];
+    std::snprintf(mean, sizeof(mean), "%+.4f", e.mean);
+    out << "\nOver " << predictions.steps << " steps of " << predictions.episodes
+        << " episodes: mean signed error (predicted − realized) " << mean;
+    if (e.has_interval()) out << " ± " << Fixed(e.half_width, 4) << " (90% CI)";
+    out << ", mean absolute error " << Fixed(predictions.mean_absolute_error, 4)
+        << ". Negative: the search is over-confident (it predicts less risk than the filter "
+           "then reports).\n";
+  }
+
+  const GraspRiskCalibration grasps = SummarizeGraspRisk(results);
+  out << "\nDoes the filter's risk predict the grasp? Every final grasp by the filter's risk "
+         "when it was made, against how many of those grasps failed (90% Clopper–Pearson "
+         "interval).\n\n";
+  if (grasps.grasps == 0) {
+    out << "No final grasps with a risk.\n";
+    return;
+  }
+  out << "| risk at the final grasp | grasps | mean risk | failed | failure rate | 90% CI |\n"
+         "|---|---:|---:|---:|---:|---|\n";
+  for (const GraspRiskBin& bin : grasps.bins) {
+    out << "| " << RiskBinLabel(bin.bin) << " | " << bin.failures.trials << " | "
+        << Fixed(bin.mean_risk, 3) << " | " << bin.failures.successes << " | "
+        << Percent(bin.failures.rate) << " | " << Interval(bin.failures) << " |\n";
+  }
+  out << "\nOver " << grasps.grasps << " final grasps: mean risk " << Fixed(grasps.mean_risk, 3)
+      << ", " << grasps.failures << " failed ("
+      << Percent(static_cast<double>(grasps.failures) / grasps.grasps) << ").\n";
+}
+
 std::string ScalarText(const json& value) {
   return value.is_string() ? value.get<std::string>() : value.dump();
 }
@@ -728,6 +811,7 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
       record.actions = static_cast<int>(actions);
       if (reader.Has("wall_ms")) record.wall_ms = reader.Number("wall_ms");
       ClassifyFailure(root, record);
+      ReadRiskSteps(root, source, record);
       break;
     }
     case SuiteKind::kGoalCalibration:
@@ -980,6 +1064,74 @@ std::vector<TimingRow> SummarizeTiming(const ResultSet& results) {
   return rows;
 }
 
+int RiskBin(double risk) {
+  int bin = 0;
+  while (bin + 1 < kRiskBins && risk >= (bin + 1) / 10.0) ++bin;
+  return bin;
+}
+
+std::string RiskBinLabel(int bin) {
+  if (bin < 0 || bin >= kRiskBins) TACTEX_THROW("risk bin must be in [0, 9], got " << bin);
+  return "[" + Fixed(bin / 10.0, 1) + ", " + Fixed((bin + 1) / 10.0, 1) +
+         (bin + 1 == kRiskBins ? "]" : ")");
+}
+
+PredictionCalibration SummarizePredictions(const ResultSet& results) {
+  PredictionCalibration calibration;
+  std::array<PredictionBin, kRiskBins> bins{};
+  std::vector<double> errors;
+  double absolute = 0.0;
+  for (const TrialRecord& record : results.records) {
+    if (!IsEpisodeSuite(record.suite) || record.predictions.empty()) continue;
+    ++calibration.episodes;
+    for (const RiskPrediction& p : record.predictions) {
+      PredictionBin& bin = bins[RiskBin(p.predicted)];
+      ++bin.steps;
+      bin.mean_predicted += p.predicted;
+      bin.mean_realized += p.realized;
+      errors.push_back(p.predicted - p.realized);
+      absolute += std::abs(p.predicted - p.realized);
+    }
+  }
+  for (int b = 0; b < kRiskBins; ++b) {
+    PredictionBin& bin = bins[b];
+    if (bin.steps == 0) continue;
+    bin.bin = b;
+    bin.mean_predicted /= bin.steps;
+    bin.mean_realized /= bin.steps;
+    calibration.bins.push_back(bin);
+  }
+  calibration.steps = static_cast<int>(errors.size());
+  if (!errors.empty()) {
+    calibration.signed_error = StudentTMean(errors);
+    calibration.mean_absolute_error = absolute / calibration.steps;
+  }
+  return calibration;
+}
+
+GraspRiskCalibration SummarizeGraspRisk(const ResultSet& results) {
+  GraspRiskCalibration calibration;
+  std::array<int, kRiskBins> grasps{};
+  std::array<int, kRiskBins> failures{};
+  std::array<double, kRiskBins> risk{};
+  for (const TrialRecord& record : results.records) {
+    if (!IsEpisodeSuite(record.suite) || !record.final_grasp_risk) continue;
+    const int b = RiskBin(*record.final_grasp_risk);
+    ++grasps[b];
+    failures[b] += record.success ? 0 : 1;
+    risk[b] += *record.final_grasp_risk;
+    ++calibration.grasps;
+    calibration.failures += record.success ? 0 : 1;
+    calibration.mean_risk += *record.final_grasp_risk;
+  }
+  for (int b = 0; b < kRiskBins; ++b) {
+    if (grasps[b] == 0) continue;
+    calibration.bins.push_back({b, risk[b] / grasps[b], ClopperPearson(failures[b], grasps[b])});
+  }
+  if (calibration.grasps > 0) calibration.mean_risk /= calibration.grasps;
+  return calibration;
+}
+
 std::vector<SuiteKind> SuitesPresent(const ResultSet& results) {
   std::set<SuiteKind> present;
   for (const TrialRecord& record : results.records) present.insert(record.suite);
@@ -1014,6 +1166,12 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
         RenderCalibration(out, results);
         break;
     }
+  }
+  const std::vector<SuiteKind> present = SuitesPresent(results);
+  if (std::any_of(present.begin(), present.end(), IsEpisodeSuite)) {
+    out << "\n## Risk calibration — does the search predict the filter, and the filter the "
+           "grasp?\n\n";
+    RenderRiskCalibration(out, results);
   }
   out << "\n## Sources\n\n";
   for (const std::filesystem::path& file : results.files) out << "- `" << file.string() << "`\n";

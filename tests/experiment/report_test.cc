@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -587,6 +589,133 @@ TEST(ReportTest, MarkdownCountsFailuresByKindWithTheMedianMiss) {
   EXPECT_NE(markdown.find("| box | RRG-Info D=2 | 4/5 | 1 | 1 | 2 | 0.0 mm, 4.0 mm, 3.0° |"),
             std::string::npos)
       << markdown;
+}
+
+// An episode line whose searched steps predicted `predicted` and then had the filter's risk
+// `realized`, one step each, ending with a final grasp at `final_risk` (none when negative).
+json PredictionLine(const std::string& id, int index, bool success,
+                    const std::vector<std::pair<double, double>>& steps, double final_risk) {
+  json line = EpisodeLine("fig5", id, index, "box", "rrg-info", 1, success, 3, 1.0, "high");
+  json list = json::array();
+  for (const auto& [predicted, realized] : steps) {
+    list.push_back({{"wrt", "end_touch"},
+                    {"final_grasp", false},
+                    {"risk", realized},
+                    {"predicted_risk", predicted}});
+  }
+  // A step the termination rule chose: no prediction, and not counted.
+  list.push_back(
+      {{"wrt", "grasp"}, {"final_grasp", false}, {"risk", 0.5}, {"predicted_risk", nullptr}});
+  if (final_risk >= 0.0) {
+    list.push_back({{"wrt", "grasp"}, {"final_grasp", true}, {"risk", final_risk}});
+  }
+  line["steps"] = list;
+  return line;
+}
+
+TEST(ReportTest, RiskBinsAreTenthsOfTheRiskScaleWithTheLastClosed) {
+  EXPECT_EQ(RiskBin(0.0), 0);
+  EXPECT_EQ(RiskBin(0.0999), 0);
+  EXPECT_EQ(RiskBin(0.1), 1);
+  // floor(10 · 0.7) is 7 and floor(10 · 0.3) is 3 here, but the bins compare with k/10.0.
+  EXPECT_EQ(RiskBin(0.3), 3);
+  EXPECT_EQ(RiskBin(std::nextafter(0.3, 0.0)), 2);
+  EXPECT_EQ(RiskBin(0.7), 7);
+  EXPECT_EQ(RiskBin(0.95), 9);
+  EXPECT_EQ(RiskBin(1.0), 9) << "1 is in the last bin, not an eleventh";
+  EXPECT_EQ(RiskBinLabel(0), "[0.0, 0.1)");
+  EXPECT_EQ(RiskBinLabel(9), "[0.9, 1.0]");
+}
+
+TEST(ReportTest, PredictionsAreBinnedByThePredictedRiskAndComparedWithTheFilters) {
+  TempFolder tmp;
+  // Bin 0: (0.05, 0.10). Bin 1: (0.10, 0.30) and (0.15, 0.10), in two episodes. Bin 9:
+  // (0.99, 0.90) and (1.00, 0.80). Binned by the realized risk, or by floor(10 p) without
+  // the clamp, the counts and means below would differ.
+  AppendLines(tmp.path() / "fig5.jsonl",
+              {PredictionLine("fig5/box/0", 0, true, {{0.05, 0.10}, {0.10, 0.30}}, 0.05),
+               PredictionLine("fig5/box/1", 1, false, {{0.15, 0.10}, {0.99, 0.90}}, 0.15),
+               PredictionLine("fig5/box/2", 2, false, {{1.00, 0.80}}, 0.12),
+               PredictionLine("fig5/box/3", 3, true, {}, 0.11)});
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResultFolders(folders);
+  const PredictionCalibration p = SummarizePredictions(results);
+  EXPECT_EQ(p.steps, 5);
+  EXPECT_EQ(p.episodes, 3);
+  ASSERT_EQ(p.bins.size(), 3u);
+  EXPECT_EQ(p.bins[0].bin, 0);
+  EXPECT_EQ(p.bins[0].steps, 1);
+  EXPECT_EQ(p.bins[1].bin, 1);
+  EXPECT_EQ(p.bins[1].steps, 2);
+  EXPECT_NEAR(p.bins[1].mean_predicted, 0.125, 1e-12);
+  EXPECT_NEAR(p.bins[1].mean_realized, 0.2, 1e-12);
+  EXPECT_NEAR(p.bins[1].mean_error(), -0.075, 1e-12);
+  EXPECT_EQ(p.bins[2].bin, 9);
+  EXPECT_EQ(p.bins[2].steps, 2);
+  EXPECT_NEAR(p.bins[2].mean_predicted, 0.995, 1e-12);
+  EXPECT_NEAR(p.bins[2].mean_realized, 0.85, 1e-12);
+  ASSERT_TRUE(p.signed_error.has_value());
+  // (−0.05 − 0.2 + 0.05 + 0.09 + 0.2) / 5.
+  EXPECT_NEAR(p.signed_error->mean, 0.018, 1e-12);
+  EXPECT_NEAR(p.mean_absolute_error, 0.118, 1e-12);
+
+  // Final grasps at 0.05 (succeeded), 0.15, 0.12 (failed), 0.11 (succeeded).
+  const GraspRiskCalibration g = SummarizeGraspRisk(results);
+  EXPECT_EQ(g.grasps, 4);
+  EXPECT_EQ(g.failures, 2);
+  ASSERT_EQ(g.bins.size(), 2u);
+  EXPECT_EQ(g.bins[0].bin, 0);
+  EXPECT_EQ(g.bins[0].failures.trials, 1);
+  EXPECT_EQ(g.bins[0].failures.successes, 0);
+  EXPECT_EQ(g.bins[1].bin, 1);
+  EXPECT_EQ(g.bins[1].failures.trials, 3);
+  EXPECT_EQ(g.bins[1].failures.successes, 2);
+  EXPECT_NEAR(g.bins[1].mean_risk, (0.15 + 0.12 + 0.11) / 3, 1e-12);
+  const ProportionInterval expected = ClopperPearson(2, 3);
+  EXPECT_EQ(g.bins[1].failures.lower, expected.lower);
+  EXPECT_EQ(g.bins[1].failures.upper, expected.upper);
+
+  const std::string markdown = RenderMarkdown(results, {}, "");
+  EXPECT_NE(markdown.find("## Risk calibration"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("| [0.1, 0.2) | 2 | 0.125 | 0.200 | -0.075 |"), std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("| [0.9, 1.0] | 2 | 0.995 | 0.850 | +0.145 |"), std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("Over 5 steps of 3 episodes: mean signed error (predicted − realized) "
+                          "+0.0180"),
+            std::string::npos)
+      << markdown;
+  char interval[64];
+  std::snprintf(interval, sizeof(interval), "%.1f%% – %.1f%%", 100 * expected.lower,
+                100 * expected.upper);
+  EXPECT_NE(markdown.find("| [0.1, 0.2) | 3 | 0.127 | 2 | 66.7% | " + std::string(interval) + " |"),
+            std::string::npos)
+      << markdown;
+}
+
+TEST(ReportTest, WithoutPredictionsTheRiskCalibrationSaysSoInOneLine) {
+  TempFolder tmp;
+  // Lines written before "predicted_risk" existed, and one without a final grasp.
+  AppendLines(tmp.path() / "fig4.jsonl", Fig4Lines());
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  const ResultSet results = ReadResultFolders(folders);
+  EXPECT_EQ(SummarizePredictions(results).steps, 0);
+  EXPECT_FALSE(SummarizePredictions(results).signed_error.has_value());
+  const std::string markdown = RenderMarkdown(results, {}, "");
+  EXPECT_NE(markdown.find("\nNo steps with a prediction.\n"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("\nNo final grasps with a risk.\n"), std::string::npos) << markdown;
+  EXPECT_EQ(markdown.find("| predicted risk |"), std::string::npos) << "no empty table";
+}
+
+TEST(ReportTest, APredictedRiskOutsideZeroToOneIsAnErrorNamingTheStep) {
+  json line = PredictionLine("fig5/box/0", 0, true, {{0.05, 0.10}}, 0.05);
+  line["steps"][0]["predicted_risk"] = 1.5;
+  EXPECT_THROWS_MESSAGE(Parsed(line), Error,
+                        "f.jsonl:1: steps[0].predicted_risk must be a number in [0, 1], got 1.5");
+  line["steps"][0]["predicted_risk"] = 0.5;
+  line["steps"][0].erase("risk");
+  EXPECT_THROWS_MESSAGE(Parsed(line), Error,
+                        "f.jsonl:1: steps[0].risk must be a number in [0, 1], got nothing");
 }
 
 }  // namespace

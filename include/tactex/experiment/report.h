@@ -41,6 +41,14 @@ enum class Failure {
 inline constexpr double kMovedM = 0.005;
 inline constexpr double kMovedDeg = 3.0;
 
+/// One step whose action a lookahead search chose: what the search predicted the filter's
+/// ρ0 would be once the step was taken, and what it was (the step's "predicted_risk" and
+/// "risk").
+struct RiskPrediction {
+  double predicted = 0.0;
+  double realized = 0.0;
+};
+
 /// One finished trial: one line of a results `.jsonl` file, reduced to what the report
 /// uses. Every line has "suite", "version" and "trial" {"id", "index", "object"}; episode
 /// lines also trial.strategy, trial.uncertainty, trial.target_success (trial.depth where the
@@ -73,6 +81,11 @@ struct TrialRecord {
   /// (metres, metres, degrees): what the goal region's tolerances bound. Absent without a
   /// final grasp or the poses.
   std::optional<std::array<double, 3>> aim_error;
+  /// Every step before the final grasp with a numeric "predicted_risk", in order.
+  std::vector<RiskPrediction> predictions;
+  /// The filter's ρ0 when the final grasp was made (that step's "risk"); absent without a
+  /// final grasp step or its risk.
+  std::optional<double> final_grasp_risk;
 
   // goal-calibration: whether the aim error was drawn inside the goal region; "lifted"
   // and "in_goal" above are the grasp's outcome.
@@ -187,6 +200,53 @@ struct TimingRow {
 };
 /// The timing trials grouped by object, measure and depth, in that order.
 std::vector<TimingRow> SummarizeTiming(const ResultSet& results);
+
+/// The bins of the risk calibration tables: tenths of the risk scale.
+inline constexpr int kRiskBins = 10;
+/// The tenth of [0, 1] that `risk` falls in: k for k/10 ≤ risk < (k+1)/10, and 9 for
+/// 0.9 ≤ risk ≤ 1 (values outside [0, 1] are clamped). The edges are compared as the
+/// doubles k/10.0, so that 0.3 is in bin 3 and 1.0 in bin 9 exactly.
+int RiskBin(double risk);
+/// "[0.1, 0.2)", and "[0.9, 1.0]" for the last.
+std::string RiskBinLabel(int bin);
+
+/// One bin of the predicted-risk table: the steps whose prediction fell in it.
+struct PredictionBin {
+  int bin = 0;  ///< RiskBin of the predictions.
+  int steps = 0;
+  double mean_predicted = 0.0;
+  double mean_realized = 0.0;
+  /// mean_predicted − mean_realized: negative when the search was over-confident.
+  double mean_error() const { return mean_predicted - mean_realized; }
+};
+/// Does the search's one-step predicted risk match the filter's risk after the step? Over
+/// every episode step with a prediction, in every episode suite.
+struct PredictionCalibration {
+  std::vector<PredictionBin> bins;  ///< The non-empty bins, in increasing order.
+  int steps = 0;
+  int episodes = 0;  ///< Episodes with at least one prediction.
+  /// predicted − realized over all steps, with its Student-t interval; absent without steps.
+  std::optional<MeanInterval> signed_error;
+  double mean_absolute_error = 0.0;
+};
+PredictionCalibration SummarizePredictions(const ResultSet& results);
+
+/// One bin of the final-grasp table: the final grasps made at a filter risk in it.
+struct GraspRiskBin {
+  int bin = 0;  ///< RiskBin of the risks.
+  double mean_risk = 0.0;
+  /// Failed grasps (outcome.success false) of those made, Clopper–Pearson.
+  ProportionInterval failures;
+};
+/// Is the filter's risk at the final grasp the grasp's failure rate? Over every episode with
+/// a final grasp, in every episode suite (open-loop's included: its risk is the prior's).
+struct GraspRiskCalibration {
+  std::vector<GraspRiskBin> bins;  ///< The non-empty bins, in increasing order.
+  int grasps = 0;
+  int failures = 0;
+  double mean_risk = 0.0;
+};
+GraspRiskCalibration SummarizeGraspRisk(const ResultSet& results);
 
 /// The suites that have at least one trial in `results`, in enum order.
 std::vector<SuiteKind> SuitesPresent(const ResultSet& results);
