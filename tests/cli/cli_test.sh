@@ -64,7 +64,7 @@ fi
 
 # The planner: RRG-Info's values per step, and the box's diagnosis (the paper, III-D).
 if "$TACTEX" episode --object power_drill --strategy rrg-info --depth 1 --seed 3 --json - >"$work/info.json" 2>"$work/err" &&
-   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["strategy"] == "rrg-info" and d["depth"] == 1 and d["compile_ms"] >= 0; s=d["steps"][0]; assert s["nodes_expanded"] >= 1; c=s["candidates"]; assert [x["wrt"] for x in c] == ["grasp","info1","info2","sweep","reorient"], c; assert s["wrt"] == min((x for x in c if x["feasible"] and not x["pruned"]), key=lambda x: x["value"])["wrt"]' "$work/info.json"; then
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["strategy"] == "rrg-info" and d["depth"] == 1 and d["compile_ms"] >= 0; s=d["steps"][0]; assert s["nodes_expanded"] >= 1; c=s["candidates"]; assert [x["wrt"] for x in c] == ["grasp","info1","info2","sweep","reorient"], c; assert s["wrt"] == min((x for x in c if x["feasible"] and not x["pruned"]), key=lambda x: x["value"])["wrt"]; assert 0 <= s["predicted_risk"] <= 1 and [x["predicted_risk"] for x in c if x["wrt"] == s["wrt"]] == [s["predicted_risk"]], s; assert d["steps"][-1]["predicted_risk"] is None' "$work/info.json"; then
   pass
 else
   fail "episode --strategy rrg-info: $(cat "$work/err")"
