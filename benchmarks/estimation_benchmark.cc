@@ -44,6 +44,7 @@ struct DrillScene {
   model::ObjectModel drill;
   geometry::SignedDistanceField sdf;
   std::unique_ptr<Filter> filter;
+  std::unique_ptr<Filter> adaptive_filter;  // FilterConfig::adaptive_grid on
 };
 
 const DrillScene& Scene() {
@@ -52,11 +53,16 @@ const DrillScene& Scene() {
         new DrillScene{model::HandModel::LoadDefault(),
                        model::LoadObject(fs::path(TACTEX_DATA_DIR) / "objects" / "power_drill"),
                        {},
+                       nullptr,
                        nullptr};
     s->sdf = geometry::SignedDistanceField::LoadOrBuild(s->drill.mesh, geometry::SdfOptions{},
                                                         tactex::testing::CacheDir());
     s->filter =
         std::make_unique<Filter>(s->hand, s->drill, s->sdf, tactex::testing::SharedContext());
+    estimation::FilterConfig adaptive;
+    adaptive.adaptive_grid.enabled = true;
+    s->adaptive_filter = std::make_unique<Filter>(s->hand, s->drill, s->sdf,
+                                                  tactex::testing::SharedContext(), adaptive);
     return s;
   }();
   return *scene;
@@ -181,6 +187,39 @@ void BM_FilterUpdateDrillNoContact(benchmark::State& state) {
   RunUpdate(state, NoContactObservation(Scene().hand));
 }
 BENCHMARK(BM_FilterUpdateDrillNoContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A belief the touches have narrowed (σ 5 mm, 5 mm, 3° about the prior's mean, on the high
+// prior's grid): where the adaptive belief has a fine lattice. Arg 0: the fixed grid's update;
+// arg 1: the adaptive belief's (both lattices, and the refit).
+void BM_NarrowUpdateDrillContact(benchmark::State& state) {
+  const DrillScene& scene = Scene();
+  const TablePose mean{0, 0, 0};
+  const belief::Belief narrow = belief::Belief::FromGaussian(
+      mean, 0.005, 0.005, geometry::DegToRad(3),
+      belief::PoseGrid::ForPrior(mean, 0.05, 0.05, geometry::DegToRad(30)));
+  const model::Wrt& wrt = scene.drill.FindWrt("sweep");
+  const Observation observation = ContactObservation(scene.hand);
+  const bool adaptive = state.range(0) == 1;
+  const belief::AdaptiveBelief start = scene.adaptive_filter->Start(narrow);
+  double fine_ms = 0.0;
+  int runs = 0;
+  for (auto _ : state) {
+    if (adaptive) {
+      const estimation::AdaptiveUpdateResult result =
+          scene.adaptive_filter->Update(start, wrt, mean, observation);
+      fine_ms += result.fine_ms;
+      benchmark::DoNotOptimize(result);
+    } else {
+      benchmark::DoNotOptimize(scene.filter->Update(narrow, wrt, mean, observation));
+    }
+    ++runs;
+  }
+  state.counters["fine_ms"] = fine_ms / runs;
+  state.counters["fine_cells"] = start.fine() ? start.fine()->num_cells() : 0;
+  state.counters["fine_cell_mm"] = start.fine() ? 1e3 * start.fine()->grid().cell_size(belief::Axis::kX) : 0;
+  state.counters["coarse_support"] = static_cast<double>(narrow.Support().size());
+}
+BENCHMARK(BM_NarrowUpdateDrillContact)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void RunObservation(benchmark::State& state, int num_threads, int max_cells) {
   const DrillScene& scene = Scene();
