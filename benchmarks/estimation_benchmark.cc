@@ -216,10 +216,15 @@ void BM_NarrowUpdateDrillContact(benchmark::State& state) {
   }
   state.counters["fine_ms"] = fine_ms / runs;
   state.counters["fine_cells"] = start.fine() ? start.fine()->num_cells() : 0;
-  state.counters["fine_cell_mm"] = start.fine() ? 1e3 * start.fine()->grid().cell_size(belief::Axis::kX) : 0;
+  state.counters["fine_cell_mm"] =
+      start.fine() ? 1e3 * start.fine()->grid().cell_size(belief::Axis::kX) : 0;
   state.counters["coarse_support"] = static_cast<double>(narrow.Support().size());
 }
-BENCHMARK(BM_NarrowUpdateDrillContact)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NarrowUpdateDrillContact)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void RunObservation(benchmark::State& state, int num_threads, int max_cells) {
   const DrillScene& scene = Scene();

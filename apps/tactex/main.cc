@@ -168,9 +168,10 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
       ->check(kSeed);
   episode_cmd->add_option("--world", episode.world, kWorldHelp)->check(kWorld);
   episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
-  episode_cmd->add_option("--aim", episode.aim,
-                          "Where the final grasp is aimed: map (the default, the paper's) or "
-                          "goal-mass (the pose that puts the most belief mass in the goal region)")
+  episode_cmd
+      ->add_option("--aim", episode.aim,
+                   "Where the final grasp is aimed: map (the default, the paper's) or "
+                   "goal-mass (the pose that puts the most belief mass in the goal region)")
       ->check(kAim);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");

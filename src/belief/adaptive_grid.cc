@@ -26,7 +26,8 @@ int CellsFor(double extent, double width) {
 
 // The cells along each axis of a grid with cells `widths` over `box` (θ wrapping counts the
 // whole circle).
-std::array<int, kNumAxes> CountsFor(const PoseBox& box, const std::array<double, kNumAxes>& widths) {
+std::array<int, kNumAxes> CountsFor(const PoseBox& box,
+                                    const std::array<double, kNumAxes>& widths) {
   std::array<int, kNumAxes> counts{};
   for (int a = 0; a < kNumAxes; ++a) {
     counts[a] = a == 2 && box.whole_circle()
@@ -73,8 +74,8 @@ PoseGrid Extended(const PoseGrid& current, const PoseBox& box) {
       continue;
     }
     // Offsets of the box's ends from the lattice's first border, in cells.
-    const double origin = a == 2 ? c + geometry::WrapAngle(box.origin.theta_rad - c)
-                                 : Value(box.origin, a);
+    const double origin =
+        a == 2 ? c + geometry::WrapAngle(box.origin.theta_rad - c) : Value(box.origin, a);
     const double first_border = c - current.half_span(axis);
     const int lo = static_cast<int>(std::floor((origin + box.low[a] - first_border) / w + 1e-9));
     const int hi = static_cast<int>(std::ceil((origin + box.high[a] - first_border) / w - 1e-9));
@@ -125,8 +126,8 @@ bool AdaptiveGridConfig::IsValid(std::string* error) const {
          CheckNonNegative(fine_margin_cells, "fine_margin_cells", error) &&
          Require(std::isfinite(refine_ratio) && refine_ratio >= 1.0, "refine_ratio",
                  "finite and >= 1", refine_ratio, error) &&
-         Require(max_outside_mass >= 0.0 && max_outside_mass < 1.0, "max_outside_mass",
-                 "in [0, 1)", max_outside_mass, error);
+         Require(max_outside_mass >= 0.0 && max_outside_mass < 1.0, "max_outside_mass", "in [0, 1)",
+                 max_outside_mass, error);
 }
 
 PoseBox MassBox(const Belief& belief, double tail_mass) {
@@ -223,7 +224,8 @@ PoseGrid GridFor(const PoseBox& box, const std::array<double, kNumAxes>& coarses
     // Even the coarsest cells are too many: shrink the box about its middle until they fit.
     const std::array<double, kNumAxes> widths = widths_for(few);
     PoseBox shrunk = box;
-    for (double scale = 1.0; Product(CountsFor(shrunk, widths)) > config.max_cells && scale > 1e-3;) {
+    for (double scale = 1.0;
+         Product(CountsFor(shrunk, widths)) > config.max_cells && scale > 1e-3;) {
       scale *= 0.97;
       for (int a = 0; a < kNumAxes; ++a) {
         const double middle = 0.5 * (box.low[a] + box.high[a]);

@@ -312,8 +312,8 @@ void TransitionModel::Reach(const Belief& belief, const model::Wrt& wrt,
         const double middle = 0.5 * (box->low[2] + box->high[2]);
         const double theta =
             middle + geometry::WrapAngle(target.theta_rad - box->origin.theta_rad - middle);
-        bumped->low = bumped->high = {target.x_m - box->origin.x_m,
-                                      target.y_m - box->origin.y_m, theta};
+        bumped->low =
+            bumped->high = {target.x_m - box->origin.x_m, target.y_m - box->origin.y_m, theta};
       }
       bumped->Include(target);
     }

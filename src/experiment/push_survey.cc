@@ -66,8 +66,8 @@ std::vector<PushSample> SurveyPushes(const model::ObjectModel& object, const mod
     // Each aim's streams as an episode's: the true pose from stream 1, the sensors from 2.
     const uint64_t aim_seed = DeriveSeed(config.seed, static_cast<uint64_t>(aim));
     std::mt19937_64 pose_rng(DeriveSeed(aim_seed, 1));
-    const std::unique_ptr<world::SimulatedWorld> world =
-        MakeWorld(episode, object, hand, sdf, DrawTruePose(episode, pose_rng), DeriveSeed(aim_seed, 2));
+    const std::unique_ptr<world::SimulatedWorld> world = MakeWorld(
+        episode, object, hand, sdf, DrawTruePose(episode, pose_rng), DeriveSeed(aim_seed, 2));
 
     PushSample sample;
     sample.true_pose = world->TruePose();

@@ -79,7 +79,8 @@ std::string Describe(const Manifest& m) {
       << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
       << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
   if (!m.only.empty()) out << ", only " << Join(m.only);
-  out << ", world " << m.world << ", belief " << m.belief << ", tactex " << m.version << " format " << m.results_format;
+  out << ", world " << m.world << ", belief " << m.belief << ", tactex " << m.version << " format "
+      << m.results_format;
   return out.str();
 }
 

@@ -200,7 +200,8 @@ LookaheadSearch::Node LookaheadSearch::Update(const Node& node, const NodeContex
     return posterior;
   };
   if (config_.update == BeliefUpdate::kFilter) {
-    return inherit(MakeNode(filter_.Update(ToBelief(node), action, context.at, observation).belief));
+    return inherit(
+        MakeNode(filter_.Update(ToBelief(node), action, context.at, observation).belief));
   }
   if (compiled.log_likelihood_steps.empty()) {
     TACTEX_THROW("cluster " << cluster << " of WRT '" << action.name

@@ -60,7 +60,8 @@ TEST(GridForTest, RespectsTheCellBudgetAndTheFinestAndCoarsestCells) {
   AdaptiveGridConfig config;
   const std::array<double, 3> coarsest = {0.0097, 0.0097, DegToRad(7.2)};
   // A small box: every axis reaches its finest cells.
-  PoseBox small{.origin = {0.1, 0.0, 0.0}, .low = {-0.005, -0.005, -0.02}, .high = {0.005, 0.005, 0.02}};
+  PoseBox small{
+      .origin = {0.1, 0.0, 0.0}, .low = {-0.005, -0.005, -0.02}, .high = {0.005, 0.005, 0.02}};
   const PoseGrid fine = GridFor(small, coarsest, config);
   EXPECT_NEAR(fine.cell_size(Axis::kX), config.min_cell[0], 1e-12);
   EXPECT_NEAR(fine.cell_size(Axis::kTheta), config.min_cell[2], 1e-12);
@@ -97,7 +98,8 @@ TEST(GrownGridTest, KeepsTheLatticeAndCoversTheBox) {
   EXPECT_TRUE(GrownGrid(current, inside, config) == current);
 
   // 5 cm past the grid's +x border.
-  PoseBox beyond{.origin = {0.0, 0.0, 0.0}, .low = {-0.15, -0.1, -kPi / 2}, .high = {0.2, 0.1, kPi / 2}};
+  PoseBox beyond{
+      .origin = {0.0, 0.0, 0.0}, .low = {-0.15, -0.1, -kPi / 2}, .high = {0.2, 0.1, kPi / 2}};
   const PoseGrid grown = GrownGrid(current, beyond, config);
   EXPECT_TRUE(Covers(grown, beyond));
   EXPECT_LE(grown.num_cells(), config.max_cells);
@@ -127,8 +129,7 @@ TEST(ResampleTest, IntegratesThePiecewiseConstantDensityExactly) {
   EXPECT_NEAR(moved.probability(0), 0.0125 / 0.02, 1e-12);
   EXPECT_NEAR(moved.probability(1), 0.0075 / 0.02, 1e-12);
   EXPECT_NEAR(moved.probability(2), 0.0, 1e-12);
-  EXPECT_NEAR(left.MassIn(PoseGrid({-0.015, 0.0, 0.0}, {1, 1, 1}, {0.005, 0.01, 0.1})), 0.5,
-              1e-12);
+  EXPECT_NEAR(left.MassIn(PoseGrid({-0.015, 0.0, 0.0}, {1, 1, 1}, {0.005, 0.01, 0.1})), 0.5, 1e-12);
 }
 
 TEST(AdaptiveBeliefTest, AWideBeliefHasNoFineLattice) {

@@ -182,8 +182,8 @@ TEST(EpisodeTest, EpisodeJsonHasTheDocumentedKeys) {
   }
   EXPECT_TRUE(json["depth"].is_null()) << "RRG-Goal does not search: " << json["depth"];
   ASSERT_FALSE(json["steps"].empty());
-  for (const char* key : {"wrt", "at", "num_contacts", "map", "risk", "entropy", "select_ms",
-                          "update_ms"}) {
+  for (const char* key :
+       {"wrt", "at", "num_contacts", "map", "risk", "entropy", "select_ms", "update_ms"}) {
     EXPECT_TRUE(json["steps"][0].contains(key)) << key;
   }
   EXPECT_TRUE(json["prior"].contains("mean"));

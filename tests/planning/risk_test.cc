@@ -49,7 +49,7 @@ TEST(RiskTest, MassTheBeliefLeavesOutCountsAsAMiss) {
 TEST(RiskTest, GoalMassAimCentresANarrowRegionOnTheMassRatherThanOnTheMap) {
   model::ObjectModel object = Object(false);
   object.goal_region = {0.01, 0.003, DegToRad(8)};  // ±3 mm along y
-  const PoseGrid grid = Grid();                       // 2 mm cells, y = 0 at j = 10
+  const PoseGrid grid = Grid();                     // 2 mm cells, y = 0 at j = 10
   const Belief belief = Mass(grid, {{grid.Index({10, 10, 10}), 0.30},
                                     {grid.Index({10, 11, 10}), 0.25},
                                     {grid.Index({10, 12, 10}), 0.25},

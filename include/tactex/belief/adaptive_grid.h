@@ -42,8 +42,8 @@ struct AdaptiveGridConfig {
   /// The most cells either lattice may have: the prior grid's 24,025, so that each lattice's
   /// update costs at most what the fixed grid's did.
   int max_cells = 24025;
-  /// The finest cells, metres along x and y and radians along θ (1 mm, 0.25°: finer than a
-  /// fifth of the tightest goal tolerance shipped, the box's ±3 mm along y).
+  /// The finest cells, metres along x and y and radians along θ (1 mm, 0.25°: a third of the
+  /// tightest goal tolerances shipped, the box's ±3 mm and ±3°, or finer).
   std::array<double, kNumAxes> min_cell = {0.001, 0.001, geometry::DegToRad(0.25)};
   /// Coarse lattice: mass left out at each end of an axis when finding where its mass lies.
   double tail_mass = 1e-6;
@@ -95,9 +95,9 @@ PoseBox MassBox(const Belief& belief, double tail_mass);
 PoseBox RegionToCover(const Belief& belief, const AdaptiveGridConfig& config);
 
 /// The grid for `box`: about the same number of cells across the box along every axis, each
-/// axis's cells between config.min_cell and `coarsest`, as many as config.max_cells allows; when even the coarsest
-/// cells cannot cover the box within max_cells, the box is shrunk about its middle until they
-/// do. A θ extent of 2π or more gives a wrapping θ axis.
+/// axis's cells between config.min_cell and `coarsest`, as many as config.max_cells allows;
+/// when even the coarsest cells cannot cover the box within max_cells, the box is shrunk
+/// about its middle until they do. A θ extent of 2π or more gives a wrapping θ axis.
 PoseGrid GridFor(const PoseBox& box, const std::array<double, kNumAxes>& coarsest,
                  const AdaptiveGridConfig& config);
 

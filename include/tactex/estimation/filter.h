@@ -29,7 +29,7 @@ struct FilterConfig {
   /// Cells at or below this probability (after the transition) are not evaluated and get
   /// probability 0.
   double support_threshold = belief::BeliefConfig{}.support_threshold;
-  /// How the belief's grid follows its mass (belief::AdaptedGrid); on by default.
+  /// The adaptive belief (belief::AdaptiveBelief, Update below); off by default.
   belief::AdaptiveGridConfig adaptive_grid;
 
   template <typename Archive>
@@ -40,9 +40,9 @@ struct FilterConfig {
     a->Visit(TACTEX_NVP(support_threshold));
     a->Visit(TACTEX_NVP(adaptive_grid));
   }
-  /// Whether both models' configs and adaptive_grid are valid, explain_sigmas is finite and > 0 and
-  /// support_threshold finite and >= 0; otherwise false, with the first field that is not in
-  /// `error` ("observation.sigma_penetration_m must be finite and > 0, got -1").
+  /// Whether both models' configs and adaptive_grid are valid, explain_sigmas is finite and
+  /// > 0 and support_threshold finite and >= 0; otherwise false, with the first field that is not
+  /// in `error` ("observation.sigma_penetration_m must be finite and > 0, got -1").
   bool IsValid(std::string* error) const;
 };
 
