@@ -37,7 +37,9 @@ geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& 
 /// The risk of executing the goal WRT at `at`: the belief mass of the cells s whose
 /// canonical pose is outside the goal set, i.e. for which
 /// region.Contains(true_pose = s, at, symmetric) is false (the paper, section III-C.1,
-/// with the 0-1 loss). A symmetric object ignores θ (model::GoalRegion).
+/// with the 0-1 loss). A symmetric object ignores θ (model::GoalRegion). The belief's
+/// excluded_mass e (a fine lattice's share of the whole outside it) counts as outside:
+/// e + (1 − e) · the mass outside.
 double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, bool symmetric,
               const geometry::TablePose& at);
 
