@@ -25,8 +25,9 @@ struct tactex::EnumNames<tactex::planning::AimRule> {
 
 namespace tactex::planning {
 
-/// Where every policy aims every WRT it executes, and where the lookahead search
-/// parameterizes the WRTs it compares and measures ρ0: the MAP pose ŵ(b) = `map`, except
+/// Where every policy aims every WRT it executes (TerminationRule::aim may aim the goal WRT
+/// elsewhere), and where the lookahead search parameterizes the WRTs it compares and
+/// measures ρ0: the MAP pose ŵ(b) = `map`, except
 /// that a rotationally symmetric object's θ means nothing there, so it is aimed at its
 /// designed orientation θ = 0 (which keeps its WRTs in the arm's reach and, with the prior
 /// centred at θ = 0, on the cells of the compiled relative grid: RelativeGridFor).
