@@ -85,6 +85,7 @@ struct ExperimentOptions {
   std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
   std::string world = "mujoco";   ///< --world mujoco|geometric
   std::string belief = "fixed";   ///< --belief fixed|adaptive
+  std::string aim = "map";        ///< --aim map|goal-mass
 };
 int RunExperiment(const ExperimentOptions& options);
 

@@ -145,7 +145,8 @@ int RunExperiment(const ExperimentOptions& options) {
                              .seed = options.seed,
                              .only = options.only,
                              .world = world::ParseWorldKind(options.world),
-                             .adaptive_belief = ParseBeliefKind(options.belief)},
+                             .adaptive_belief = ParseBeliefKind(options.belief),
+                             .aim = ParseAimRule(options.aim)},
                             library.names());
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);

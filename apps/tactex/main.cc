@@ -93,6 +93,10 @@ const CLI::Validator kAim(
     },
     "map|goal-mass", "aim");
 
+constexpr const char* kAimHelp =
+    "Where the final grasp is aimed: map (the default, the paper's) or goal-mass (the pose "
+    "that puts the most belief mass in the goal region)";
+
 constexpr const char* kBeliefHelp =
     "The estimator's belief: fixed (the default: the paper's 31 x 31 x 25 grid over the prior's "
     "3 sigma) or adaptive (a coarse lattice that follows the mass and a fine one, down to 1 mm "
@@ -168,11 +172,7 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
       ->check(kSeed);
   episode_cmd->add_option("--world", episode.world, kWorldHelp)->check(kWorld);
   episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
-  episode_cmd
-      ->add_option("--aim", episode.aim,
-                   "Where the final grasp is aimed: map (the default, the paper's) or "
-                   "goal-mass (the pose that puts the most belief mass in the goal region)")
-      ->check(kAim);
+  episode_cmd->add_option("--aim", episode.aim, kAimHelp)->check(kAim);
   episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
   return episode_cmd;
@@ -254,6 +254,7 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
       ->delimiter(',');
   experiment_cmd->add_option("--world", experiment.world, kWorldHelp)->check(kWorld);
   experiment_cmd->add_option("--belief", experiment.belief, kBeliefHelp)->check(kBelief);
+  experiment_cmd->add_option("--aim", experiment.aim, kAimHelp)->check(kAim);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

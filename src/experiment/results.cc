@@ -79,7 +79,8 @@ std::string Describe(const Manifest& m) {
       << ", objects " << Join(m.objects) << ", strategies " << Join(m.strategies) << ", trials "
       << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
   if (!m.only.empty()) out << ", only " << Join(m.only);
-  out << ", world " << m.world << ", belief " << m.belief << ", tactex " << m.version << " format "
+  out << ", world " << m.world << ", belief " << m.belief << ", aim " << m.aim << ", tactex "
+      << m.version << " format "
       << m.results_format;
   return out.str();
 }
@@ -144,6 +145,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.only = suite.only;
   manifest.world = std::string(world::WorldKindName(suite.world));
   manifest.belief = suite.adaptive_belief ? "adaptive" : "fixed";
+  manifest.aim = std::string(EnumName(suite.aim));
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
@@ -161,6 +163,7 @@ nlohmann::json Manifest::ToJson() const {
           {"only", only},
           {"world", world},
           {"belief", belief},
+          {"aim", aim},
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
@@ -182,6 +185,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.world = json.value("world", std::string(world::WorldKindName(world::WorldKind::kMujoco)));
     // Folders written before the adaptive belief existed ran on the fixed grid.
     m.belief = json.value("belief", std::string("fixed"));
+    // And aimed at the MAP.
+    m.aim = json.value("aim", std::string("map"));
     m.suite_trials = json.at("suite_trials").get<int>();
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();

@@ -107,6 +107,7 @@ ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrar
     : hand_(std::move(hand)),
       world_kind_(suite.world),
       adaptive_belief_(suite.adaptive_belief),
+      aim_(suite.aim),
       context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
@@ -216,6 +217,7 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
   }
   config.world_kind = world_kind_;
   config.filter.adaptive_grid.enabled = adaptive_belief_;
+  config.aim = aim_;
   return config;
 }
 

@@ -279,7 +279,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
               .seed = options.seed,
               .trials_per_group = options.trials,
               .world = options.world,
-              .adaptive_belief = options.adaptive_belief};
+              .adaptive_belief = options.adaptive_belief,
+              .aim = options.aim};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

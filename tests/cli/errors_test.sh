@@ -278,7 +278,10 @@ case_belief_unknown() {
   run episode --object can --belief fine
   run "${tiny[@]}" --belief "" --out "$work/$id"
 }
-case_aim_unknown() { run episode --object can --aim mean; }
+case_aim_unknown() {
+  run episode --object can --aim mean
+  run "${tiny[@]}" --aim MAP --out "$work/$id"
+}
 case_seed_invalid() {
   run episode --object can --seed -1
   run simulate --object can --wrt grasp --true-pose 0,0,0 --seed 99999999999999999999999

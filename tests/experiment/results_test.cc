@@ -187,6 +187,25 @@ TEST_F(ResultsFolderTest, TheManifestNamesTheWorldAndAnOldOneRanInMujoco) {
   EXPECT_EQ(Manifest::FromJson(old).world, "mujoco");
 }
 
+TEST_F(ResultsFolderTest, TheManifestNamesTheBeliefAndTheAimAndAnOldOneRanThePapers) {
+  Suite suite =
+      MakeSuite({.name = "fig5", .objects = {"can"}, .trials = 2, .seed = 1}, PaperObjects());
+  suite.adaptive_belief = true;
+  suite.aim = planning::AimRule::kGoalMass;
+  const Manifest adaptive = Manifest::For(suite, {0, 1});
+  EXPECT_EQ(adaptive.belief, "adaptive");
+  EXPECT_EQ(adaptive.aim, "goal-mass");
+  const std::optional<std::string> difference = ManifestOf("fig5").Difference(adaptive);
+  ASSERT_TRUE(difference);
+  EXPECT_NE(difference->find("belief adaptive, aim goal-mass"), std::string::npos) << *difference;
+  nlohmann::json old = adaptive.ToJson();
+  old.erase("belief");
+  old.erase("aim");
+  const Manifest read = Manifest::FromJson(old);
+  EXPECT_EQ(read.belief, "fixed");
+  EXPECT_EQ(read.aim, "map");
+}
+
 TEST_F(ResultsFolderTest, ReadingSkipsWhatIsNotAResultLine) {
   const fs::path file = root_ / "results.jsonl";
   std::ofstream(file) << "{\"trial\": {\"id\": \"a\"}}\n\n[1, 2]\n{\"trial\": 3}\nnot json\n"

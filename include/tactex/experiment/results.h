@@ -44,6 +44,7 @@ struct Manifest {
   std::vector<std::string> only;        ///< Trial ids picked one by one (--trial); empty for all.
   std::string world = "mujoco";         ///< The simulator (world::WorldKindName).
   std::string belief = "fixed";         ///< "fixed" or "adaptive" (Suite::adaptive_belief).
+  std::string aim = "map";              ///< "map" or "goal-mass" (Suite::aim).
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.

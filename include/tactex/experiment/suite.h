@@ -86,6 +86,9 @@ struct SuiteOptions {
   /// Whether every trial's filter uses the adaptive belief (FilterConfig::adaptive_grid), or
   /// the paper's fixed grid (not part of a trial's id or seed).
   bool adaptive_belief = false;
+  /// Where every episode aims its final grasp (EpisodeConfig::aim; not part of a trial's id
+  /// or seed).
+  planning::AimRule aim = planning::AimRule::kMap;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -100,6 +103,7 @@ struct Suite {
   std::vector<std::string> only;        ///< As asked (SuiteOptions::only).
   world::WorldKind world = world::WorldKind::kMujoco;  ///< As asked (SuiteOptions::world).
   bool adaptive_belief = false;  ///< As asked (SuiteOptions::adaptive_belief).
+  planning::AimRule aim = planning::AimRule::kMap;  ///< As asked (SuiteOptions::aim).
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
