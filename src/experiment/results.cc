@@ -80,8 +80,7 @@ std::string Describe(const Manifest& m) {
       << (m.trials_per_group ? std::to_string(*m.trials_per_group) : "default");
   if (!m.only.empty()) out << ", only " << Join(m.only);
   out << ", world " << m.world << ", belief " << m.belief << ", aim " << m.aim << ", tactex "
-      << m.version << " format "
-      << m.results_format;
+      << m.version << " format " << m.results_format;
   return out.str();
 }
 
