@@ -60,38 +60,29 @@ const CLI::Validator kTargetSuccess(
     },
     "P", "target success");
 
-const CLI::Validator kWorld(
-    [](std::string& text) -> std::string {
-      try {
-        tactex::world::ParseWorldKind(text);
-        return "";
-      } catch (const tactex::Error& e) {
-        return e.what();
-      }
-    },
-    "mujoco|geometric", "world");
+// An option whose text `parse` reads: accepted when it returns, refused with what it throws.
+template <typename Parse>
+CLI::Validator ParsedBy(Parse parse, const char* names, const char* label) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        try {
+          parse(text);
+          return "";
+        } catch (const tactex::Error& e) {
+          return e.what();
+        }
+      },
+      names, label);
+}
 
-const CLI::Validator kBelief(
-    [](std::string& text) -> std::string {
-      try {
-        tactex::cli::ParseBeliefKind(text);
-        return "";
-      } catch (const tactex::Error& e) {
-        return e.what();
-      }
-    },
-    "fixed|adaptive", "belief");
-
-const CLI::Validator kAim(
-    [](std::string& text) -> std::string {
-      try {
-        tactex::cli::ParseAimRule(text);
-        return "";
-      } catch (const tactex::Error& e) {
-        return e.what();
-      }
-    },
-    "map|goal-mass", "aim");
+const CLI::Validator kWorld =
+    ParsedBy([](const std::string& text) { tactex::world::ParseWorldKind(text); },
+             "mujoco|geometric", "world");
+const CLI::Validator kBelief =
+    ParsedBy([](const std::string& text) { tactex::cli::ParseBeliefKind(text); }, "fixed|adaptive",
+             "belief");
+const CLI::Validator kAim = ParsedBy(
+    [](const std::string& text) { tactex::cli::ParseAimRule(text); }, "map|goal-mass", "aim");
 
 constexpr const char* kAimHelp =
     "Where the final grasp is aimed: map (the default, the paper's) or goal-mass (the pose "
