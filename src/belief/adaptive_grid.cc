@@ -90,6 +90,22 @@ PoseGrid Extended(const PoseGrid& current, const PoseBox& box) {
   return PoseGrid({centre[0], centre[1], geometry::WrapAngle(centre[2])}, counts, half);
 }
 
+// `box` shrunk about its middle by steps of 3% until `fits` it (or it is a thousandth of its
+// size); a θ extent of the whole circle shrinks from just under 2π.
+template <typename Fits>
+PoseBox ShrunkToFit(const PoseBox& box, const Fits& fits) {
+  PoseBox shrunk = box;
+  for (double scale = 0.97; !fits(shrunk) && scale > 1e-3; scale *= 0.97) {
+    for (int a = 0; a < kNumAxes; ++a) {
+      const double middle = 0.5 * (box.low[a] + box.high[a]);
+      const double half = 0.5 * std::min(box.extent(static_cast<Axis>(a)), kTwoPi - 1e-6);
+      shrunk.low[a] = middle - scale * half;
+      shrunk.high[a] = middle + scale * half;
+    }
+  }
+  return shrunk;
+}
+
 }  // namespace
 
 bool PoseBox::whole_circle() const { return extent(Axis::kTheta) >= kTwoPi - 1e-12; }
@@ -223,17 +239,8 @@ PoseGrid GridFor(const PoseBox& box, const std::array<double, kNumAxes>& coarses
   } else {
     // Even the coarsest cells are too many: shrink the box about its middle until they fit.
     const std::array<double, kNumAxes> widths = widths_for(few);
-    PoseBox shrunk = box;
-    for (double scale = 1.0;
-         Product(CountsFor(shrunk, widths)) > config.max_cells && scale > 1e-3;) {
-      scale *= 0.97;
-      for (int a = 0; a < kNumAxes; ++a) {
-        const double middle = 0.5 * (box.low[a] + box.high[a]);
-        const double half = 0.5 * std::min(box.extent(static_cast<Axis>(a)), kTwoPi - 1e-6);
-        shrunk.low[a] = middle - scale * half;
-        shrunk.high[a] = middle + scale * half;
-      }
-    }
+    const PoseBox shrunk = ShrunkToFit(
+        box, [&](const PoseBox& b) { return Product(CountsFor(b, widths)) <= config.max_cells; });
     return Centred(shrunk, widths, CountsFor(shrunk, widths));
   }
   const std::array<double, kNumAxes> widths = widths_for(few);
@@ -256,19 +263,10 @@ bool Covers(const PoseGrid& grid, const PoseBox& box) {
 
 PoseGrid GrownGrid(const PoseGrid& current, const PoseBox& box, const AdaptiveGridConfig& config) {
   if (Covers(current, box)) return current;
-  PoseGrid grown = Extended(current, box);
-  // Too many cells: shrink the box about its middle (the far tails go) until they fit.
-  PoseBox shrunk = box;
-  for (double scale = 0.97; grown.num_cells() > config.max_cells && scale > 1e-3; scale *= 0.97) {
-    for (int a = 0; a < kNumAxes; ++a) {
-      const double middle = 0.5 * (box.low[a] + box.high[a]);
-      const double half = 0.5 * std::min(box.extent(static_cast<Axis>(a)), kTwoPi - 1e-6);
-      shrunk.low[a] = middle - scale * half;
-      shrunk.high[a] = middle + scale * half;
-    }
-    grown = Extended(current, shrunk);
-  }
-  return grown;
+  // Too many cells: the far tails go.
+  return Extended(current, ShrunkToFit(box, [&](const PoseBox& b) {
+                    return Extended(current, b).num_cells() <= config.max_cells;
+                  }));
 }
 
 AdaptiveBelief::AdaptiveBelief(Belief coarse) : coarse_(std::move(coarse)) {}
