@@ -195,10 +195,10 @@ belief::AdaptiveBelief Filter::Start(const belief::Belief& prior) const {
 AdaptiveUpdateResult Filter::Update(const belief::AdaptiveBelief& belief, const model::Wrt& wrt,
                                     const geometry::TablePose& at,
                                     const Observation& observation) const {
-  AdaptiveUpdateResult result{
-      .coarse = UpdateLattice(belief.coarse(), wrt, at, observation, /*grow=*/true),
-      .belief = belief::AdaptiveBelief(belief.coarse())};
+  UpdateResult coarse = UpdateLattice(belief.coarse(), wrt, at, observation, /*grow=*/true);
   std::optional<belief::Belief> fine;
+  int fine_cells = 0;
+  double fine_ms = 0.0;
   // A re-orientation turns the mass far beyond the fine lattice: it is made anew afterwards.
   if (belief.fine() && observation.feasible && wrt.kind != model::WrtKind::kReorient) {
     const auto start = std::chrono::steady_clock::now();
@@ -207,16 +207,19 @@ AdaptiveUpdateResult Filter::Update(const belief::AdaptiveBelief& belief, const 
           UpdateLattice(*belief.fine(), wrt, at, observation, /*grow=*/false);
       // The fine lattice is trusted only where the coarse one agrees that the observation is
       // explained: otherwise the truth may lie outside it.
-      if (fine_result.explained || !result.coarse.explained) fine = std::move(fine_result.belief);
-      result.fine_cells_evaluated = fine_result.num_cells_evaluated;
+      if (fine_result.explained || !coarse.explained) fine = std::move(fine_result.belief);
+      fine_cells = fine_result.num_cells_evaluated;
     } catch (const Error&) {
       // Every component moved the fine mass off its lattice: the coarse one keeps it.
     }
-    result.fine_ms = MillisecondsSince(start);
+    fine_ms = MillisecondsSince(start);
   }
-  result.belief =
-      belief::AdaptiveBelief::Refit(result.coarse.belief, std::move(fine), RefitConfig());
-  return result;
+  belief::AdaptiveBelief refit =
+      belief::AdaptiveBelief::Refit(coarse.belief, std::move(fine), RefitConfig());
+  return {.coarse = std::move(coarse),
+          .belief = std::move(refit),
+          .fine_cells_evaluated = fine_cells,
+          .fine_ms = fine_ms};
 }
 
 UpdateResult Filter::UpdateLattice(const belief::Belief& belief, const model::Wrt& wrt,
