@@ -304,9 +304,9 @@ AdaptiveBelief AdaptiveBelief::Refit(Belief coarse, std::optional<Belief> fine,
     const bool from_fine = fine && Covers(fine->grid(), whole);
     fine = (from_fine ? *fine : result.coarse_).Resample(wanted);
   }
-  result.outside_mass_ = std::clamp(1.0 - result.coarse_.MassIn(fine->grid()), 0.0, 1.0);
-  if (result.outside_mass_ <= config.max_outside_mass) {
-    fine->set_excluded_mass(result.outside_mass_);
+  const double outside = std::clamp(1.0 - result.coarse_.MassIn(fine->grid()), 0.0, 1.0);
+  if (outside <= config.max_outside_mass) {
+    fine->set_excluded_mass(outside);
     result.fine_ = std::move(fine);
   }
   return result;

@@ -151,6 +151,7 @@ TEST(AdaptiveBeliefTest, ANarrowBeliefGetsFineCellsAroundItsMass) {
   EXPECT_LE(fine.grid().num_cells(), config.max_cells);
   EXPECT_LE(state.outside_mass(), config.max_outside_mass);
   EXPECT_DOUBLE_EQ(fine.excluded_mass(), state.outside_mass());
+  EXPECT_NEAR(fine.excluded_mass(), 1.0 - coarse.MassIn(fine.grid()), 1e-12);
   // The fine belief is the coarse one's density on finer cells: the same mean, to a cell.
   const TablePose coarse_mean = coarse.Mean();
   const TablePose fine_mean = fine.Mean();

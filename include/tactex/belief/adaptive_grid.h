@@ -128,15 +128,15 @@ class AdaptiveBelief {
 
   const Belief& coarse() const { return coarse_; }
   const std::optional<Belief>& fine() const { return fine_; }
-  /// The coarse posterior's mass outside the fine lattice (1 without one).
-  double outside_mass() const { return outside_mass_; }
+  /// The coarse posterior's mass outside the fine lattice (its Belief::excluded_mass), 1
+  /// without one.
+  double outside_mass() const { return fine_ ? fine_->excluded_mass() : 1.0; }
   /// What decisions are made on: the fine belief when there is one, else the coarse.
   const Belief& best() const { return fine_ ? *fine_ : coarse_; }
 
  private:
   Belief coarse_;
   std::optional<Belief> fine_;
-  double outside_mass_ = 1.0;
 };
 
 }  // namespace tactex::belief
