@@ -66,6 +66,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/push_survey_test.cc
   experiment/info_episode_test.cc
   experiment/suite_test.cc
+  experiment/goal_calibration_test.cc
   experiment/results_test.cc
   experiment/runner_test.cc
   experiment/episode_reproducibility_test.cc

@@ -100,6 +100,25 @@ struct ExperimentOptions {
 };
 int RunExperiment(const ExperimentOptions& options);
 
+/// `tactex calibrate`: measures an object's goal region in MuJoCo (docs/objects.md,
+/// "Calibrating a goal region") into a results folder, and prints (or writes) its tolerance.
+struct CalibrateOptions {
+  std::vector<std::filesystem::path> extra_roots;
+  std::string object;
+  int trials = 20;                 ///< --trials: grasps per level of an axis.
+  int box_trials = 200;            ///< --box-trials: grasps per check of a whole box.
+  std::vector<double> levels_mm;   ///< --levels-mm: the x/y errors tried; empty for the defaults.
+  std::vector<double> levels_deg;  ///< --levels-deg: the θ errors tried; empty for the defaults.
+  int jobs = 1;
+  std::optional<std::string> out;  ///< --out DIR; results/calibrate/<object> when absent.
+  uint64_t seed = 1;
+  bool resume = false;
+  bool write = false;  ///< --write: replace the tolerance line of the object's object.yaml.
+  std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
+  std::optional<std::string> json_path;
+};
+int RunCalibrate(const CalibrateOptions& options);
+
 /// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
 planning::AimRule ParseAimRule(const std::string& text);
 

@@ -271,6 +271,47 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
   return experiment_cmd;
 }
 
+CLI::App* AddCalibrateVerb(CLI::App& app, tactex::cli::CalibrateOptions& calibrate) {
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate",
+      "Measure an object's goal region in MuJoCo: grasps aimed off along each axis alone at\n"
+      "growing errors until lifting drops, then the box of those limits checked whole and\n"
+      "shrunk until at least 95% of its grasps lift at 90% confidence; prints the tolerance\n"
+      "(--write puts it into object.yaml). Results go to DIR/results.jsonl (docs/objects.md)");
+  calibrate_cmd->add_option("--object", calibrate.object, "Object name")->required();
+  calibrate_cmd->add_option("--trials", calibrate.trials,
+                            "Grasps per level of an axis, half of each sign (default 20)");
+  calibrate_cmd->add_option("--box-trials", calibrate.box_trials,
+                            "Grasps per check of a whole box (default 200)");
+  calibrate_cmd
+      ->add_option("--levels-mm", calibrate.levels_mm,
+                   "The x and y errors tried, increasing, comma-separated (default "
+                   "1,2,3,4,5,6,8,10,12,15,20,25,30,40,50,70)")
+      ->delimiter(',');
+  calibrate_cmd
+      ->add_option("--levels-deg", calibrate.levels_deg,
+                   "The theta errors tried, increasing, comma-separated (default "
+                   "1,2,3,4,6,8,10,12,15,20,25,30)")
+      ->delimiter(',');
+  calibrate_cmd->add_option("--jobs", calibrate.jobs,
+                            "Worker threads; each uses one core (default 1)");
+  calibrate_cmd->add_option("--out", calibrate.out,
+                            "Results folder (default results/calibrate/OBJECT); must be new or "
+                            "empty unless --resume");
+  calibrate_cmd->add_option("--seed", calibrate.seed,
+                            "Seed; each grasp's seed derives from it and the grasp's id "
+                            "(default 1)");
+  calibrate_cmd->add_flag("--resume", calibrate.resume,
+                          "Continue the run in --out, skipping the grasps already there");
+  calibrate_cmd->add_flag("--write", calibrate.write,
+                          "Replace the tolerance line of the object's object.yaml");
+  calibrate_cmd->add_option("--world-option", calibrate.world_options, kWorldOptionHelp);
+  calibrate_cmd->add_option("--json", calibrate.json_path,
+                            "Also write the measurement as JSON to FILE (- for stdout only)");
+  calibrate_cmd->add_option("--path", calibrate.extra_roots, "Also load objects from this folder");
+  return calibrate_cmd;
+}
+
 CLI::App* AddReportVerb(CLI::App& app, tactex::cli::ReportOptions& report) {
   CLI::App* report_cmd = app.add_subcommand(
       "report",
@@ -330,6 +371,7 @@ int main(int argc, char** argv) {
       "  tactex diagnose --object box\n"
       "  tactex pushes --object tea_box --wrt sweep --aims 50\n"
       "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
+      "  tactex calibrate --object can --jobs 2\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
@@ -339,6 +381,7 @@ int main(int argc, char** argv) {
   cli::DiagnoseOptions diagnose;
   cli::PushesOptions pushes;
   cli::ExperimentOptions experiment;
+  cli::CalibrateOptions calibrate;
   cli::ReportOptions report;
   const CLI::App* objects_cmd = AddObjectsVerb(app, objects);
   const CLI::App* simulate_cmd = AddSimulateVerb(app, simulate, true_pose_text, at_text);
@@ -346,6 +389,7 @@ int main(int argc, char** argv) {
   const CLI::App* diagnose_cmd = AddDiagnoseVerb(app, diagnose);
   const CLI::App* pushes_cmd = AddPushesVerb(app, pushes);
   const CLI::App* experiment_cmd = AddExperimentVerb(app, experiment);
+  const CLI::App* calibrate_cmd = AddCalibrateVerb(app, calibrate);
   const CLI::App* report_cmd = AddReportVerb(app, report);
 
   try {
@@ -370,6 +414,7 @@ int main(int argc, char** argv) {
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
     if (*pushes_cmd) return cli::RunPushes(pushes);
     if (*experiment_cmd) return cli::RunExperiment(experiment);
+    if (*calibrate_cmd) return cli::RunCalibrate(calibrate);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;

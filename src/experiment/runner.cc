@@ -173,7 +173,11 @@ nlohmann::json TrialJson(const Trial& trial) {
       {"target_success", OrNull(trial.target_success)},
       {"repetition", trial.repetition},
       {"seed", trial.seed}};
-  if (trial.kind == TrialKind::kCalibration) json["inside"] = trial.inside;
+  if (trial.kind == TrialKind::kCalibration) {
+    // A chosen error is neither inside nor outside a region: it is what calibrate measures.
+    json["inside"] = trial.aim_error ? nlohmann::json(nullptr) : nlohmann::json(trial.inside);
+    if (trial.aim_error) json["aim_error"] = io::ToJson(*trial.aim_error);
+  }
   if (trial.kind == TrialKind::kTiming) {
     json["measure"] = std::string(TimingMeasureName(trial.measure));
   }
@@ -240,16 +244,30 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
   const model::GoalRegion& goal = object.goal_region;
   std::mt19937_64 rng(DeriveSeed(trial.seed, 1));
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const geometry::TablePose requested{kCalibrationSpanM * unit(rng), kCalibrationSpanM * unit(rng),
-                                      kCalibrationSpanRad * unit(rng)};
+  geometry::TablePose requested;
+  if (trial.aim_error) {
+    // Where final grasps happen: wherever the prior put the object.
+    EpisodeConfig spread = BaseTrialConfig();
+    spread.uncertainty = Uncertainty::High();
+    requested = DrawTruePose(spread, rng);
+  } else {
+    requested = {kCalibrationSpanM * unit(rng), kCalibrationSpanM * unit(rng),
+                 kCalibrationSpanRad * unit(rng)};
+  }
 
   // Symmetric objects ignore θ (GoalRegion::Contains), so only x and y are varied there.
   const double tolerance[3] = {goal.x_m, goal.y_m, object.symmetric ? 0.0 : goal.theta_rad};
   const int axes = object.symmetric ? 2 : 3;
   double error[3] = {0.0, 0.0, 0.0};
-  for (int axis = 0; axis < axes; ++axis) error[axis] = tolerance[axis] * unit(rng);
   int outside_axis = -1;
-  if (!trial.inside) {
+  if (trial.aim_error) {
+    error[0] = trial.aim_error->x_m;
+    error[1] = trial.aim_error->y_m;
+    error[2] = object.symmetric ? 0.0 : trial.aim_error->theta_rad;
+  } else {
+    for (int axis = 0; axis < axes; ++axis) error[axis] = tolerance[axis] * unit(rng);
+  }
+  if (!trial.aim_error && !trial.inside) {
     outside_axis = std::uniform_int_distribution<int>(0, axes - 1)(rng);
     const double ratio = std::uniform_real_distribution<double>(kOutsideMin, kOutsideMax)(rng);
     const double sign = std::bernoulli_distribution(0.5)(rng) ? 1.0 : -1.0;
@@ -278,7 +296,7 @@ nlohmann::json ExperimentRunner::RunCalibration(const Trial& trial) const {
       {"seed", trial.seed},
       {"goal_wrt", object.goal_wrt},
       {"symmetric", object.symmetric},
-      {"inside", trial.inside},
+      {"inside", trial.aim_error ? nlohmann::json(nullptr) : nlohmann::json(trial.inside)},
       {"axis",
        outside_axis >= 0 ? nlohmann::json(kAxisNames[outside_axis]) : nlohmann::json(nullptr)},
       {"tolerance",

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tactex/experiment/episode.h"
+#include "tactex/geometry/table_pose.h"
 #include "tactex/planning/policy.h"
 
 namespace tactex::experiment {
@@ -53,6 +54,10 @@ struct Trial {
   std::optional<std::string> uncertainty;          ///< "low" or "high" (episodes, timings).
   std::optional<double> target_success;            ///< Episodes only.
   bool inside = false;                             ///< Calibration: aimed inside the goal region.
+  /// Calibration with a chosen error (`tactex calibrate`): the aim's error in the settled
+  /// object's frame (in the world's axes, θ unused, for a symmetric object), with the true
+  /// pose drawn from the high prior. Empty for goal-calibration's drawn errors (`inside`).
+  std::optional<geometry::TablePose> aim_error;
   TimingMeasure measure = TimingMeasure::kSelect;  ///< Timing only.
   int repetition = 0;
   uint64_t seed = 0;  ///< TrialSeed(suite seed, id).
