@@ -107,6 +107,11 @@ add_test(NAME cli_experiment_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh)
 
+# `tactex calibrate` end to end: a small calibration, --write, --resume, refusals.
+add_test(NAME cli_calibrate_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_test.sh)
+
 # Every row of docs/errors.md: each bad input's message and exit status.
 add_test(NAME errors_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>

@@ -264,7 +264,7 @@ YamlLines FindToleranceLine(const std::filesystem::path& file) {
   }
   if (found.size() != 1 || yaml.lines[found[0]].find('{') == std::string::npos ||
       yaml.lines[found[0]].find('}') == std::string::npos) {
-    TACTEX_THROW(file.string() << ": --write replaces one one-line `tolerance: {...}`, and "
+    TACTEX_THROW(file.string() << ": --write replaces one one-line 'tolerance: {...}', and "
                                   "this file has "
                                << found.size()
                                << (found.size() == 1 ? " tolerance line in another form"

@@ -326,6 +326,12 @@ results() {
   "$TACTEX" "${tiny[@]}" --out "$dir" >/dev/null 2>&1 || echo "FAIL: $1: the tiny suite did not run" >&2
   echo "$dir"
 }
+case_calibrate_box_trials_few() { run calibrate --object box --box-trials 10 --out "$work/$id"; }
+case_calibrate_write_no_line() {
+  local lib; lib=$(object "$id")
+  sed -i 's/^  tolerance: \(.*\)$/  tolerance:\n    \1/' "$(yaml "$lib")"
+  run calibrate --object mybox --path "$lib" --write --out "$work/$id"
+}
 case_suite_unknown() { run experiment --suite fig7 --out "$work/$id"; }
 case_shard_invalid() { run experiment --suite fig5 --shard 3/2 --out "$work/$id"; }
 case_results_exist() { local r; r=$(results "$id"); run "${tiny[@]}" --out "$r"; }
