@@ -436,9 +436,12 @@ geometry::TablePose GoalRegion::Error(const geometry::TablePose& true_pose,
 
 bool GoalRegion::Contains(const geometry::TablePose& true_pose, const geometry::TablePose& at,
                           bool symmetric) const {
+  // An error that is the tolerance up to the rounding of Error's composition is inside, on
+  // either sign: 1 nm and 1 nrad are far below anything a grasp can tell apart.
+  constexpr double kRounding = 1e-9;
   const geometry::TablePose error = Error(true_pose, at, symmetric);
-  return std::abs(error.x_m) <= x_m && std::abs(error.y_m) <= y_m &&
-         (symmetric || std::abs(error.theta_rad) <= theta_rad);
+  return std::abs(error.x_m) <= x_m + kRounding && std::abs(error.y_m) <= y_m + kRounding &&
+         (symmetric || std::abs(error.theta_rad) <= theta_rad + kRounding);
 }
 
 const Wrt& ObjectModel::FindWrt(const std::string& wrt_name) const {

@@ -471,6 +471,39 @@ TEST(GoalRegionTest, ThetaErrorWrapsAcrossPlusMinus180Degrees) {
   EXPECT_TRUE((GoalRegion{0.01, 0.01, DegToRad(3)}).Contains(truth, at, false));
 }
 
+// An error of exactly the tolerance is inside on both signs and every axis, at true poses
+// whose composition rounds either way (issue 17: it was inside on one sign only).
+TEST(GoalRegionTest, AnErrorAtTheToleranceIsInsideOnEitherSign) {
+  const GoalRegion region{0.003, 0.025, DegToRad(3)};
+  int checked = 0;
+  for (double theta_deg : {-170.0, -33.0, 0.0, 17.0, 30.0, 91.0}) {
+    const TablePose truth{0.013, -0.047, DegToRad(theta_deg)};
+    for (bool symmetric : {false, true}) {
+      for (double sign : {1.0, -1.0}) {
+        const TablePose errors[3] = {{sign * region.x_m, 0.0, 0.0},
+                                     {0.0, sign * region.y_m, 0.0},
+                                     {0.0, 0.0, sign * region.theta_rad}};
+        for (int axis = 0; axis < (symmetric ? 2 : 3); ++axis) {
+          // A symmetric object's error is in the grasp's frame, which aims at θ = 0.
+          const TablePose at =
+              symmetric ? TablePose{truth.x_m + errors[axis].x_m, truth.y_m + errors[axis].y_m, 0.0}
+                        : truth.Compose(errors[axis]);
+          EXPECT_TRUE(region.Contains(truth, at, symmetric))
+              << "θ " << theta_deg << ", axis " << axis << ", sign " << sign;
+          const TablePose beyond =
+              symmetric ? TablePose{truth.x_m + 1.01 * errors[axis].x_m,
+                                    truth.y_m + 1.01 * errors[axis].y_m, 0.0}
+                        : truth.Compose({1.01 * errors[axis].x_m, 1.01 * errors[axis].y_m,
+                                         1.01 * errors[axis].theta_rad});
+          EXPECT_FALSE(region.Contains(truth, beyond, symmetric));
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(checked, 6 * 2 * 5);
+}
+
 // ---------------------------------------------------------------------------------------
 // LoadObject: the fixture, then one broken thing per test
 

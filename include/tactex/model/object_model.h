@@ -24,7 +24,8 @@ struct GoalRegion {
   /// The pose error of grasping at `at` when the object is at `true_pose`.
   static geometry::TablePose Error(const geometry::TablePose& true_pose,
                                    const geometry::TablePose& at, bool symmetric);
-  /// Whether grasping at `at` lands in the goal set.
+  /// Whether grasping at `at` lands in the goal set: each |error| at most its tolerance, an
+  /// error of exactly the tolerance (up to 1 nm or 1 nrad of rounding) inside on either sign.
   bool Contains(const geometry::TablePose& true_pose, const geometry::TablePose& at,
                 bool symmetric) const;
 };
