@@ -16,6 +16,8 @@ namespace tactex::experiment {
 namespace {
 
 constexpr GoalAxis kAxes[3] = {GoalAxis::kX, GoalAxis::kY, GoalAxis::kTheta};
+// Grasps per batch of a box check.
+constexpr int kBoxBatch = 50;
 
 // "4mm", "2.5mm", "10deg": short and exact enough for an id.
 std::string ErrorLabel(GoalAxis axis, double error) {
@@ -280,35 +282,47 @@ GoalCalibration CalibrateGoal(const ExperimentRunner& runner, const std::string&
   model::GoalRegion box{.x_m = result.limits[0],
                         .y_m = result.limits[1],
                         .theta_rad = axes == 3 ? result.limits[2] : result.before.theta_rad};
+  // The one-sided bound at c is the lower end of the two-sided interval at 2c - 1.
+  const auto lower_bound = [&](int lifted, int reached) {
+    return ClopperPearson(lifted, reached, 2.0 * options.confidence - 1.0).lower;
+  };
+  // The most failures among box_trials grasps that still hold the claim: a check that has
+  // more stops there, so that a box far from holding costs a batch, not box_trials grasps.
+  int most_failures = 0;
+  while (most_failures + 1 < options.box_trials &&
+         lower_bound(options.box_trials - most_failures - 1, options.box_trials) >=
+             options.lift_rate) {
+    ++most_failures;
+  }
+  const int batch = std::min(options.box_trials, kBoxBatch);
   for (int check = 1; check <= options.max_checks; ++check) {
-    // Grasps out of reach say nothing of the region: more are drawn until box_trials are in
-    // reach, up to twice as many in all.
+    // In batches; grasps out of reach say nothing of the region, so more are drawn until
+    // box_trials are in reach, up to twice as many in all.
     std::vector<Trial> trials;
     std::map<std::string, nlohmann::json> lines;
     Counts counts;
-    for (int wanted = options.box_trials; counts.trials - counts.infeasible < options.box_trials &&
-                                          counts.trials < 2 * options.box_trials;) {
-      const int count = std::min(wanted, 2 * options.box_trials - counts.trials);
+    while (counts.trials - counts.infeasible < options.box_trials &&
+           counts.trials < 2 * options.box_trials &&
+           counts.trials - counts.infeasible - counts.lifted <= most_failures) {
+      const int count = std::min({batch, options.box_trials - (counts.trials - counts.infeasible),
+                                  2 * options.box_trials - counts.trials});
       const std::vector<Trial> more = BoxTrials(object, box, counts.trials, count, options);
       if (run.on_phase) {
         run.on_phase("box " + std::to_string(check) + ": " +
-                     BoxLabel(box, object.symmetric).substr(4) + " (" +
-                     std::to_string(more.size()) + (trials.empty() ? "" : " more") + " grasps)");
+                     BoxLabel(box, object.symmetric).substr(4) + ", grasps " +
+                     std::to_string(counts.trials) + "-" +
+                     std::to_string(counts.trials + count - 1));
       }
       lines.merge(RunPhase(runner, more, run));
       trials.insert(trials.end(), more.begin(), more.end());
       counts = Count(trials, lines, nullptr, nullptr);
-      wanted = options.box_trials - (counts.trials - counts.infeasible);
     }
     BoxCheck result_check{.box = box,
                           .trials = counts.trials,
                           .lifted = counts.lifted,
                           .infeasible = counts.infeasible};
     if (result_check.reached() > 0) {
-      // The one-sided bound at c is the lower end of the two-sided interval at 2c - 1.
-      result_check.lower_bound =
-          ClopperPearson(counts.lifted, result_check.reached(), 2.0 * options.confidence - 1.0)
-              .lower;
+      result_check.lower_bound = lower_bound(counts.lifted, result_check.reached());
     }
     result_check.holds = result_check.lower_bound >= options.lift_rate;
     result.checks.push_back(result_check);

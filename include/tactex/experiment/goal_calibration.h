@@ -40,7 +40,8 @@ struct GoalCalibrationOptions {
   /// limit is its largest level below the first that does not hold.
   int level_failures = 1;
   /// Grasps in reach per check of a whole box (more are drawn for those out of reach, up to
-  /// twice as many in all).
+  /// twice as many in all). They run in batches of 50, and a check stops after the batch in
+  /// which its failures passed the most that could still hold the claim.
   int box_trials = 200;
   /// The claim a box must hold: at least this share of the grasps aimed inside it lift...
   double lift_rate = 0.95;
@@ -52,7 +53,7 @@ struct GoalCalibrationOptions {
   /// half, with two failures or more there), or on every axis when they blame none...
   double shrink = 0.8;
   /// ...up to this many checks in all.
-  int max_checks = 6;
+  int max_checks = 10;
   uint64_t seed = 1;  ///< Each trial's seed derives from it and the trial's id.
 
   /// @throws tactex::Error naming the first option out of its range.
@@ -75,7 +76,8 @@ struct LevelCount {
 /// One check of a whole box: grasps aimed with errors drawn uniformly inside it.
 struct BoxCheck {
   model::GoalRegion box;
-  int trials = 0;
+  int trials =
+      0;  ///< Run: fewer than box_trials when it stopped early, more with grasps out of reach.
   int lifted = 0;
   int infeasible = 0;
   double lower_bound = 0.0;  ///< One-sided Clopper–Pearson at the options' confidence.
