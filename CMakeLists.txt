@@ -97,6 +97,7 @@ set(TACTEX_SOURCES
   src/experiment/episode.cc
   src/experiment/push_survey.cc
   src/experiment/goal_calibration.cc
+  src/experiment/object_check.cc
   src/experiment/suite.cc
   src/experiment/results.cc
   src/experiment/runner.cc

@@ -67,6 +67,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/info_episode_test.cc
   experiment/suite_test.cc
   experiment/goal_calibration_test.cc
+  experiment/object_check_test.cc
   experiment/results_test.cc
   experiment/runner_test.cc
   experiment/episode_reproducibility_test.cc

@@ -12,6 +12,7 @@
 #include "tactex/common/error.h"
 #include "tactex/common/execution_context.h"
 #include "tactex/experiment/episode.h"
+#include "tactex/experiment/object_check.h"
 #include "tactex/experiment/push_survey.h"
 #include "tactex/io/json.h"
 #include "tactex/model/hand_model.h"
@@ -76,19 +77,55 @@ void PrintObservation(const estimation::Observation& observation, const model::H
 
 int RunObjects(const ObjectsOptions& options) {
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
+  if (options.pushes < 0) TACTEX_THROW("--pushes must be >= 0, got " << options.pushes);
+  if (options.pushes > 0 && !options.check) TACTEX_THROW("--pushes needs --check");
+  std::vector<std::string> names = library.names();
+  if (options.object) {
+    library.Load(*options.object);  // An unknown name is refused with the valid ones.
+    names = {*options.object};
+  }
+  std::optional<model::HandModel> hand;
+  if (options.check) hand = LoadHand();
   nlohmann::json list = nlohmann::json::array();
-  for (const std::string& name : library.names()) {
+  for (const std::string& name : names) {
     const model::ObjectModel object = library.Load(name);
     list.push_back(io::ToJson(object));
+    if (options.check) {
+      experiment::ObjectCheckOptions check;
+      check.push_aims = options.pushes;
+      nlohmann::json warnings = nlohmann::json::array();
+      const std::vector<experiment::ObjectWarning> found =
+          experiment::CheckObject(object, *hand, check);
+      for (const experiment::ObjectWarning& w : found) {
+        warnings.push_back(
+            {{"kind", std::string(experiment::ObjectWarningKindName(w.kind))},
+             {"wrt", w.wrt.empty() ? nlohmann::json(nullptr) : nlohmann::json(w.wrt)},
+             {"message", w.message}});
+      }
+      list.back()["warnings"] = warnings;
+      if (options.json_path) continue;
+      std::printf("%s: %s\n", object.name.c_str(),
+                  found.empty()
+                      ? "no warnings"
+                      : (std::to_string(found.size()) + " warning" + (found.size() == 1 ? "" : "s"))
+                            .c_str());
+      for (const experiment::ObjectWarning& w : found) {
+        std::printf("  %-9s %s%s%s\n",
+                    std::string(experiment::ObjectWarningKindName(w.kind)).c_str(), w.wrt.c_str(),
+                    w.wrt.empty() ? "" : ": ", w.message.c_str());
+      }
+      continue;
+    }
     if (options.json_path) continue;
     const model::GoalRegion& goal = object.goal_region;
     std::printf("%s — %s\n", object.name.c_str(), object.description.c_str());
     if (object.symmetric) {
-      std::printf("  goal: %s, tolerance x ±%.3f m, y ±%.3f m, theta ignored (symmetric)\n",
-                  object.goal_wrt.c_str(), goal.x_m, goal.y_m);
+      std::printf("  goal: %s, tolerance x ±%.3g mm, y ±%.3g mm, theta ignored (symmetric)\n",
+                  object.goal_wrt.c_str(), 1000 * goal.x_m, 1000 * goal.y_m);
     } else {
-      std::printf("  goal: %s, tolerance x ±%.3f m, y ±%.3f m, theta ±%.1f deg\n",
-                  object.goal_wrt.c_str(), goal.x_m, goal.y_m, RadToDeg(goal.theta_rad));
+      std::printf("  goal: %s, tolerance x ±%.3g mm, y ±%.3g mm, theta ±%.3g deg\n",
+                  object.goal_wrt.c_str(), 1000 * goal.x_m, 1000 * goal.y_m,
+                  RadToDeg(goal.theta_rad));
     }
     for (const model::Wrt& wrt : object.wrts) {
       std::printf("  %-10s %-8s cost %.1f  %s\n", wrt.name.c_str(),

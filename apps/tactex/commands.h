@@ -14,10 +14,14 @@
 
 namespace tactex::cli {
 
-/// `tactex objects`: lists the objects, their WRTs and goal tolerances.
+/// `tactex objects`: lists the objects, their WRTs and goal tolerances; with --check, what
+/// in each loads without a word but fails in episodes (experiment::CheckObject).
 struct ObjectsOptions {
   std::vector<std::filesystem::path> extra_roots;  ///< --path DIR, searched after data/objects.
   std::optional<std::string> json_path;            ///< --json FILE|-
+  std::optional<std::string> object;               ///< --object NAME: only this one.
+  bool check = false;  ///< --check: warn of mistakes that load silently.
+  int pushes = 0;      ///< --pushes N: with --check, N aims per WRT in MuJoCo.
 };
 int RunObjects(const ObjectsOptions& options);
 

@@ -120,6 +120,14 @@ CLI::App* AddObjectsVerb(CLI::App& app, tactex::cli::ObjectsOptions& objects) {
                           "Also load objects from this folder (one subfolder per object)");
   objects_cmd->add_option("--json", objects.json_path,
                           "Write the list as JSON to FILE, or - for stdout");
+  objects_cmd->add_option("--object", objects.object, "Only this object");
+  objects_cmd->add_flag("--check", objects.check,
+                        "Warn of what loads without a word but fails in episodes: a first "
+                        "waypoint too close, waypoints in the table, a WRT out of reach, goal "
+                        "tolerances below a belief cell, and (with --pushes) WRTs that push");
+  objects_cmd->add_option("--pushes", objects.pushes,
+                          "With --check: aims per WRT of a push survey in MuJoCo at errors drawn "
+                          "from the high prior (default 0: no survey)");
   return objects_cmd;
 }
 
@@ -365,6 +373,7 @@ int main(int argc, char** argv) {
   app.footer(
       "\nExamples:\n"
       "  tactex objects\n"
+      "  tactex objects --check --object mybox --path my_objects/ --pushes 20\n"
       "  tactex simulate --object can --wrt grasp --true-pose 0.02,0,15 --at 0,0,0 --lift\n"
       "  tactex episode --object can --strategy rrg-goal --uncertainty high --seed 1\n"
       "  tactex episode --object power_drill --strategy rrg-info --depth 2 --seed 1\n"

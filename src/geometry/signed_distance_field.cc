@@ -40,6 +40,18 @@ using Triangle = Kernel::Triangle_3;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
 using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
+Point ToPoint(const Eigen::Vector3d& v) { return Point(v.x(), v.y(), v.z()); }
+
+std::vector<Triangle> ToTriangles(const TriangleMesh& mesh) {
+  std::vector<Triangle> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    triangles.emplace_back(ToPoint(mesh.vertices[t[0]]), ToPoint(mesh.vertices[t[1]]),
+                           ToPoint(mesh.vertices[t[2]]));
+  }
+  return triangles;
+}
+
 // Bump when the cache file layout or the way values are computed changes: old cache
 // files then stop matching (the version is part of the key and of the header).
 constexpr uint32_t kCacheFormatVersion = 1;
@@ -340,13 +352,7 @@ SignedDistanceField SignedDistanceField::Build(const TriangleMesh& mesh,
   ValidateMesh(mesh, "SignedDistanceField::Build");
   const Grid grid = MakeGrid(mesh, options);
 
-  std::vector<Triangle> triangles;
-  triangles.reserve(mesh.triangles.size());
-  const auto to_point = [](const Eigen::Vector3d& v) { return Point(v.x(), v.y(), v.z()); };
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    triangles.emplace_back(to_point(mesh.vertices[t[0]]), to_point(mesh.vertices[t[1]]),
-                           to_point(mesh.vertices[t[2]]));
-  }
+  const std::vector<Triangle> triangles = ToTriangles(mesh);
   AabbTree tree(triangles.begin(), triangles.end());
   // Build now: the lazy build (and the KD-tree for hints) must not race between threads.
   tree.build();
@@ -375,7 +381,7 @@ SignedDistanceField SignedDistanceField::Build(const TriangleMesh& mesh,
           for (int step = 0; step < grid.dims.x(); ++step) {
             const int i = j % 2 == 0 ? step : grid.dims.x() - 1 - step;
             const Eigen::Vector3d node = grid.Node(i, j, k);
-            const Point query = to_point(node);
+            const Point query = ToPoint(node);
             const Point closest =
                 hint ? tree.closest_point(query, *hint) : tree.closest_point(query);
             hint = closest;
@@ -502,6 +508,20 @@ uint64_t SignedDistanceField::CacheKey(const TriangleMesh& mesh, const SdfOption
   options_hash.Accept(options);
   hash.AddValue(options_hash.value());
   return hash.hash();
+}
+
+std::vector<double> DistancesToMesh(const TriangleMesh& mesh,
+                                    std::span<const Eigen::Vector3d> points) {
+  if (mesh.triangles.empty()) TACTEX_THROW("DistancesToMesh: the mesh has no triangles");
+  const std::vector<Triangle> triangles = ToTriangles(mesh);
+  AabbTree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+  std::vector<double> distances;
+  distances.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    distances.push_back(std::sqrt(tree.squared_distance(ToPoint(p))));
+  }
+  return distances;
 }
 
 std::filesystem::path DefaultCacheDir(std::string_view tactex_cache_dir,

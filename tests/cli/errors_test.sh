@@ -241,8 +241,11 @@ case_verb_unknown() { run frobnicate; }
 case_option_unknown() { run simulate --object can --wrt grasp --true-pose 0,0,0 --colour red; }
 case_option_missing() { run simulate --wrt grasp --true-pose 0,0,0; }
 case_option_no_value() { run simulate --object can --wrt grasp --true-pose; }
+case_objects_pushes_without_check() { run objects --object can --pushes 5; }
 case_object_unknown() {
   run simulate --object teapot --wrt grasp --true-pose 0,0,0
+  run objects --check --object teapot
+  run calibrate --object teapot --out "$work/$id"
   run episode --object teapot
 }
 case_wrt_unknown() { run simulate --object can --wrt wiggle --true-pose 0,0,0; }

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -78,6 +79,13 @@ class SignedDistanceField {
   double resolution_m_ = 0.0;
   std::vector<float> values_;
 };
+
+/// The exact (unsigned) distance from each of `points` to the nearest triangle of `mesh`, in
+/// the mesh's frame, in metres, from one CGAL AABB tree: for a few points, where building a
+/// whole field would cost more (tactex objects --check).
+/// @throws tactex::Error when the mesh has no triangles.
+std::vector<double> DistancesToMesh(const TriangleMesh& mesh,
+                                    std::span<const Eigen::Vector3d> points);
 
 /// The default cache folder, from the values of the environment variables TACTEX_CACHE_DIR,
 /// XDG_CACHE_HOME and HOME (empty when unset), which the caller reads (the library reads no
