@@ -159,11 +159,11 @@ std::string BoxText(const model::GoalRegion& box, bool symmetric) {
 
 void PrintCalibration(const experiment::GoalCalibration& c,
                       const experiment::GoalCalibrationOptions& options) {
-  std::printf(
-      "%s: grasps aimed off along one axis at a time, the object drawn from the high "
-      "prior (seed %llu); a level holds when at most %d of its grasps in reach do not "
-      "lift\n",
-      c.object.c_str(), static_cast<unsigned long long>(options.seed), options.level_failures);
+  std::printf("%s: grasps aimed off along one axis at a time, the object drawn from the high "
+              "prior (seed %llu); a level holds unless its grasps in reach show lifting below "
+              "%.0f%% at %.0f%% confidence\n",
+              c.object.c_str(), static_cast<unsigned long long>(options.seed),
+              100.0 * options.lift_rate, 100.0 * options.confidence);
   for (const experiment::LevelCount& level : c.levels) {
     std::printf("  %-5s %-9s lifted %2d/%-2d (+ %d/%d, − %d/%d)",
                 std::string(experiment::GoalAxisName(level.axis)).c_str(),
@@ -229,7 +229,6 @@ nlohmann::json CalibrationJson(const experiment::GoalCalibration& c,
   return {{"object", c.object},
           {"seed", options.seed},
           {"trials_per_level", options.trials_per_level},
-          {"level_failures", options.level_failures},
           {"box_trials", options.box_trials},
           {"lift_rate", options.lift_rate},
           {"confidence", options.confidence},

@@ -123,6 +123,14 @@ std::array<bool, 3> Blame(const std::vector<Trial>& trials,
   return blamed;
 }
 
+// The one-sided bounds at c are the ends of the two-sided interval at 2c - 1.
+double LowerBound(int lifted, int reached, const GoalCalibrationOptions& options) {
+  return ClopperPearson(lifted, reached, 2.0 * options.confidence - 1.0).lower;
+}
+double UpperBound(int lifted, int reached, const GoalCalibrationOptions& options) {
+  return ClopperPearson(lifted, reached, 2.0 * options.confidence - 1.0).upper;
+}
+
 }  // namespace
 
 std::string_view GoalAxisName(GoalAxis axis) {
@@ -153,10 +161,6 @@ void GoalCalibrationOptions::Validate() const {
     TACTEX_THROW("calibrate: --trials must be >= 2 (one grasp of each sign), got "
                  << trials_per_level);
   }
-  if (level_failures < 0 || level_failures >= trials_per_level) {
-    TACTEX_THROW("calibrate: level failures must be in [0, " << trials_per_level << "), got "
-                                                             << level_failures);
-  }
   if (!(lift_rate > 0.0 && lift_rate < 1.0)) {
     TACTEX_THROW("calibrate: the lift rate must be in (0, 1), got " << lift_rate);
   }
@@ -176,6 +180,20 @@ void GoalCalibrationOptions::Validate() const {
     TACTEX_THROW("calibrate: the shrink factor must be in (0, 1), got " << shrink);
   }
   if (max_checks < 1) TACTEX_THROW("calibrate: max checks must be >= 1, got " << max_checks);
+}
+
+bool LevelHolds(int lifted, int reached, const GoalCalibrationOptions& options) {
+  return reached > 0 && UpperBound(lifted, reached, options) >= options.lift_rate;
+}
+
+int MostBoxFailures(const GoalCalibrationOptions& options) {
+  int most = 0;
+  while (most + 1 < options.box_trials &&
+         LowerBound(options.box_trials - most - 1, options.box_trials, options) >=
+             options.lift_rate) {
+    ++most;
+  }
+  return most;
 }
 
 std::vector<Trial> LevelTrials(const model::ObjectModel& object, GoalAxis axis, double error,
@@ -259,7 +277,9 @@ GoalCalibration CalibrateGoal(const ExperimentRunner& runner, const std::string&
       level.trials = counts.trials;
       level.lifted = counts.lifted;
       level.infeasible = counts.infeasible;
-      level.holds = level.reached() > 0 && level.reached() - level.lifted <= options.level_failures;
+      // Lifting drops where the grasps show a rate below the claim, not at one miss: an
+      // object whose grasp lifts 97% of the time anywhere would otherwise stop at random.
+      level.holds = LevelHolds(level.lifted, level.reached(), options);
       result.levels.push_back(level);
       if (!level.holds) {
         searching[axis] = false;
@@ -282,18 +302,9 @@ GoalCalibration CalibrateGoal(const ExperimentRunner& runner, const std::string&
   model::GoalRegion box{.x_m = result.limits[0],
                         .y_m = result.limits[1],
                         .theta_rad = axes == 3 ? result.limits[2] : result.before.theta_rad};
-  // The one-sided bound at c is the lower end of the two-sided interval at 2c - 1.
-  const auto lower_bound = [&](int lifted, int reached) {
-    return ClopperPearson(lifted, reached, 2.0 * options.confidence - 1.0).lower;
-  };
-  // The most failures among box_trials grasps that still hold the claim: a check that has
-  // more stops there, so that a box far from holding costs a batch, not box_trials grasps.
-  int most_failures = 0;
-  while (most_failures + 1 < options.box_trials &&
-         lower_bound(options.box_trials - most_failures - 1, options.box_trials) >=
-             options.lift_rate) {
-    ++most_failures;
-  }
+  // A check with more failures than this stops, so that a box far from holding costs a
+  // batch, not box_trials grasps.
+  const int most_failures = MostBoxFailures(options);
   const int batch = std::min(options.box_trials, kBoxBatch);
   for (int check = 1; check <= options.max_checks; ++check) {
     // In batches; grasps out of reach say nothing of the region, so more are drawn until
@@ -322,7 +333,7 @@ GoalCalibration CalibrateGoal(const ExperimentRunner& runner, const std::string&
                           .lifted = counts.lifted,
                           .infeasible = counts.infeasible};
     if (result_check.reached() > 0) {
-      result_check.lower_bound = lower_bound(counts.lifted, result_check.reached());
+      result_check.lower_bound = LowerBound(counts.lifted, result_check.reached(), options);
     }
     result_check.holds = result_check.lower_bound >= options.lift_rate;
     result.checks.push_back(result_check);

@@ -91,6 +91,19 @@ TEST(GoalCalibrationTest, OptionsThatCannotMeasureAreRefused) {
   EXPECT_THROWS_MESSAGE(options.Validate(), Error, "--trials must be >= 2");
 }
 
+TEST(GoalCalibrationTest, ALevelFailsWhenItsGraspsShowARateBelowTheClaim) {
+  const GoalCalibrationOptions options;  // 95% at 90% confidence.
+  EXPECT_TRUE(LevelHolds(20, 20, options));
+  EXPECT_TRUE(LevelHolds(18, 20, options));   // Upper bound 97.3%.
+  EXPECT_FALSE(LevelHolds(17, 20, options));  // Upper bound 94.4%.
+  EXPECT_TRUE(LevelHolds(17, 19, options));
+  EXPECT_FALSE(LevelHolds(0, 0, options));  // Nothing in reach shows nothing.
+  EXPECT_EQ(MostBoxFailures(options), 5);   // 195 of 200: lower bound 95.0%.
+  GoalCalibrationOptions few = options;
+  few.box_trials = 45;
+  EXPECT_EQ(MostBoxFailures(few), 0);
+}
+
 TEST(GoalCalibrationTest, ToleranceYamlIsObjectYamlsLine) {
   EXPECT_EQ(ToleranceYaml({.x_m = 0.004, .y_m = 0.03, .theta_rad = 0.1}, /*symmetric=*/true),
             "tolerance: {x: 0.004, y: 0.03}");
@@ -111,7 +124,6 @@ TEST(GoalCalibrationTest, FindsWhereLiftingDropsAndChecksThatBoxAndResumesToTheS
   options.levels_m = {0.002, 0.2};
   options.levels_deg = {2, 90};
   options.trials_per_level = 2;
-  options.level_failures = 0;
   options.box_trials = 9;
   options.lift_rate = 0.9;
   options.confidence = 0.6;

@@ -36,9 +36,6 @@ struct GoalCalibrationOptions {
   std::vector<double> levels_deg = {1, 2, 3, 4, 6, 8, 10, 12, 15, 20, 25, 30};
   /// Grasps per level, alternately +error and −error.
   int trials_per_level = 20;
-  /// A level holds when at most this many of its grasps in reach did not lift. An axis's
-  /// limit is its largest level below the first that does not hold.
-  int level_failures = 1;
   /// Grasps in reach per check of a whole box (more are drawn for those out of reach, up to
   /// twice as many in all). They run in batches of 50, and a check stops after the batch in
   /// which its failures passed the most that could still hold the claim.
@@ -46,7 +43,9 @@ struct GoalCalibrationOptions {
   /// The claim a box must hold: at least this share of the grasps aimed inside it lift...
   double lift_rate = 0.95;
   /// ...at this one-sided confidence: the Clopper–Pearson lower bound of its lift rate at
-  /// `confidence` is at least `lift_rate`.
+  /// `confidence` is at least `lift_rate`. A level holds unless its grasps show lifting
+  /// below `lift_rate` at that confidence (the upper bound is below it: with 20 grasps, 3
+  /// or more failed); an axis's limit is its largest level below the first that does not.
   double confidence = 0.9;
   /// A box that fails its check is scaled by this and checked again: on the axes its
   /// failures blame (those whose outer half fails at least twice as often as their inner
@@ -99,6 +98,15 @@ struct GoalCalibration {
   /// The first box that held; empty when none did.
   std::optional<model::GoalRegion> region;
 };
+
+/// Whether a level whose `reached` grasps in reach lifted `lifted` times holds: unless the
+/// one-sided upper Clopper–Pearson bound of its rate at options.confidence is below
+/// options.lift_rate (20 grasps: 18 lifted hold, 17 do not).
+bool LevelHolds(int lifted, int reached, const GoalCalibrationOptions& options);
+
+/// The most failures among options.box_trials grasps in reach that still hold the claim
+/// (200 grasps at 95% and 90% confidence: 5).
+int MostBoxFailures(const GoalCalibrationOptions& options);
 
 /// The trials of one level ("calibrate/<object>/<axis>/<error>/<repetition>", e.g.
 /// "calibrate/can/x/4mm/7"): `error` (metres, or radians for θ) along `axis` alone, its sign
