@@ -57,6 +57,7 @@ set(TACTEX_SOURCES
   src/geometry/table_pose.cc
   src/geometry/mesh.cc
   src/geometry/ply_check.cc
+  src/geometry/stl_check.cc
   src/geometry/signed_distance_field.cc
   src/geometry/rigid_motion.cc
   # model

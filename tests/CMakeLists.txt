@@ -27,6 +27,7 @@ tactex_add_test_binary(tactex_geometry_tests
   geometry/table_pose_test.cc
   geometry/mesh_test.cc
   geometry/ply_check_test.cc
+  geometry/stl_check_test.cc
   geometry/signed_distance_field_test.cc
   geometry/rigid_motion_test.cc
 )

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "geometry/ply_check.h"
+#include "geometry/stl_check.h"
 #include "tactex/common/error.h"
 
 namespace tactex::geometry {
@@ -61,8 +62,9 @@ void CheckMeshFile(const fs::path& path) {
                                << "' (expected .obj, .stl or .ply)");
   }
   if (fs::file_size(path, error) == 0 && !error) TACTEX_THROW(path.string() << ": file is empty");
-  // assimp mishandles some malformed PLY files badly enough to refuse them first.
+  // assimp mishandles some malformed PLY and STL files badly enough to refuse them first.
   if (extension == ".ply") CheckPlyFile(path);
+  if (extension == ".stl") CheckStlFile(path);
 }
 
 // Appends the triangles of `mesh`, with its vertices mapped through `transform`, to `out`.

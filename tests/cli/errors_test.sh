@@ -148,6 +148,30 @@ case_mesh_ply_body_short() {
     '0 0 0          \n0.1 0 0\n0 0.1 0\n3 0 1 2\n'
   load "$d"
 }
+# An STL mesh for mybox: the file's bytes (printf's escapes).
+stl_mesh() {  # stl_mesh DIR CONTENT
+  printf "$2" >"$1/mybox/mesh.stl"
+  sed -i 's/^mesh: mesh.obj/mesh: mesh.stl/' "$(yaml "$1")"
+}
+stl_facet='facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 0.1 0 0\n  vertex 0 0.1 0\n endloop\nendfacet\n'
+case_mesh_stl_not_stl() {
+  # A binary STL of 2 triangles whose header counts 3.
+  local d; d=$(object "$id"); stl_mesh "$d" "$(printf '%80s' '')\003\000\000\000"
+  head -c 100 /dev/zero >>"$d/mybox/mesh.stl"
+  load "$d"
+}
+case_mesh_stl_no_endsolid() { local d; d=$(object "$id"); stl_mesh "$d" "solid box\n$stl_facet"; load "$d"; }
+case_mesh_stl_facet_incomplete() {
+  # The third vertex is missing: assimp threw and leaked the mesh it was building.
+  local d; d=$(object "$id")
+  stl_mesh "$d" "solid box\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\nendloop\nendfacet\nendsolid box\n"
+  load "$d"
+}
+case_mesh_stl_bad_number() {
+  local d; d=$(object "$id")
+  stl_mesh "$d" "solid box\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1.5 0\nvertex 0 0.1 0\nendloop\nendfacet\nendsolid box\n"
+  load "$d"
+}
 case_mesh_not_finite() { local d; d=$(object "$id"); sed -i '0,/^v /s/^v .*/v nan 0 0/' "$d/mybox/mesh.obj"; load "$d"; }
 case_mesh_wrong_unit() {
   local d; d=$(object "$id")
