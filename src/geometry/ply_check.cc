@@ -118,11 +118,19 @@ std::vector<std::string_view> Tokens(std::string_view line) {
   return tokens;
 }
 
-// Whether `line` starts with the word `word` (assimp's TokenMatch: no leading space, the word
-// followed by a space or the line's end).
+// Whether `line` starts with the word `word` (assimp's TokenMatch: the word followed by a
+// space or the line's end).
 bool StartsWithWord(std::string_view line, std::string_view word) {
   return line.substr(0, word.size()) == word &&
          (line.size() == word.size() || IsSpace(line[word.size()]));
+}
+
+// `line` without its leading spaces and tabs: assimp skips them before it matches the
+// header's words (element, property, comment, end_header).
+std::string_view WithoutLeadingSpace(std::string_view line) {
+  size_t at = 0;
+  while (at < line.size() && IsSpace(line[at])) ++at;
+  return line.substr(at);
 }
 
 // The leading decimal digits of `text` as assimp's strtoul10_64 reads an element count,
@@ -154,14 +162,18 @@ struct PlyHeader {
 // (assimp's reader never returns on a header without one).
 PlyHeader ReadHeader(const fs::path& path, PlyLines& lines) {
   PlyHeader header;
+  // Whether the lines since the last element line have all been its properties: assimp takes
+  // an element's properties from the lines right after it, up to the first other line.
+  bool in_properties = false;
   while (true) {
     const size_t line_start = lines.position();
-    const std::optional<std::string_view> line = lines.Next();
-    if (!line || line_start >= static_cast<size_t>(kMaxPlyHeaderBytes)) {
+    const std::optional<std::string_view> full_line = lines.Next();
+    if (!full_line || line_start >= static_cast<size_t>(kMaxPlyHeaderBytes)) {
       Refuse(path, "PLY header has no end_header line in its first " +
                        std::to_string(kMaxPlyHeaderBytes) + " bytes");
     }
-    if (StartsWithWord(*line, "end_header")) {
+    const std::string_view line = WithoutLeadingSpace(*full_line);
+    if (StartsWithWord(line, "end_header")) {
       // At the end of the file without a line end, assimp's header reader can loop for ever
       // (found by the mesh_ply fuzzer); such a file has no body anyway.
       if (!lines.terminated()) {
@@ -171,8 +183,8 @@ PlyHeader ReadHeader(const fs::path& path, PlyLines& lines) {
       }
       break;
     }
-    const std::vector<std::string_view> tokens = Tokens(*line);
-    if (StartsWithWord(*line, "format") && tokens.size() >= 2) {
+    const std::vector<std::string_view> tokens = Tokens(line);
+    if (StartsWithWord(line, "format") && tokens.size() >= 2) {
       if (tokens[1] == "ascii") {
         header.format = PlyFormat::kAscii;
       } else if (tokens[1].substr(0, 7) == "binary_") {
@@ -181,7 +193,7 @@ PlyHeader ReadHeader(const fs::path& path, PlyLines& lines) {
                             ? PlyFormat::kBinaryBigEndian
                             : PlyFormat::kBinaryLittleEndian;
       }
-    } else if (StartsWithWord(*line, "element") && tokens.size() >= 2) {
+    } else if (StartsWithWord(line, "element") && tokens.size() >= 2) {
       PlyElement element;
       element.name = std::string(tokens[1]);
       // assimp reads the count after the name only for the elements it knows; of any other it
@@ -202,7 +214,20 @@ PlyHeader ReadHeader(const fs::path& path, PlyLines& lines) {
         }
       }
       header.elements.push_back(std::move(element));
-    } else if (StartsWithWord(*line, "property") && !header.elements.empty()) {
+      in_properties = true;
+      continue;
+    } else if (StartsWithWord(line, "property") && !header.elements.empty()) {
+      // After another line assimp no longer reads properties (it skips this one), so the
+      // element's values would be read one property short: in binary, every later record at
+      // the wrong offset (found in review: a list length read from a float's bytes, 2^31 - 1,
+      // made it allocate 16 GB for a 551-byte file).
+      if (!in_properties) {
+        Refuse(path, "PLY header line " + std::to_string(lines.line_number()) +
+                         ": a property of element '" + header.elements.back().name +
+                         "' after a line that is neither the element's nor one of its "
+                         "properties; assimp reads an element's properties only from the "
+                         "lines right after it");
+      }
       PlyProperty property;
       if (tokens.size() >= 5 && tokens[1] == "list") {
         property.is_list = true;
@@ -220,7 +245,17 @@ PlyHeader ReadHeader(const fs::path& path, PlyLines& lines) {
         property.name = std::string(tokens[2]);
       }
       header.elements.back().properties.push_back(std::move(property));
+      continue;
+    } else if (StartsWithWord(line, "comment") && in_properties) {
+      // assimp skips a comment by moving past its line end, here into bytes that earlier,
+      // longer lines left in its line buffer, and reads those as the next property.
+      Refuse(path, "PLY header line " + std::to_string(lines.line_number()) +
+                       ": a comment among the properties of element '" +
+                       header.elements.back().name +
+                       "'; assimp reads the element's properties wrongly after it (put comments "
+                       "before the first element)");
     }
+    in_properties = false;
   }
   header.body_begin = lines.position();
   return header;
@@ -305,6 +340,25 @@ void CheckNoneParsedAfterTheEnd(const fs::path& path, const PlyHeader& header, s
   }
 }
 
+// At the end of the file assimp's line reader returns the last line without writing a line
+// end after it, so the line's last value runs on into whatever an earlier, longer line left
+// in the buffer at that place (found in review: "0 0 0 0" after "0 0 0.123456789012345 0"
+// read its list length 0 as 023456789012345, and assimp asked for 31 GB). That byte is the
+// one the last line written that long put there (its line end, when it ended there); when
+// no body line since the last shift was that long, it is not known here.
+void CheckLastLineEnds(const fs::path& path, std::string_view line, int line_number,
+                       const std::vector<std::string_view>& written) {
+  const size_t end = line.size();
+  for (auto earlier = written.rbegin(); earlier != written.rend(); ++earlier) {
+    if (earlier->size() < end) continue;
+    if (earlier->size() == end || IsSpace((*earlier)[end])) return;
+    break;
+  }
+  Refuse(path, "the PLY body's last line (line " + std::to_string(line_number) +
+                   ") has no line end, and assimp would read its last value on into the bytes "
+                   "an earlier line left in its buffer; end the file with a line end");
+}
+
 // ASCII: each instance is one line, which must hold a value for every property, and a list
 // may not claim more items than its line holds. assimp reads the lines of an element it knows
 // into one buffer without clearing it, so the values a short line lacks it takes from the
@@ -314,6 +368,10 @@ void CheckNoneParsedAfterTheEnd(const fs::path& path, const PlyHeader& header, s
 // buffer as it is, and every instance left parses the last line again (found by the fuzzer:
 // 24 faces read from a vertex line "094967295…", each a list of 94,967,295 indices).
 void CheckAsciiBody(const fs::path& path, const PlyHeader& header, PlyLines& lines) {
+  // The body lines assimp has read into its line buffer since the header, or since it last
+  // shifted that buffer (it erases each line of an element it skips from the buffer's front),
+  // each longer than the later ones: a line overwrites the bytes of every shorter one before.
+  std::vector<std::string_view> written;
   for (size_t e = 0; e < header.elements.size(); ++e) {
     const PlyElement& element = header.elements[e];
     const std::vector<PlyProperty> properties =
@@ -324,7 +382,13 @@ void CheckAsciiBody(const fs::path& path, const PlyHeader& header, PlyLines& lin
         CheckNoneParsedAfterTheEnd(path, header, e, i, lines.line_number());
         return;
       }
-      if (properties.empty()) continue;  // assimp skips the line.
+      if (properties.empty()) {  // assimp skips the line, and shifts its buffer.
+        written.clear();
+        continue;
+      }
+      if (!lines.terminated()) CheckLastLineEnds(path, *line, lines.line_number(), written);
+      while (!written.empty() && written.back().size() <= line->size()) written.pop_back();
+      written.push_back(*line);
       const std::vector<std::string_view> tokens = Tokens(*line);
       const auto where = [&] {
         return "PLY " + InstanceName(element, i) + " (line " + std::to_string(lines.line_number()) +

@@ -148,6 +148,20 @@ case_mesh_ply_body_short() {
     '0 0 0          \n0.1 0 0\n0 0.1 0\n3 0 1 2\n'
   load "$d"
 }
+case_mesh_ply_property_astray() {
+  # assimp stops taking the vertex's properties at obj_info and skips z.
+  local d; d=$(object "$id")
+  ply_mesh "$d" "element vertex 3\nproperty float x\nproperty float y\nobj_info by hand\nproperty float z\nelement face 1\n$ply_faces" \
+    '0 0 0\n0.1 0 0\n0 0.1 0\n3 0 1 2\n'
+  load "$d"
+}
+case_mesh_ply_last_line_runs_on() {
+  # No line end at the end: assimp would read the last list length 0 as 02345678.
+  local d; d=$(object "$id")
+  ply_mesh "$d" "element vertex 3\n${ply_xyz}property list uint int extra\n" \
+    '0 0 0 0\n0 0 0.12345678 0\n0 0 0 0'
+  load "$d"
+}
 # An STL mesh for mybox: the file's bytes (printf's escapes).
 stl_mesh() {  # stl_mesh DIR CONTENT
   printf "$2" >"$1/mybox/mesh.stl"

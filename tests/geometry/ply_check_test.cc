@@ -202,5 +202,49 @@ TEST_F(PlyCheckTest, AFileEndingAtEndHeaderWithoutALineEndIsRefused) {
   EXPECT_NO_THROW(CheckPlyFile(Write("ply\nformat ascii 1.0\nelem15 -0.03 0\nend_header\n")));
 }
 
+TEST_F(PlyCheckTest, APropertyAfterAnotherHeaderLineIsRefused) {
+  // assimp stops taking the vertex's properties at "obj_info" and skips "pad", so it reads each
+  // binary vertex one byte short (found in review: it read the face's list length from the
+  // third vertex's bytes, 2^31 - 1, and allocated 16 GB for a 551-byte file).
+  std::string stray = Header("binary_little_endian", 3, 1);
+  stray.insert(stray.find("element face"), "obj_info written by hand\nproperty uchar pad\n");
+  ExpectRefused(stray + BinaryTriangle(3, 3),
+                "PLY header line 9: a property of element 'vertex' after a line that is neither "
+                "the element's nor one of its properties; assimp reads an element's properties "
+                "only from the lines right after it");
+  // A comment there: assimp skips it into older bytes of its line buffer.
+  std::string commented = Header("ascii", 3, 1);
+  commented.insert(commented.find("property float y"), "comment y follows\n");
+  ExpectRefused(commented + kTriangleBody,
+                "PLY header line 6: a comment among the properties of element 'vertex'; assimp "
+                "reads the element's properties wrongly after it (put comments before the first "
+                "element)");
+  // Leading spaces are skipped, by assimp as here: an indented property is a property.
+  std::string indented = Header("ascii", 3, 1);
+  indented.replace(indented.find("property float y"), 16, "  property float y");
+  const fs::path path = Write(indented + kTriangleBody);
+  EXPECT_NO_THROW(CheckPlyFile(path));
+  EXPECT_EQ(LoadMesh(path).triangles.size(), 1u);
+}
+
+TEST_F(PlyCheckTest, AnAsciiLastLineWithoutALineEndIsRefusedWhereAssimpWouldReadPastIt) {
+  // At the end of the file assimp leaves the line unterminated in its buffer, so the last
+  // line's list length 0 runs on into the "2345678" the line before left there: 37 MB
+  // allocated for a 114-byte file (found in review; with 15 digits there, 31 GB).
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty list uint int extra\nend_header\n";
+  ExpectRefused(header + "0 0 0 0\n0 0 0.12345678 0\n0 0 0 0",
+                "the PLY body's last line (line 11) has no line end, and assimp would read its "
+                "last value on into the bytes an earlier line left in its buffer; end the file "
+                "with a line end");
+  EXPECT_NO_THROW(CheckPlyFile(Write(header + "0 0 0 0\n0 0 0.12345678 0\n0 0 0 0\n")));
+  // Where the latest line at least as long ended, or held a space, assimp stops there.
+  EXPECT_NO_THROW(CheckPlyFile(Write(header + "0 0 0 0\n0 0 0 0\n0 0 0 0")));
+  EXPECT_NO_THROW(CheckPlyFile(Write(header + "0 0 0.1234 0\n0 0 0 0 0.5\n0 0 0 0")));
+  // Longer than every body line before it: what the buffer holds there is not known.
+  ExpectRefused(header + "0 0 0 0\n0 0 0 0\n0.5 0.5 0.5 0", "(line 11) has no line end");
+}
+
 }  // namespace
 }  // namespace tactex::geometry
