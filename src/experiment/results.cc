@@ -301,7 +301,12 @@ ResultsContents ResultsFolder::Check(const fs::path& dir, const Manifest& manife
 
 std::unique_ptr<ResultsFolder> ResultsFolder::Open(const fs::path& dir, const Manifest& manifest,
                                                    bool resume) {
-  ResultsContents existing = Check(dir, manifest, resume);
+  return OpenChecked(dir, manifest, Check(dir, manifest, resume));
+}
+
+std::unique_ptr<ResultsFolder> ResultsFolder::OpenChecked(const fs::path& dir,
+                                                          const Manifest& manifest,
+                                                          ResultsContents existing) {
   std::error_code error;
   if (!fs::exists(dir / kManifestFile, error)) {
     fs::create_directories(dir, error);

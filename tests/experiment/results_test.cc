@@ -84,6 +84,25 @@ TEST_F(ResultsFolderTest, AppendsCompleteLinesAndResumesThem) {
   EXPECT_EQ(ReadResults(dir / ResultsFolder::kResultsFile).lines.size(), 3u);
 }
 
+TEST_F(ResultsFolderTest, OpenCheckedOpensAsOpenDoesWithTheResultsItIsGiven) {
+  const Manifest manifest = ManifestOf("fig5");
+  // A new folder: created, with its manifest.
+  const fs::path fresh = root_ / "fresh";
+  ResultsFolder::OpenChecked(fresh, manifest, ResultsFolder::Check(fresh, manifest, false))
+      ->Append(Line("fig5/can/open-loop/t0.90/0", 1));
+  EXPECT_EQ(ResultsFolder::Check(fresh, manifest, /*resume=*/true).lines.size(), 1u);
+  // After a torn last line, as ReadResults reports it, the append starts a new line.
+  const fs::path file = fresh / ResultsFolder::kResultsFile;
+  std::ofstream(file, std::ios::binary | std::ios::app) << R"({"suite": "fig5", "tri)";
+  auto folder = ResultsFolder::OpenChecked(fresh, manifest, ReadResults(file, true));
+  EXPECT_TRUE(folder->existing().ends_mid_line);
+  folder->Append(Line("fig5/can/open-loop/t0.90/1", 2));
+  const ResultsContents read = ReadResults(file);
+  ASSERT_EQ(read.lines.size(), 2u);
+  EXPECT_EQ(read.lines[1]["value"], 2);
+  EXPECT_EQ(read.ignored_lines, 1);
+}
+
 TEST_F(ResultsFolderTest, ATornLastLineIsIgnoredAndTheNextAppendStartsANewLine) {
   const fs::path dir = root_ / "run";
   const Manifest manifest = ManifestOf("fig5");

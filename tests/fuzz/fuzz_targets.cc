@@ -253,9 +253,16 @@ void FuzzResultsFile(std::span<const uint8_t> data) {
   const fs::path dir = WriteResultsFolder(data);
   const fs::path results = dir / experiment::ResultsFolder::kResultsFile;
 
-  // Open checks the folder as Check does (once: a second Check would parse it all again).
+  // The folder and its manifest, which no input changes, are checked once (comparing the
+  // manifests was a third of the time per input); each input is then read as Check reads it.
+  static const bool folder_checked = [&] {
+    experiment::ResultsFolder::Check(dir, run.manifest, /*resume=*/true);
+    return true;
+  }();
+  TACTEX_CHECK(folder_checked);
   const std::unique_ptr<experiment::ResultsFolder> folder =
-      experiment::ResultsFolder::Open(dir, run.manifest, /*resume=*/true);
+      experiment::ResultsFolder::OpenChecked(dir, run.manifest,
+                                             experiment::ReadResults(results, /*outcomes_only=*/true));
   const experiment::ResultsContents& before = folder->existing();
   for (const nlohmann::json& line : before.lines) {
     TACTEX_CHECK(line.at("trial").at("id").is_string());

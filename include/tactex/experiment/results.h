@@ -114,6 +114,14 @@ class ResultsFolder {
   static std::unique_ptr<ResultsFolder> Open(const std::filesystem::path& dir,
                                              const Manifest& manifest, bool resume);
 
+  /// Open for a folder that Check has already accepted for `manifest`, with the results the
+  /// folder holds now (`existing`, as Check or ReadResults returns them): Open's work without
+  /// checking the manifest again.
+  /// @throws tactex::Error as Open does, but for the checks.
+  static std::unique_ptr<ResultsFolder> OpenChecked(const std::filesystem::path& dir,
+                                                    const Manifest& manifest,
+                                                    ResultsContents existing);
+
   ~ResultsFolder();
   ResultsFolder(const ResultsFolder&) = delete;
   ResultsFolder& operator=(const ResultsFolder&) = delete;
