@@ -85,7 +85,7 @@ case_yaml_missing_field() { local d; d=$(object "$id"); sed -i '/^mass_kg:/d' "$
 case_yaml_wrong_type() { local d; d=$(object "$id"); sed -i 's/^mass_kg: .*/mass_kg: heavy/' "$(yaml "$d")"; load "$d"; }
 case_yaml_not_finite() { local d; d=$(object "$id"); sed -i 's/^mass_kg: .*/mass_kg: .nan/' "$(yaml "$d")"; load "$d"; }
 case_yaml_out_of_range() {
-  local d; d=$(object "$id"); sed -i 's/tolerance: {x: 0.05,/tolerance: {x: -0.01,/' "$(yaml "$d")"; load "$d"
+  local d; d=$(object "$id"); sed -i 's/tolerance: {x: 0.07,/tolerance: {x: -0.01,/' "$(yaml "$d")"; load "$d"
   d=$(object "$id-2"); sed -i 's/spread_deg: 12/spread_deg: 200/' "$(yaml "$d")"; load "$d"
 }
 case_yaml_name_mismatch() { local d; d=$(object "$id"); mv "$d/mybox" "$d/otherbox"; run simulate --object otherbox --wrt grasp --true-pose 0,0,0 --path "$d"; }

@@ -24,6 +24,18 @@ const Box& LongBox() { return testing::CompiledShipped("box", {17, 17, 13}); }
 
 const estimation::Filter& BoxFilter() { return LongBox().filter; }
 
+// The shipped box with the 5 cm length tolerance it had before its region was calibrated
+// (7 cm now), so that the length still matters at σ 5 cm, as the searches below assume.
+// Only the goal region differs; the filter and the tables do not read it.
+const model::ObjectModel& XBox() {
+  static const model::ObjectModel* box = [] {
+    auto* copy = new model::ObjectModel(LongBox().object);
+    copy->goal_region.x_m = 0.05;
+    return copy;
+  }();
+  return *box;
+}
+
 Belief BoxBelief(double sigma_x_m, double sigma_y_m = 0.003, double sigma_theta_rad = DegToRad(1)) {
   return Belief::FromGaussian({0, 0, 0}, sigma_x_m, sigma_y_m, sigma_theta_rad, LongBox().grid);
 }
@@ -31,7 +43,7 @@ Belief BoxBelief(double sigma_x_m, double sigma_y_m = 0.003, double sigma_theta_
 // The default workspace: the simulator's arm (world::MujocoWorldOptions).
 LookaheadSearch BoxSearch(LookaheadObjective objective = {}, LookaheadConfig config = {},
                           const model::Workspace& workspace = {}) {
-  return LookaheadSearch(LongBox().object, BoxFilter(), LongBox().compiled, objective, workspace,
+  return LookaheadSearch(XBox(), BoxFilter(), LongBox().compiled, objective, workspace,
                          testing::SharedContext(), config);
 }
 
@@ -49,7 +61,7 @@ const CandidateValue& Candidate(const SearchResult& result, const std::string& n
 
 TEST(LookaheadTest, OnTheLongBoxDepthOnePrefersTheEndTouchWhileTheLengthIsUncertain) {
   const Belief wide = BoxBelief(0.05);
-  ASSERT_GT(Risk(wide, LongBox().object), 0.3) << "x is the risk: 4 cm of tolerance, 5 cm of σ";
+  ASSERT_GT(Risk(wide, XBox()), 0.3) << "x is the risk: 4 cm of tolerance, 5 cm of σ";
   const SearchResult result = SearchBox(wide);
   ASSERT_NE(result.best, nullptr);
   EXPECT_EQ(result.best->name, "end_touch");
@@ -57,7 +69,7 @@ TEST(LookaheadTest, OnTheLongBoxDepthOnePrefersTheEndTouchWhileTheLengthIsUncert
   // The grasp cannot tell where along its length the box is: its outcome keeps the risk.
   EXPECT_GT(Candidate(result, "grasp").value, Candidate(result, "end_touch").value + 0.1);
   EXPECT_GT(Candidate(result, "grasp").value, 1.0 + 0.2);
-  EXPECT_EQ(result.candidates.size(), LongBox().object.wrts.size());
+  EXPECT_EQ(result.candidates.size(), XBox().wrts.size());
   EXPECT_EQ(result.nodes_expanded, 1);
   EXPECT_GT(result.belief_updates, 2);
 }
@@ -82,14 +94,14 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
   const LookaheadSearch exact = BoxSearch({}, filter_config);
   int compared = 0;
   for (const char* name : {"grasp", "end_touch"}) {
-    const model::Wrt& wrt = box.object.FindWrt(name);
+    const model::Wrt& wrt = XBox().FindWrt(name);
     const std::vector<double> p = compiled.ClusterProbabilities(wide, wrt);
     const CompiledWrt& table = box.compiled.Find(name);
     for (int c : SelectMostLikely(p, 0.9, 6)) {
       if (!table.clusters[c].stats.kept) continue;
       const Belief a = compiled.Posterior(wide, wrt, c);
       const Belief b = exact.Posterior(wide, wrt, c);
-      EXPECT_NEAR(Risk(a, box.object), Risk(b, box.object), 0.05) << name << " cluster " << c;
+      EXPECT_NEAR(Risk(a, XBox()), Risk(b, XBox()), 0.05) << name << " cluster " << c;
       const auto va = a.Variance();
       const auto vb = b.Variance();
       for (int axis = 0; axis < 3; ++axis) {
@@ -108,7 +120,7 @@ TEST(LookaheadTest, ClusterProbabilitiesAreTheBeliefsMassOverTheNominalObservati
   const Box& box = LongBox();
   const LookaheadSearch search = BoxSearch();
   const Belief wide = BoxBelief(0.05, 0.05, DegToRad(30));
-  for (const model::Wrt& wrt : box.object.wrts) {
+  for (const model::Wrt& wrt : XBox().wrts) {
     const std::vector<double> p = search.ClusterProbabilities(wide, wrt);
     EXPECT_EQ(p.size(), box.compiled.Find(wrt.name).clusters.size());
     double sum = 0.0;
@@ -177,7 +189,7 @@ TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
   for (const Belief& belief :
        {BoxBelief(0.05), BoxBelief(0.01, 0.02, DegToRad(8)), BoxBelief(0.05, 0.05, DegToRad(30)),
         Belief::FromGaussian({0.013, -0.021, 0.37}, 0.02, 0.015, 0.1, box.grid)}) {
-    EXPECT_EQ(search.Risk(belief), Risk(belief, box.object));
+    EXPECT_EQ(search.Risk(belief), Risk(belief, XBox()));
   }
 }
 
@@ -185,7 +197,6 @@ TEST(LookaheadTest, TheSearchsRiskIsPlanningRiskExactly) {
 // branches' mean of planning::Risk of their posteriors, each at its own aim, whatever the
 // search then does with those posteriors.
 TEST(LookaheadTest, ThePredictedRiskIsTheBranchMeanOfEachPosteriorsPlanningRisk) {
-  const Box& box = LongBox();
   LookaheadConfig config;
   config.exact_root_values = true;  // every candidate searched
   const LookaheadSearch search = BoxSearch({}, config);
@@ -209,13 +220,13 @@ TEST(LookaheadTest, ThePredictedRiskIsTheBranchMeanOfEachPosteriorsPlanningRisk)
       if (branch.cluster < 0) continue;
       const Belief posterior = search.Posterior(wide, *candidate.wrt, branch.cluster);
       // (Posterior's Belief renormalizes the search's node: equal up to rounding.)
-      EXPECT_NEAR(branch.risk, Risk(posterior, box.object), 1e-12) << "cluster " << branch.cluster;
+      EXPECT_NEAR(branch.risk, Risk(posterior, XBox()), 1e-12) << "cluster " << branch.cluster;
       ++compared;
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
     EXPECT_NEAR(*candidate.predicted_risk, mean, 1e-12);
     // At depth 1 with risk leaves a non-goal WRT's value is its prediction plus its cost.
-    if (candidate.wrt != &box.object.goal()) {
+    if (candidate.wrt != &XBox().goal()) {
       EXPECT_NEAR(candidate.value, *candidate.predicted_risk + candidate.wrt->cost, 1e-12);
     }
     if (candidate.wrt == result.best) {
@@ -224,7 +235,7 @@ TEST(LookaheadTest, ThePredictedRiskIsTheBranchMeanOfEachPosteriorsPlanningRisk)
   }
   EXPECT_GE(compared, 3);
   // The end touch settles the length: it must predict less risk than the prior has.
-  EXPECT_LT(*Candidate(result, "end_touch").predicted_risk, Risk(wide, box.object) - 0.1);
+  EXPECT_LT(*Candidate(result, "end_touch").predicted_risk, Risk(wide, XBox()) - 0.1);
 }
 
 TEST(LookaheadTest, ThePredictedRiskIsOneStepAtAnyDepthAndAbsentWhereNothingWasSearched) {
@@ -256,7 +267,7 @@ TEST(LookaheadTest, ThePredictedRiskIsOneStepAtAnyDepthAndAbsentWhereNothingWasS
 // The search must compare WRTs where the policy will execute them (Aim): for a symmetric
 // object at θ = 0, not at the MAP's θ, or it may choose a WRT that the arm cannot reach there.
 TEST(LookaheadTest, ASymmetricObjectsWrtsAreComparedWhereThePolicyAimsThem) {
-  model::ObjectModel symmetric = LongBox().object;
+  model::ObjectModel symmetric = XBox();
   symmetric.symmetric = true;
   // A short arm: at θ = 0 the sweep's far end (y = +0.20) is out of reach, at the MAP's θ
   // (~83°) the end touch (0.145 m along the box's x, now toward +y) is.
@@ -318,7 +329,7 @@ struct SensorCase {
 const SensorCase& Sensors() {
   static const SensorCase* made = [] {
     auto* c = new SensorCase;
-    c->object = LongBox().object;
+    c->object = XBox();
     model::Wrt goal = c->object.goal();
     goal.name = "y_sensor";
     model::Wrt info = c->object.FindWrt("end_touch");

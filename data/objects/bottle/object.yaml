@@ -25,9 +25,11 @@ friction: 0.6
 symmetric: true
 goal:
   wrt: grasp
-  # Measured: 160 of 160 lifted inside; at 3 cm and 3.5 cm, 45 of 60. The neck (3 cm)
-  # leaves 2.2 cm either way across the approach. theta is ignored (symmetric).
-  tolerance: {x: 0.02, y: 0.025}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 2 cm across the
+  # approach (x; none at 2.5 cm: the neck, 3 cm, leaves 2.2 cm either way) and at every error
+  # along it (y, to 7 cm, the largest tried). Together they fail sooner: the box held 197 of
+  # 200 at 1.02 cm and 4.48 cm. theta is ignored (symmetric).
+  tolerance: {x: 0.01024, y: 0.0448}
 wrts:
   - name: grasp
     kind: goal

@@ -17,10 +17,13 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured (docs/objects.md, "How the goal regions were measured"): 160 of 160 lifted
-  # inside; at 5 mm and 5 deg, 56 of 60. Along the length the pinch holds to 7 cm, but
-  # across the narrow side the open fingers leave only 7 mm on either side of the 6 cm box.
-  tolerance: {x: 0.05, y: 0.003, theta_deg: 3}
+  # Measured by `tactex calibrate --seed 5` (docs/objects.md, "How the goal regions were
+  # measured"): alone, along the length (x) the pinch lifted 20 of 20 at every error up to 7 cm,
+  # the largest tried; across the narrow side (y) 20 of 20 at 6 mm and none at 8 mm, where the
+  # open fingers meet the 6 cm box's top; turned, 20 of 20 at 8 deg and none at 10. Errors on y
+  # and theta together fail sooner: the box held 196 of 200 once y and theta were shrunk to
+  # 3.84 mm and 5.12 deg.
+  tolerance: {x: 0.07, y: 0.00384, theta_deg: 5.12}
 wrts:
   - name: grasp
     kind: goal

@@ -17,12 +17,14 @@ friction: 0.5
 symmetric: true
 goal:
   wrt: grasp
-  # Measured in MuJoCo (docs/objects.md, "The shipped objects"): the grasp lifts for any
-  # error up to 2.5 cm along the approach (y) but only 4 mm across it (x): the opposed
-  # fingers' pads are 7.4 cm apart and the can is 6.8 cm wide, so 3-4 mm to either side a
+  # Measured by `tactex calibrate --seed 5` (docs/objects.md, "How the goal regions were
+  # measured"): alone, the grasp lifted 20 of 20 at every error along the approach (y) up to
+  # 7 cm, the largest tried, but across it (x) 20 of 20 at 5 mm and none at 6 mm: the opposed
+  # fingers' pads are 7.4 cm apart and the can is 6.8 cm wide, so beyond 5 mm to either side a
   # fingertip meets the can at the mouth of the hand, the guarded move stops there and the
-  # closing fingers push the can away. theta is ignored (symmetric).
-  tolerance: {x: 0.004, y: 0.025}
+  # closing fingers push the can away. The box of both held 200 of 200. theta is ignored
+  # (symmetric).
+  tolerance: {x: 0.005, y: 0.07}
 wrts:
   - name: grasp
     kind: goal

@@ -25,9 +25,12 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 100 of 100 lifted inside (99 of 100 at 2 cm across); at 9 cm, 2.5 cm and
-  # 16 deg, 53 of 60 (a fingertip lands on the grip, or a finger meets a post).
-  tolerance: {x: 0.07, y: 0.018, theta_deg: 12}
+  # Measured by `tactex calibrate --seed 5`: alone, 18 to 20 of 20 lifted at every error
+  # along the grip (x) to 3 cm (17 of 20 at 4 cm, where a finger meets a post), across it (y)
+  # to 2.5 cm (none at 3 cm: a fingertip lands on the grip), and to 30 deg, the largest tried.
+  # Errors on y and theta together fail sooner: the box held 195 of 200 at 3 cm, 1.6 cm and
+  # 19.2 deg.
+  tolerance: {x: 0.03, y: 0.016, theta_deg: 19.2}
 wrts:
   - name: grasp
     kind: goal

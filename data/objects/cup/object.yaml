@@ -25,9 +25,11 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 160 of 160 lifted inside; at 5 mm, 1.5 cm and 15 deg, 53 of 60 (turned more
-  # than ~15 deg, the handle swings into a fingertip).
-  tolerance: {x: 0.003, y: 0.01, theta_deg: 10}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 6 mm across the approach
+  # (x; none at 8 mm), and at every error along it (y, to 7 cm) and in theta (to 30 deg), the
+  # largest tried; but errors on two axes at once fail much sooner (turned, the handle swings
+  # into a fingertip): the box held 196 of 200 at 4.8 mm, 2.87 cm and 12.3 deg.
+  tolerance: {x: 0.0048, y: 0.02867, theta_deg: 12.29}
 wrts:
   - name: grasp
     kind: goal

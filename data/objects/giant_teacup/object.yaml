@@ -27,9 +27,11 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 160 of 160 lifted inside; at 9 mm, 2.5 cm and 12 deg, 54 of 60. Across the
-  # handle (x) finger 3 has 8 mm between the grip and the cup's wall.
-  tolerance: {x: 0.006, y: 0.02, theta_deg: 8}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 6 mm across the handle
+  # (x; at 8 mm toward -x none: finger 3 has a few mm between the grip and the cup's wall),
+  # along the approach (y) to 7 cm, and to 20 deg (at 25 deg toward +theta none). The box held
+  # 197 of 200 at 4.8 mm, 4.48 cm and 12.8 deg.
+  tolerance: {x: 0.0048, y: 0.0448, theta_deg: 12.8}
 wrts:
   - name: grasp
     kind: goal

@@ -26,10 +26,12 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 199 of 200 lifted inside; at 1.2 cm, 2.4 cm and 10 deg, 56 of 60. Across the
-  # handle (x) finger 3 has about 1 cm to either side in the opening; turned further, the
-  # grip meets the palm before the fingers close.
-  tolerance: {x: 0.009, y: 0.018, theta_deg: 7}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 3 mm across the handle
+  # (x), but at 4 mm toward +x only 2 of 10 (toward -x all 10: the grasp sits off-centre in the
+  # handle's opening, by more than the 1 cm of play finger 3 once had), along the approach (y)
+  # to 7 cm, and to 25 deg (3 of 19 at 30 deg, where the grip meets the palm before the fingers
+  # close). The box held 196 of 200 at 3 mm, 4.48 cm and 16 deg.
+  tolerance: {x: 0.003, y: 0.0448, theta_deg: 16}
 wrts:
   - name: grasp
     kind: goal

@@ -30,6 +30,8 @@ goal:
   # front face (the force within 30 deg of -x) in 199 of 200; at 1 cm and 14 deg, 56 of 60.
   # Beyond ~1 cm toward fingers 1 and 2 the trigger meets their fingertips at the mouth of
   # the hand; beyond ~15 deg the finger no longer presses the trigger from the front.
+  # `tactex calibrate --seed 5`, which judges lifting and not the trigger, found a larger
+  # lift region (9.6 mm, 12.8 mm, 30 deg: 199 of 200), so this trigger region stands.
   tolerance: {x: 0.008, y: 0.008, theta_deg: 10}
 wrts:
   - name: grasp

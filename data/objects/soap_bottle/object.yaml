@@ -25,9 +25,12 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 160 of 160 lifted inside; at 1.4 cm, 2.5 cm and 15 deg, 54 of 60 (turned,
-  # the bottle no longer fits between the fingers).
-  tolerance: {x: 0.01, y: 0.02, theta_deg: 10}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 1.5 cm across the
+  # approach (x; none at 2 cm: turned or shifted, the bottle no longer fits between the
+  # fingers), and at every error along it (y, to 7 cm) and in theta (to 30 deg), the largest
+  # tried. Errors on several axes at once fail sooner: the box held 200 of 200 at 1.2 cm,
+  # 2.87 cm and 12.3 deg.
+  tolerance: {x: 0.012, y: 0.02867, theta_deg: 12.29}
 wrts:
   - name: grasp
     kind: goal

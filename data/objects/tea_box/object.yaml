@@ -20,9 +20,11 @@ friction: 0.5
 symmetric: false
 goal:
   wrt: grasp
-  # Measured: 160 of 160 lifted inside; at 4 mm and 4 deg, 56 of 60; beyond 2.4 cm along x
-  # the fingers reach the end of the box.
-  tolerance: {x: 0.02, y: 0.003, theta_deg: 3}
+  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 4 cm along x (none
+  # at 5 cm, where the fingers reach the end of the box), to 5 mm across (at 6 mm toward +y
+  # none, toward -y all: the grasp sits about 1 mm off-centre) and to 6 deg (none at 8). The
+  # box held 197 of 200 once y and theta were shrunk to 3.2 mm and 3.84 deg.
+  tolerance: {x: 0.04, y: 0.0032, theta_deg: 3.84}
 wrts:
   - name: grasp
     kind: goal
