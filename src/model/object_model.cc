@@ -344,6 +344,25 @@ double OutsideConvexPart(const Eigen::Vector3d& point, const FacePlanes& planes)
   return outside;
 }
 
+// How far the part's farthest vertex lies outside the plane of one of its faces: 0 for a
+// convex part (up to rounding), the depth of its dent for one that is not. Faces are taken
+// outward whichever way the file winds them. Stops at the first vertex beyond `enough_m`,
+// so that a whole scanned mesh given as one part is refused in milliseconds.
+double NonConvexity(const geometry::TriangleMesh& part, double enough_m) {
+  FacePlanes planes = PlanesOf(part);
+  if (part.Volume() < 0.0) {
+    for (Eigen::Vector3d& normal : planes.normals) normal = -normal;
+  }
+  double worst = 0.0;
+  for (size_t i = 0; i < planes.normals.size(); ++i) {
+    for (const Eigen::Vector3d& vertex : part.vertices) {
+      worst = std::max(worst, planes.normals[i].dot(vertex - planes.points[i]));
+      if (worst > enough_m) return worst;
+    }
+  }
+  return worst;
+}
+
 // Points on the mesh's surface no farther than `spacing_m` apart: each triangle's
 // vertices and a barycentric grid over it.
 std::vector<Eigen::Vector3d> SurfaceSamples(const geometry::TriangleMesh& mesh,
@@ -647,6 +666,20 @@ void CheckPartsMatchMesh(const Source& source, const MapReader& top, const Objec
                     " m but the mesh spans " + FormatVector(mesh_min) + " to " +
                     FormatVector(mesh_max) +
                     " m; the parts must cover the same object in the same frame");
+  }
+  // A part that is not convex would be simulated as its convex hull (MuJoCo), filling its
+  // dents; said first, since it also makes the coverage check below fail.
+  constexpr double kConvexSlack_m = 0.001;
+  for (size_t k = 0; k < object.convex_parts.size(); ++k) {
+    const double dent = NonConvexity(object.convex_parts[k], kConvexSlack_m);
+    if (dent <= kConvexSlack_m) continue;
+    source.Fail(top.Required("convex_parts"),
+                "convex_parts: part " + std::to_string(k + 1) + " of " +
+                    std::to_string(object.convex_parts.size()) +
+                    " is not convex (a vertex lies " + FormatNumber(dent) +
+                    " m or more outside the plane of one of its faces); each 'o' or 'g' group "
+                    "of the file must be one convex solid, so split the mesh into convex parts "
+                    "(docs/objects.md, \"Convex parts for the simulator\")");
   }
   const Coverage coverage = CheckCoverage(object.mesh, object.convex_parts, kBoundsSlack_m);
   if (coverage.uncovered > 0) {

@@ -226,6 +226,26 @@ open(sys.argv[1], "w").write("\n".join(out) + "\n")
 PY
   load "$d"
 }
+case_parts_not_convex() {
+  # The box's two halves as one `o` group with a 10 cm gap between them: not one convex solid.
+  local d; d=$(object "$id")
+  python3 - "$d/mybox/convex_parts.obj" <<'PY'
+import sys
+out = ["o both"]
+base = 1
+for x0, x1 in ((-0.15, -0.05), (0.05, 0.15)):
+    for z in (0.0, 0.1):
+        for y in (-0.03, 0.03):
+            for x in (x0, x1):
+                out.append("v %g %g %g" % (x, y, z))
+    for f in ((0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
+              (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)):
+        out.append("f %d %d %d" % tuple(base + i for i in f))
+    base += 8
+open(sys.argv[1], "w").write("\n".join(out) + "\n")
+PY
+  load "$d"
+}
 case_com_outside() { local d; d=$(object "$id"); echo 'center_of_mass: [1, 0, 0.05]' >>"$(yaml "$d")"; load "$d"; }
 case_yaml_implausible_density() {
   # 400 for 0.4 kg (grams), and 10 mg: the box's mesh encloses 0.0018 m^3.

@@ -631,6 +631,21 @@ TEST(LoadObjectTest, ConvexPartsLeavingAHoleInsideTheBoundsAreRejected) {
                         "lie more than 5 mm outside every part");
 }
 
+TEST(LoadObjectTest, APartThatIsNotConvexIsNamedAsSuch) {
+  // The cup's whole mesh given as its one convex part (issue 17: this was reported as parts
+  // that do not cover the mesh).
+  TempDir temp;
+  const fs::path cup = kObjectsDir / "cup";
+  const geometry::TriangleMesh mesh = geometry::LoadMesh(cup / "mesh.obj");
+  const std::string yaml = Replace(kValidYaml, "name: can", "name: cup");
+  const fs::path dir = MakeObjectWithMeshes(temp.path(), yaml, mesh, {mesh}, "cup");
+  EXPECT_THROWS_MESSAGE(LoadObject(dir), Error,
+                        (dir / "object.yaml").string() + ":" +
+                            std::to_string(LineOf(yaml, "convex_parts:")) +
+                            ": convex_parts: part 1 of 1 is not convex",
+                        "each 'o' or 'g' group of the file must be one convex solid");
+}
+
 TEST(LoadObjectTest, MeshBelowTheTableIsRejectedWithTheOffsetThatFixesIt) {
   TempDir temp;
   const Eigen::Vector3d down(0, 0, -0.005);
