@@ -432,6 +432,10 @@ void Translate(geometry::TriangleMesh* mesh, const Eigen::Vector3d& offset) {
   for (Eigen::Vector3d& vertex : mesh->vertices) vertex += offset;
 }
 
+void Rotate(geometry::TriangleMesh* mesh, const Eigen::Matrix3d& rotation) {
+  for (Eigen::Vector3d& vertex : mesh->vertices) vertex = rotation * vertex;
+}
+
 // The folder's own name, also for "data/objects/can/".
 std::string FolderName(const std::filesystem::path& directory) {
   std::filesystem::path normal = directory.lexically_normal();
@@ -613,7 +617,8 @@ void ReadWrts(const Source& source, const MapReader& top, const YAML::Node& goal
   }
 }
 
-// mesh and convex_parts, relative to the object's folder, both moved by mesh_offset_m.
+// mesh and convex_parts, relative to the object's folder, both turned by mesh_rotation_deg
+// and moved by mesh_offset_m.
 void LoadMeshes(const Source& source, const MapReader& top,
                 const std::filesystem::path& directory, ObjectModel* object) {
   object->mesh =
@@ -625,7 +630,20 @@ void LoadMeshes(const Source& source, const MapReader& top,
   if (object->convex_parts.empty()) {
     source.Fail(top.Required("convex_parts"), "convex_parts: the file holds no parts");
   }
-  // A mesh made in another frame (a scan) is moved into the object frame as a whole.
+  // A mesh made in another frame (a scan) is turned, then moved, into the object frame as a
+  // whole: x, then y, then z, each about the file's own axis (R = Rz Ry Rx), keeping the
+  // faces' winding.
+  if (top.Has("mesh_rotation_deg")) {
+    const Eigen::Vector3d degrees =
+        ReadVector3(source, top.Required("mesh_rotation_deg"), "mesh_rotation_deg");
+    const Eigen::Matrix3d rotation =
+        (Eigen::AngleAxisd(geometry::DegToRad(degrees.z()), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(geometry::DegToRad(degrees.y()), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(geometry::DegToRad(degrees.x()), Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+    Rotate(&object->mesh, rotation);
+    for (auto& part : object->convex_parts) Rotate(&part, rotation);
+  }
   if (top.Has("mesh_offset_m")) {
     const Eigen::Vector3d offset =
         ReadVector3(source, top.Required("mesh_offset_m"), "mesh_offset_m");
@@ -735,10 +753,10 @@ ObjectModel ReadObjectYaml(const std::filesystem::path& directory, Steps steps) 
   const Source source(directory / "object.yaml");
   const YAML::Node root = ReadYamlFile(source);
   try {
-    const MapReader top(source, root, "",
-                        {"name", "description", "mesh", "convex_parts", "mesh_offset_m",
-                         "mass_kg", "friction", "table_friction", "symmetric", "center_of_mass",
-                         "goal", "wrts"});
+    const MapReader top(
+        source, root, "",
+        {"name", "description", "mesh", "convex_parts", "mesh_rotation_deg", "mesh_offset_m",
+         "mass_kg", "friction", "table_friction", "symmetric", "center_of_mass", "goal", "wrts"});
     ObjectModel object;
     object.directory = directory;
     ReadIdentity(source, top, directory, &object);

@@ -538,7 +538,8 @@ TEST(LoadObjectTest, UnknownTopLevelFieldIsRejectedWithTheValidOnes) {
   const std::string yaml = Replace(kValidYaml, "mass_kg: 0.35\n", "mass_kg: 0.35\nfrition: 0.5\n");
   ExpectLoadErrorAt(yaml, "frition",
                     {"unknown field 'frition'; valid: name, description, mesh, "
-                     "convex_parts, mesh_offset_m, mass_kg, friction, table_friction, symmetric, "
+                     "convex_parts, mesh_rotation_deg, mesh_offset_m, mass_kg, friction, "
+                     "table_friction, symmetric, "
                      "center_of_mass, goal, wrts"});
 }
 
@@ -683,6 +684,37 @@ TEST(LoadObjectTest, MeshOffsetMovesTheMeshAndThePartsIntoTheObjectFrame) {
   EXPECT_LT((o.convex_parts[0].max_corner() - Eigen::Vector3d(0.034, 0.034, 0.10)).norm(), 1e-6);
   // The centre of mass follows the mesh.
   EXPECT_LT((o.center_of_mass - Eigen::Vector3d(0, 0, 0.05)).norm(), 1e-6);
+}
+
+TEST(LoadObjectTest, MeshRotationTurnsThenTheOffsetMovesTheMeshesIntoTheObjectFrame) {
+  // The box scanned on its end, its long axis along the file's z and its y turned to x: a
+  // scan's frame (issue 17). mesh_rotation_deg turns it upright (x by 90°, then z by 90°),
+  // and the offset then lifts it onto the table.
+  TempDir temp;
+  const fs::path box = kObjectsDir / "box";
+  const Eigen::Matrix3d turn =
+      (Eigen::AngleAxisd(geometry::DegToRad(90), Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(geometry::DegToRad(90), Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const auto scanned = [&](geometry::TriangleMesh mesh) {
+    // The inverse turn, 5 cm down: what the file holds.
+    for (Eigen::Vector3d& v : mesh.vertices)
+      v = turn.transpose() * (v - Eigen::Vector3d(0, 0, 0.05));
+    return mesh;
+  };
+  const geometry::TriangleMesh mesh = geometry::LoadMesh(box / "mesh.obj");
+  std::vector<geometry::TriangleMesh> parts;
+  for (const auto& part : geometry::LoadMeshParts(box / "convex_parts.obj")) {
+    parts.push_back(scanned(part));
+  }
+  const std::string yaml =
+      Replace(Replace(kValidYaml, "name: can", "name: box"), "mass_kg: 0.35\n",
+              "mesh_rotation_deg: [90, 0, 90]\nmesh_offset_m: [0, 0, 0.05]\nmass_kg: 0.35\n");
+  const fs::path dir = MakeObjectWithMeshes(temp.path(), yaml, scanned(mesh), parts, "box");
+  const ObjectModel o = LoadObject(dir);
+  EXPECT_LT((o.mesh.min_corner() - mesh.min_corner()).norm(), 1e-9);
+  EXPECT_LT((o.mesh.max_corner() - mesh.max_corner()).norm(), 1e-9);
+  EXPECT_NEAR(o.mesh.Volume(), mesh.Volume(), 1e-12);  // The turn keeps the faces outward.
 }
 
 TEST(LoadObjectTest, MeshOffsetMustBeThreeNumbers) {
