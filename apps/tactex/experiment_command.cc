@@ -165,9 +165,14 @@ void PrintCalibration(const experiment::GoalCalibration& c,
               c.object.c_str(), static_cast<unsigned long long>(options.seed),
               100.0 * options.lift_rate, 100.0 * options.confidence);
   for (const experiment::LevelCount& level : c.levels) {
-    std::printf("  %-5s %-9s lifted %2d/%-2d (+ %d/%d, − %d/%d)",
-                std::string(experiment::GoalAxisName(level.axis)).c_str(),
-                ErrorText(level.axis, level.error).c_str(), level.lifted, level.reached(),
+    // Padded by characters, not bytes: "±" and "°" take two bytes each.
+    std::string error = ErrorText(level.axis, level.error);
+    const auto characters = std::count_if(error.begin(), error.end(),
+                                          [](char byte) { return (byte & 0xC0) != 0x80; });
+    error.append(characters < 9 ? 9 - characters : 0, ' ');
+    std::printf("  %-5s %s lifted %2d/%-2d (+ %d/%d, − %d/%d)",
+                std::string(experiment::GoalAxisName(level.axis)).c_str(), error.c_str(),
+                level.lifted, level.reached(),
                 level.lifted_by_sign[0], level.reached_by_sign[0], level.lifted_by_sign[1],
                 level.reached_by_sign[1]);
     if (level.infeasible > 0) std::printf(", %d out of reach", level.infeasible);
