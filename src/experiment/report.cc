@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "tactex/common/error.h"
+#include "tactex/experiment/goal_calibration.h"
 
 namespace tactex::experiment::report {
 namespace {
@@ -776,6 +777,12 @@ TrialRecord ParseResultLine(std::string_view line, const SourceLine& source) {
   TrialRecord record;
   record.source = source;
   const std::string suite = reader.String("suite");
+  if (suite == kCalibrateSuite) {
+    TACTEX_THROW(source.ToString()
+                 << ": a line of tactex calibrate, whose folders the report does not read; "
+                    "tactex calibrate --object NAME --seed S --out DIR --resume prints its "
+                    "table again");
+  }
   try {
     record.suite = ParseSuite(suite);
   } catch (const Error& e) {

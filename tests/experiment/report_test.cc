@@ -244,6 +244,13 @@ TEST(ReportTest, AFieldOfTheWrongTypeOrAnUnknownSuiteIsAnError) {
   EXPECT_THROWS_MESSAGE(ReadResultFolders(Folders{tmp.path()}), Error,
                         (tmp.path() / "fig4.jsonl").string() + ":1: unknown suite \"fig7\"");
 
+  json calibrate = EpisodeLine("calibrate", "can/0", 0, "can", "rrg-goal", 2, true, 1);
+  WriteText(tmp.path() / "fig4.jsonl", calibrate.dump() + "\n");
+  EXPECT_THROWS_MESSAGE(ReadResultFolders(Folders{tmp.path()}), Error,
+                        (tmp.path() / "fig4.jsonl").string() +
+                            ":1: a line of tactex calibrate, whose folders the report does not "
+                            "read; tactex calibrate --object NAME --seed S --out DIR --resume");
+
   WriteText(tmp.path() / "fig4.jsonl", "[1, 2]\n");
   EXPECT_THROWS_MESSAGE(ReadResultFolders(Folders{tmp.path()}), Error,
                         (tmp.path() / "fig4.jsonl").string() + ":1: not a JSON object");
