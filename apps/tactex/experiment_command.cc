@@ -16,7 +16,6 @@
 #include "tactex/experiment/goal_calibration.h"
 #include "tactex/experiment/results.h"
 #include "tactex/experiment/runner.h"
-#include "tactex/experiment/statistics.h"
 #include "tactex/experiment/suite.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/io/json.h"
