@@ -204,46 +204,39 @@ case_mesh_unknown_format() {
 }
 case_mesh_below_table() { local d; d=$(object "$id"); echo 'mesh_offset_m: [0, 0, -0.05]' >>"$(yaml "$d")"; load "$d"; }
 case_parts_other_object() { local d; d=$(object "$id"); cp "$DATA/objects/can/convex_parts.obj" "$d/mybox/"; load "$d"; }
+# The box's two ends, x in [-0.15, -0.05] and [0.05, 0.15], as the convex parts of FILE: one
+# `o` group per name given (two: two parts; one: both ends in one part).
+box_ends() {  # box_ends FILE NAME...
+  python3 - "$@" <<'PY'
+import sys
+path, names = sys.argv[1], sys.argv[2:]
+out = []
+base = 1
+for k, (x0, x1) in enumerate(((-0.15, -0.05), (0.05, 0.15))):
+    if k < len(names):
+        out.append("o " + names[k])
+    for z in (0.0, 0.1):
+        for y in (-0.03, 0.03):
+            for x in (x0, x1):
+                out.append("v %g %g %g" % (x, y, z))
+    for f in ((0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
+              (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)):
+        out.append("f %d %d %d" % tuple(base + i for i in f))
+    base += 8
+open(path, "w").write("\n".join(out) + "\n")
+PY
+}
 case_parts_not_covering() {
   # Two parts, one at each end of the box: the same bounds as the mesh, but the middle
   # 10 cm of the box is missing from the simulator's object.
   local d; d=$(object "$id")
-  python3 - "$d/mybox/convex_parts.obj" <<'PY'
-import sys
-out = []
-base = 1
-for name, (x0, x1) in (("a", (-0.15, -0.05)), ("b", (0.05, 0.15))):
-    out.append("o " + name)
-    for z in (0.0, 0.1):
-        for y in (-0.03, 0.03):
-            for x in (x0, x1):
-                out.append("v %g %g %g" % (x, y, z))
-    for f in ((0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
-              (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)):
-        out.append("f %d %d %d" % tuple(base + i for i in f))
-    base += 8
-open(sys.argv[1], "w").write("\n".join(out) + "\n")
-PY
+  box_ends "$d/mybox/convex_parts.obj" a b
   load "$d"
 }
 case_parts_not_convex() {
-  # The box's two halves as one `o` group with a 10 cm gap between them: not one convex solid.
+  # The same two ends as one group with a 10 cm gap between them: not one convex solid.
   local d; d=$(object "$id")
-  python3 - "$d/mybox/convex_parts.obj" <<'PY'
-import sys
-out = ["o both"]
-base = 1
-for x0, x1 in ((-0.15, -0.05), (0.05, 0.15)):
-    for z in (0.0, 0.1):
-        for y in (-0.03, 0.03):
-            for x in (x0, x1):
-                out.append("v %g %g %g" % (x, y, z))
-    for f in ((0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
-              (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)):
-        out.append("f %d %d %d" % tuple(base + i for i in f))
-    base += 8
-open(sys.argv[1], "w").write("\n".join(out) + "\n")
-PY
+  box_ends "$d/mybox/convex_parts.obj" both
   load "$d"
 }
 case_com_outside() { local d; d=$(object "$id"); echo 'center_of_mass: [1, 0, 0.05]' >>"$(yaml "$d")"; load "$d"; }
