@@ -26,12 +26,12 @@ friction: 0.6
 symmetric: false
 goal:
   wrt: grasp
-  # Measured by `tactex calibrate --seed 5`: alone, 20 of 20 lifted to 3 mm across the handle
-  # (x), but at 4 mm toward +x only 2 of 10 (toward -x all 10: the grasp sits off-centre in the
-  # handle's opening, by more than the 1 cm of play finger 3 once had), along the approach (y)
-  # to 7 cm, and to 25 deg (3 of 19 at 30 deg, where the grip meets the palm before the fingers
-  # close). The box held 196 of 200 at 3 mm, 4.48 cm and 16 deg.
-  tolerance: {x: 0.003, y: 0.0448, theta_deg: 16}
+  # Measured by `tactex calibrate --seed 5` with the grasp re-centred (its description):
+  # alone, 20 of 20 lifted to 8 mm across the handle (x; at 10 mm toward +x none, where a
+  # finger meets the grip badly), along the approach (y) to 7 cm, the largest tried, and to
+  # 15 deg (at 20 deg toward -theta none, where the grip meets the palm before the fingers
+  # close). The box held 195 of 200 at 8 mm, 5.6 cm and 12 deg.
+  tolerance: {x: 0.008, y: 0.056, theta_deg: 12}
 wrts:
   - name: grasp
     kind: goal
@@ -42,15 +42,17 @@ wrts:
       grip and the body, fingers 1 and 2 (at z = 0.17 and 0.12) pass outside the grip. The
       hand stops with its knuckles 5 mm short of the grip; closing, finger 3 presses the
       grip's inner face, fingers 1 and 2 wrap its outer face, and the pitcher, lifted, hangs
-      from the caged grip. The palm is 2 mm toward +x of the opening's middle, which centres
-      the range of x errors that lift.
+      from the caged grip. The palm is 4 mm toward -x of the opening's middle, which centres
+      the range of x errors that lift: measured after issue 13's friction change (tactex
+      simulate --lift at six true poses), the grasp 2 mm toward +x of the middle lifted from
+      16 mm toward -x to 3 mm toward +x, then failed in a band at 4 mm.
     cost: 1.0
     spread_deg: 0
     preshape_flex_deg: 0
     waypoints:
       # Approach: fingertips 6 cm short of the handle.
-      - {position: [-0.158, -0.27, 0.145], approach: [0, 1, 0], finger3: [1, 0, 0]}
-      - {position: [-0.158, -0.039, 0.145], approach: [0, 1, 0], finger3: [1, 0, 0]}
+      - {position: [-0.164, -0.27, 0.145], approach: [0, 1, 0], finger3: [1, 0, 0]}
+      - {position: [-0.164, -0.039, 0.145], approach: [0, 1, 0], finger3: [1, 0, 0]}
   - name: body_poke
     kind: info
     description: >-
