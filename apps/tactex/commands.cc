@@ -25,12 +25,6 @@ namespace {
 
 using geometry::RadToDeg;
 
-model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
-  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
-  roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
-  return model::ObjectLibrary(roots);
-}
-
 std::string FormatPoint(const Eigen::Vector3d& p) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "(%.3f, %.3f, %.3f)", p.x(), p.y(), p.z());

@@ -301,9 +301,7 @@ int RunExperiment(const ExperimentOptions& options) {
   // Everything a user can get wrong is checked before any file is created.
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
   const experiment::Shard shard = experiment::Shard::Parse(options.shard);
-  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
-  roots.insert(roots.end(), options.extra_roots.begin(), options.extra_roots.end());
-  const model::ObjectLibrary library(roots);
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const experiment::Suite suite =
       experiment::MakeSuite({.name = options.suite,
                              .objects = options.objects,
@@ -395,9 +393,7 @@ int RunCalibrate(const CalibrateOptions& options) {
   if (!options.levels_deg.empty()) calibration.levels_deg = options.levels_deg;
   calibration.Validate();
 
-  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
-  roots.insert(roots.end(), options.extra_roots.begin(), options.extra_roots.end());
-  const model::ObjectLibrary library(roots);
+  const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   // The trials' world: MuJoCo, which lifts (the geometric world has no physics to lift with).
   experiment::Suite suite{.name = std::string(experiment::kCalibrateSuite),
                           .seed = options.seed,

@@ -30,4 +30,10 @@ std::string SearchPath() { return Environment("PATH"); }
 
 model::HandModel LoadHand() { return model::HandModel::Load(DataDir() / "hands" / "bh280.xml"); }
 
+model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
+  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
+  roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
+  return model::ObjectLibrary(roots);
+}
+
 }  // namespace tactex::cli

@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "tactex/model/hand_model.h"
+#include "tactex/model/object_model.h"
 
 namespace tactex::cli {
 
@@ -17,6 +19,9 @@ std::filesystem::path CacheDir();
 
 /// $PATH (empty when unset), where `tactex report` looks for gnuplot.
 std::string SearchPath();
+
+/// The objects of the data folder, `DataDir()/objects`, then those of `extra_roots` (--path).
+model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots);
 
 /// The Barrett hand of the data folder, `DataDir()/hands/bh280.xml`.
 model::HandModel LoadHand();

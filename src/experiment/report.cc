@@ -15,7 +15,7 @@
 #include <utility>
 
 #include "tactex/common/error.h"
-#include "tactex/experiment/goal_calibration.h"
+#include "tactex/experiment/suite.h"
 
 namespace tactex::experiment::report {
 namespace {

@@ -14,9 +14,6 @@
 
 namespace tactex::experiment {
 
-/// The suite name of `tactex calibrate`'s trials in result lines and trial ids.
-inline constexpr std::string_view kCalibrateSuite = "calibrate";
-
 /// An axis of a goal region.
 enum class GoalAxis { kX, kY, kTheta };
 std::string_view GoalAxisName(GoalAxis axis);  ///< "x", "y", "theta".

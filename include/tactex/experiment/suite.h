@@ -122,6 +122,10 @@ struct Suite {
   std::vector<Trial> trials;
 };
 
+/// The suite name of `tactex calibrate`'s trials in result lines and trial ids (not a suite
+/// of `tactex experiment`: its trials depend on the results before them).
+inline constexpr std::string_view kCalibrateSuite = "calibrate";
+
 /// The suites of `tactex experiment`, in the order `all` runs them: the paper's Figs. 4, 5
 /// and 6, its timing claims, and the calibration of the goal regions.
 enum class SuiteKind { kFig4, kFig5, kFig6, kTiming, kGoalCalibration };
