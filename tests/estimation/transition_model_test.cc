@@ -56,6 +56,16 @@ Observation PushOnPlusXFace(double y = 0.0) {
       {}, {TipReading(model::Finger::kFinger1, {0.06, y, 0.05}, Eigen::Vector3d::UnitX())});
 }
 
+// The paper's bump, directed along the contacts' net push: 1 cm per unit force, 1 rad per unit
+// torque, spread by σb = 1 cm (the defaults are fitted zero-mean components instead).
+TransitionModelConfig DirectedBump() {
+  TransitionModelConfig config;
+  config.bump_m_per_unit_force = 0.01;
+  config.bump_rad_per_unit_torque = 1.0;
+  config.sigma_bump_m = 0.01;
+  return config;
+}
+
 double Sum(std::span<const double> values) {
   return std::accumulate(values.begin(), values.end(), 0.0);
 }
@@ -78,7 +88,7 @@ TEST(TransitionModelTest, WithoutContactTheTransitionIsTheIdentity) {
 }
 
 TEST(TransitionModelTest, BumpMovesAlongTheNetForceAndTurnsWithTheTorque) {
-  const TransitionModel model(Box());
+  const TransitionModel model(Box(), DirectedBump());
   // The push along −x through the centre of mass: translation only, by 1 cm per unit force.
   const TablePose straight = model.Bump({0, 0, 0}, PushOnPlusXFace(0.0));
   EXPECT_NEAR(straight.x_m, -0.01, 1e-12);
@@ -100,7 +110,7 @@ TEST(TransitionModelTest, BumpMovesAlongTheNetForceAndTurnsWithTheTorque) {
 }
 
 TEST(TransitionModelTest, BumpComponentMovesMassInTheDirectionOfTheNetForce) {
-  TransitionModelConfig config;
+  TransitionModelConfig config = DirectedBump();
   config.p_bump = 1.0;
   const TransitionModel model(Box(), config);
   const PoseGrid grid({0, 0, 0}, {31, 31, 25}, {0.03, 0.03, 0.3});  // 2 mm cells
@@ -118,7 +128,7 @@ TEST(TransitionModelTest, BumpComponentMovesMassInTheDirectionOfTheNetForce) {
 }
 
 TEST(TransitionModelTest, MixtureKeepsOneMinusPbNearTheOldPose) {
-  TransitionModelConfig config;
+  TransitionModelConfig config = DirectedBump();
   config.p_bump = 0.3;
   config.sigma_stay_m = 0.0;  // The stayed component is exactly the old cell.
   const TransitionModel model(Box(), config);
@@ -132,8 +142,27 @@ TEST(TransitionModelTest, MixtureKeepsOneMinusPbNearTheOldPose) {
   EXPECT_NEAR(after.Mean().x_m, -0.3 * 0.01, 5e-4);
 }
 
+// The defaults, fitted to the objects' measured motion (docs/estimation.md), centre both
+// components on the old pose: a push leaves the mean where it was and 1 − p_b of the mass in
+// the old cell of a 2 mm grid, the rest spread by σb = 1.8 mm.
+TEST(TransitionModelTest, TheFittedDefaultsKeepThePoseAndSpreadByMillimetres) {
+  const TransitionModel model(Box());
+  const PoseGrid grid({0, 0, 0}, {31, 31, 25}, {0.03, 0.03, 0.3});  // 2 mm cells
+  const Belief before = PointMass(grid);
+  const Belief after = model.Apply(before, InfoWrt(), before.Map(), PushOnPlusXFace()).belief;
+  const TablePose mean = after.Mean();
+  EXPECT_NEAR(mean.x_m, 0.0, 1e-9);
+  EXPECT_NEAR(mean.y_m, 0.0, 1e-9);
+  const double stayed = after.probability(before.MapIndex());
+  EXPECT_GT(stayed, 0.83);
+  EXPECT_LT(stayed, 0.83 + 0.17 * 0.5);
+  const double spread = std::sqrt(after.Variance()[0]);
+  EXPECT_GT(spread, 0.5e-3);
+  EXPECT_LT(spread, 1.2e-3);  // √0.17 · 1.8 mm ≈ 0.74 mm, plus the cells' own width
+}
+
 TEST(TransitionModelTest, MassPushedOffTheGridIsDroppedAndTheRestRenormalized) {
-  TransitionModelConfig config;
+  TransitionModelConfig config = DirectedBump();
   config.p_bump = 1.0;
   const TransitionModel model(Box(), config);
   const PoseGrid grid({0, 0, 0}, {11, 11, 11}, {0.011, 0.011, 0.11});  // 2 mm cells

@@ -40,19 +40,19 @@ namespace tactex::estimation {
 /// distance d_p, metres, where `metres_per_radian` of it is one radian of θ (1 cm ~ 0.1 rad).
 struct TransitionModelConfig {
   /// p_b: probability that a contact bumped the object.
-  double p_bump = 0.2;
+  double p_bump = 0.17;
   /// σs of the "stayed" component.
-  double sigma_stay_m = 0.002;
+  double sigma_stay_m = 0.0002;
   /// σb of the "bumped" component.
-  double sigma_bump_m = 0.01;
+  double sigma_bump_m = 0.0018;
   /// d_p's weighting: this many metres count as one radian.
   double metres_per_radian = 0.1;
   /// bump(): translation along the net horizontal force, metres per unit of force (each
   /// contact pushes with a unit force along −n_i).
-  double bump_m_per_unit_force = 0.01;
+  double bump_m_per_unit_force = 0.0;
   /// bump(): rotation about the centre of mass's vertical, radians per unit of torque
   /// (unit forces times lever arms in metres).
-  double bump_rad_per_unit_torque = 1.0;
+  double bump_rad_per_unit_torque = 0.0;
   /// Gaussian kernels are cut at this many σ along each axis (and renormalized).
   double truncate_sigmas = 3.0;
 
