@@ -107,6 +107,9 @@ bool LookaheadConfig::IsValid(std::string* error) const {
                  min_kept_mass, error) &&
          Require(support_threshold >= 0.0 && support_threshold < 1.0, "support_threshold",
                  "in [0, 1)", support_threshold, error) &&
+         Require(root_branch_mass > 0.0 && root_branch_mass <= 1.0, "root_branch_mass", "in (0, 1]",
+                 root_branch_mass, error) &&
+         CheckAtLeast(root_max_branches, 1, "root_max_branches", error) &&
          CheckAtLeast(num_threads, 1, "num_threads", error) &&
          CheckNested(reduction, "reduction", error);
 }
@@ -509,8 +512,8 @@ void LookaheadSearch::ValueTier(const std::vector<int>& tier, Root* root) const 
   for (int j : tier) {
     std::vector<double> probabilities;
     for (const Branch& branch : root->branches[j]) probabilities.push_back(branch.probability);
-    for (int b : SelectMostLikely(probabilities, config_.reduction.branch_mass,
-                                  config_.reduction.max_branches)) {
+    for (int b :
+         SelectMostLikely(probabilities, config_.root_branch_mass, config_.root_max_branches)) {
       tasks.push_back(root->branches[j][b]);
     }
   }

@@ -89,6 +89,13 @@ struct LookaheadConfig {
   /// (CandidateValue::pruned, value = that bound); inner nodes always prune this way. The
   /// choice is the same either way; only the reported values of such candidates differ.
   bool exact_root_values = false;
+  /// Belief-dependent sub-sampling at the root, as reduction.branch_mass and max_branches
+  /// are at inner nodes: the root's value and its prediction (CandidateValue::
+  /// predicted_risk) average the most likely outcomes until their probability exceeds this
+  /// much of the kept mass, at most root_max_branches. More mass makes the prediction cover
+  /// more of b at the cost of a subtree per extra branch (docs/planning.md, "Known limits").
+  double root_branch_mass = 0.5;
+  int root_max_branches = 12;
   /// Threads over the root's branches (each branch's subtree runs on one thread).
   int num_threads = 2;
   /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
@@ -106,6 +113,8 @@ struct LookaheadConfig {
     a->Visit(TACTEX_NVP(min_kept_mass));
     a->Visit(TACTEX_NVP(support_threshold));
     a->Visit(TACTEX_NVP(exact_root_values));
+    a->Visit(TACTEX_NVP(root_branch_mass));
+    a->Visit(TACTEX_NVP(root_max_branches));
     a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
     a->Visit(TACTEX_NVP(reduction));
   }
