@@ -372,6 +372,7 @@ class HandModel::Loader {
     ReadLimits();
     ReadSensors();
     SampleSurfaces();
+    ReadGeoms();
     return std::move(hand_);
   }
 
@@ -591,6 +592,39 @@ class HandModel::Loader {
           hand_.samples_.push_back(sample);
         }
       }
+    }
+  }
+
+  // Every geom of the links, as the viewer draws them (SampleSurfaces has checked that each
+  // is a primitive it can sample).
+  void ReadGeoms() {
+    for (int g = 0; g < m_->ngeom; ++g) {
+      const int link = tree_.link_of_body[m_->geom_bodyid[g]];
+      if (link < 0) continue;
+      HandGeom geom;
+      geom.name = NameOf(m_, mjOBJ_GEOM, g);
+      geom.link = link;
+      switch (m_->geom_type[g]) {
+        case mjGEOM_BOX:
+          geom.shape = GeomShape::kBox;
+          break;
+        case mjGEOM_SPHERE:
+          geom.shape = GeomShape::kSphere;
+          break;
+        case mjGEOM_CYLINDER:
+          geom.shape = GeomShape::kCylinder;
+          break;
+        case mjGEOM_CAPSULE:
+          geom.shape = GeomShape::kCapsule;
+          break;
+        default:
+          TACTEX_CHECK(false);  // Rejected by GeomsOfLinks.
+      }
+      geom.size =
+          Eigen::Vector3d(m_->geom_size[3 * g], m_->geom_size[3 * g + 1], m_->geom_size[3 * g + 2]);
+      geom.geom_in_link = PoseFromMujoco(m_->geom_pos + 3 * g, m_->geom_quat + 4 * g);
+      for (int k = 0; k < 4; ++k) geom.rgba[k] = m_->geom_rgba[4 * g + k];
+      hand_.geoms_.push_back(geom);
     }
   }
 

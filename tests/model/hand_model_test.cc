@@ -385,6 +385,39 @@ TEST(HandModelTest, SurfaceSamplesCoverEveryLinkAndLieOnItsGeoms) {
   EXPECT_LT(count[0], 2500);
 }
 
+TEST(HandModelTest, GeomsAreTheMjcfsWithTheirLinksShapesAndPlaces) {
+  const HandModel& hand = Hand();
+  ModelPtr m = LoadMujoco(HandPath());
+  ASSERT_TRUE(m);
+  // Every geom of the hand's bodies, none left out (the MJCF has geoms on hand bodies only).
+  ASSERT_EQ(static_cast<int>(hand.geoms().size()), m->ngeom);
+  const auto find = [&](const std::string& name) -> const HandGeom& {
+    const auto it = std::find_if(hand.geoms().begin(), hand.geoms().end(),
+                                 [&](const HandGeom& g) { return g.name == name; });
+    EXPECT_NE(it, hand.geoms().end()) << name;
+    return *it;
+  };
+  // The palm: a cylinder of radius 44.5 mm, 75 mm deep, behind the palm's front face.
+  const HandGeom& palm = find("palm_geom");
+  EXPECT_EQ(palm.link, hand.LinkIndex("palm"));
+  EXPECT_EQ(palm.shape, GeomShape::kCylinder);
+  EXPECT_NEAR(palm.size.x(), 0.0445, 1e-12);
+  EXPECT_NEAR(palm.size.y(), 0.0375, 1e-12);
+  EXPECT_TRUE(palm.geom_in_link.translation().isApprox(Eigen::Vector3d(0, 0, -0.0375), 1e-12));
+  // A fingertip: fromto along the link's x axis, so the cylinder's z is the link's x.
+  const HandGeom& tip = find("f2_tip_geom");
+  EXPECT_EQ(tip.link, hand.LinkIndex("f2_tip"));
+  EXPECT_EQ(tip.shape, GeomShape::kCylinder);
+  EXPECT_NEAR(tip.size.x(), 0.011, 1e-12);
+  EXPECT_NEAR(std::abs((tip.geom_in_link.linear() * Eigen::Vector3d::UnitZ()).x()), 1.0, 1e-9);
+  // A pad: a box of the pad class's colour.
+  const HandGeom& pad = find("f3_medial_pad_geom");
+  EXPECT_EQ(pad.link, hand.LinkIndex("f3_medial"));
+  EXPECT_EQ(pad.shape, GeomShape::kBox);
+  EXPECT_FLOAT_EQ(pad.rgba[0], 0.2f);
+  EXPECT_FLOAT_EQ(pad.rgba[3], 1.0f);
+}
+
 TEST(HandModelTest, BacksOfLinksAndKnucklesCarryNoSensor) {
   const HandModel& hand = Hand();
   std::set<int> inner_sensors;

@@ -33,6 +33,22 @@ struct HandLink {
   int finger = -1;   ///< 0..2, or -1 for the palm.
 };
 
+/// The shape of a hand geom (MuJoCo's primitive types that a hand may use).
+enum class GeomShape { kBox, kSphere, kCylinder, kCapsule };
+
+/// A collision geom of the hand, as MuJoCo compiled it: the estimator samples its surface,
+/// the viewer (`tactex view`) draws it.
+struct HandGeom {
+  std::string name;  ///< The MJCF geom name, e.g. "f1_distal_geom" ("" when unnamed).
+  int link = 0;      ///< Index into HandModel::links().
+  GeomShape shape = GeomShape::kBox;
+  /// MuJoCo's geom_size, metres: a box's half extents; a sphere's radius; a cylinder's or
+  /// capsule's radius and half length along the geom's z axis (the third value unused).
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d geom_in_link = Eigen::Isometry3d::Identity();
+  std::array<float, 4> rgba{};  ///< MuJoCo's geom_rgba.
+};
+
 /// A point on a link's surface, in the link's frame, with the outward surface normal, and
 /// the sensor that covers it (-1 where the surface carries no sensor).
 struct SurfaceSample {
@@ -81,6 +97,8 @@ class HandModel {
   const std::filesystem::path& mjcf_path() const { return mjcf_path_; }
   const std::vector<HandLink>& links() const { return links_; }
   const std::vector<SensorInfo>& sensors() const { return sensors_; }
+  /// Every geom of the hand's links, in MuJoCo's geom order.
+  const std::vector<HandGeom>& geoms() const { return geoms_; }
   /// Samples over every link's surface, about `sample_spacing_m()` apart.
   const std::vector<SurfaceSample>& surface_samples() const { return samples_; }
   double sample_spacing_m() const { return sample_spacing_m_; }
@@ -123,6 +141,7 @@ class HandModel {
   std::filesystem::path mjcf_path_;
   std::vector<HandLink> links_;
   std::vector<SensorInfo> sensors_;
+  std::vector<HandGeom> geoms_;
   std::vector<SurfaceSample> samples_;
   std::vector<KinematicBody> bodies_;  ///< Parallel to links_; bodies_[0] is the palm.
   std::array<int, kNumFingers> tip_sensor_{};  ///< Index into sensors_ of each fingertip.
