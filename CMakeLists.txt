@@ -96,6 +96,7 @@ set(TACTEX_SOURCES
   src/experiment/report.cc
   src/experiment/figures.cc
   src/experiment/episode.cc
+  src/experiment/episode_view.cc
   src/experiment/push_survey.cc
   src/experiment/goal_calibration.cc
   src/experiment/object_check.cc

@@ -64,6 +64,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/report_test.cc
   experiment/figures_test.cc
   experiment/episode_test.cc
+  experiment/episode_view_test.cc
   experiment/push_survey_test.cc
   experiment/info_episode_test.cc
   experiment/suite_test.cc

@@ -158,7 +158,7 @@ EpisodeRunner::EpisodeRunner(const model::ObjectModel& object, const model::Hand
       cache_dir_(std::move(cache_dir)),
       context_(context) {}
 
-EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
+EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config, EpisodeRecord record) const {
   const auto episode_start = Clock::now();
   ThrowIfInvalid(config, "");
 
@@ -170,6 +170,7 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
       config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
   const belief::Belief prior = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
                                                             u.sigma_y_m, u.sigma_theta_rad, grid);
+  if (record == EpisodeRecord::kView) result.view = StartView(object_, hand_, prior, config.aim);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
   result.true_pose = DrawTruePose(config, pose_rng);
 
@@ -252,6 +253,10 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
       step.entropy = current.Entropy();
       RecordGrid(current, &step);
       result.steps.push_back(step);
+      if (result.view) {
+        result.view->steps.push_back(
+            {ViewOf(hand_, observation), ViewOf(object_, current, result.config.aim)});
+      }
       result.in_goal = InGoal(object_, truth.last_truth(), decision.at, observation.feasible);
       result.lifted = grasp.lifted;
       result.success = result.in_goal;
@@ -272,6 +277,10 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     step.entropy = posterior.Entropy();
     RecordGrid(posterior, &step);
     result.steps.push_back(step);
+    if (result.view) {
+      result.view->steps.push_back(
+          {ViewOf(hand_, observation), ViewOf(object_, posterior, result.config.aim)});
+    }
     last = decision;
   }
 }
@@ -428,7 +437,7 @@ nlohmann::json ToJson(const EpisodeResult& result) {
   }
   const Uncertainty& u = config.uncertainty;
   const std::optional<int> depth = SearchDepth(config);
-  return {
+  nlohmann::json json = {
       {"object", result.object},
       {"strategy", std::string(planning::StrategyName(config.strategy))},
       {"depth", depth ? nlohmann::json(*depth) : nlohmann::json(nullptr)},
@@ -442,6 +451,8 @@ nlohmann::json ToJson(const EpisodeResult& result) {
       {"compile_ms", result.compile_ms},
       {"wall_ms", result.wall_ms},
       {"config", io::ConfigToJson(config, io::ConfigFields::kResults)}};
+  if (result.view) json["view"] = ToJson(*result.view);
+  return json;
 }
 
 }  // namespace tactex::experiment

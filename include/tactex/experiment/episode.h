@@ -16,6 +16,7 @@
 #include "tactex/common/execution_context.h"
 #include "tactex/common/serialize.h"
 #include "tactex/estimation/filter.h"
+#include "tactex/experiment/episode_view.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
@@ -183,6 +184,9 @@ struct EpisodeResult {
   /// reading it from the disk cache, or ~0 when the runner already holds it.
   double compile_ms = 0.0;
   double wall_ms = 0.0;  ///< The whole episode, compile_ms included.
+  /// What `tactex view` draws (EpisodeRecord::kView only): the scene, the prior, and each
+  /// step's hand, paths, contacts and belief marginals, parallel to `steps`.
+  std::optional<EpisodeView> view;
 };
 
 /// Runs episodes of one object: draws a true pose from the prior, lets the policy act in a
@@ -201,8 +205,11 @@ class EpisodeRunner {
   EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
                 const geometry::SignedDistanceField& sdf, std::filesystem::path cache_dir,
                 ExecutionContext& context);
+  /// With EpisodeRecord::kView, the result's `view` is filled too; what happens does not
+  /// change.
   /// @throws tactex::Error for a bad config (target success outside (0, 1), depth < 1, ...).
-  EpisodeResult Run(const EpisodeConfig& config) const;
+  EpisodeResult Run(const EpisodeConfig& config,
+                    EpisodeRecord record = EpisodeRecord::kSummary) const;
 
   /// The planner's compiled model for the config's prior, grid and filter (RRG-Info
   /// strategies): read from the cache folder, or compiled there on first use
@@ -263,7 +270,8 @@ geometry::SignedDistanceField LoadObjectSdf(const model::ObjectModel& object,
 /// strategy does not search), seed, target_success,
 /// true_pose, prior {mean, sigma}, steps [...], outcome {in_goal, lifted, success, actions}, and
 /// "config": the whole EpisodeConfig (io::ConfigToJson with ConfigFields::kResults, so
-/// without thread counts); timings only in the steps' *_ms fields, compile_ms and wall_ms.
+/// without thread counts); timings only in the steps' *_ms fields, compile_ms and wall_ms; and
+/// "view" (ToJson(EpisodeView)) when the result has one.
 nlohmann::json ToJson(const EpisodeResult& result);
 
 /// A 64-bit seed derived from a seed and a stream tag (SplitMix64), so one episode seed
