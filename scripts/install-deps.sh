@@ -22,6 +22,7 @@ else
   libbenchmark-dev
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
+  libjs-three   # three.js r111, which `tactex view` embeds in its pages
 )
 fi
 

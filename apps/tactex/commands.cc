@@ -405,7 +405,9 @@ int RunEpisode(const EpisodeOptions& options) {
   ExecutionContext context;
   const experiment::EpisodeRunner runner(object, hand, sdf, CacheDir(), context);
   // Run compiles the planner's tables on first use, inside its compile_ms and wall_ms.
-  const experiment::EpisodeResult result = runner.Run(config);
+  const experiment::EpisodeResult result =
+      runner.Run(config, options.record_view ? experiment::EpisodeRecord::kView
+                                             : experiment::EpisodeRecord::kSummary);
   std::string planner_note;
   if (config.strategy == planning::Strategy::kRrgInfo ||
       config.strategy == planning::Strategy::kRrgInfoEntropy) {

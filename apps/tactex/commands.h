@@ -72,6 +72,7 @@ struct EpisodeOptions {
   std::string wrist = "on";      ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
   std::optional<std::string> json_path;
+  bool record_view = false;  ///< --record-view: the JSON gets what `tactex view` draws.
 };
 int RunEpisode(const EpisodeOptions& options);
 

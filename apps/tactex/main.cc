@@ -14,6 +14,7 @@
 #include "tactex/common/error.h"
 #include "tactex/experiment/episode.h"
 #include "tactex/world/simulated_world.h"
+#include "view_command.h"
 
 namespace {
 
@@ -188,7 +189,13 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   episode_cmd->add_option("--world-option", episode.world_options, kWorldOptionHelp);
   episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
   episode_cmd->add_option("--aim", episode.aim, kAimHelp)->check(kAim);
-  episode_cmd->add_option("--json", episode.json_path, "Write the episode as JSON to FILE, or -");
+  CLI::Option* json_option = episode_cmd->add_option("--json", episode.json_path,
+                                                     "Write the episode as JSON to FILE, or -");
+  episode_cmd
+      ->add_flag("--record-view", episode.record_view,
+                 "With --json: also record what `tactex view` draws (the object's mesh, the "
+                 "hand at each stop, the swept paths, contacts, belief marginals per step)")
+      ->needs(json_option);
   episode_cmd->add_option("--path", episode.extra_roots, "Also load objects from this folder");
   return episode_cmd;
 }
@@ -343,6 +350,23 @@ CLI::App* AddReportVerb(CLI::App& app, tactex::cli::ReportOptions& report) {
   return report_cmd;
 }
 
+CLI::App* AddViewVerb(CLI::App& app, tactex::cli::ViewOptions& view) {
+  CLI::App* view_cmd = app.add_subcommand(
+      "view",
+      "Write an episode's viewer page: one HTML file, self-contained and offline, that shows the\n"
+      "episode step by step (the scene in 3D, the belief's x-y and theta marginals, risk and\n"
+      "entropy); the episode comes from tactex episode --record-view --json FILE");
+  view_cmd->add_option("EPISODE", view.episode, "The episode JSON (tactex episode --record-view)")
+      ->required();
+  view_cmd->add_option("--out", view.out,
+                       "Where to write the page (default: EPISODE with the extension .html)");
+  view_cmd->footer(
+      "\nExample:\n"
+      "  tactex episode --object power_drill --seed 2 --record-view --json drill.json\n"
+      "  tactex view drill.json   # writes drill.html; see docs/viewer.md");
+  return view_cmd;
+}
+
 // CLI11's parse errors as one line and exit status 2 (docs/errors.md).
 int ParseErrorExit(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
   // CLI11 calls a misspelt verb "a subcommand is required": name it and the valid ones.
@@ -381,6 +405,8 @@ int main(int argc, char** argv) {
       "  tactex pushes --object tea_box --wrt sweep --aims 50\n"
       "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
       "  tactex calibrate --object can --jobs 2\n"
+      "  tactex episode --object cup --seed 3 --record-view --json cup.json && tactex view "
+      "cup.json\n"
       "Run `tactex VERB --help` for a verb's options.");
 
   cli::ObjectsOptions objects;
@@ -392,6 +418,7 @@ int main(int argc, char** argv) {
   cli::ExperimentOptions experiment;
   cli::CalibrateOptions calibrate;
   cli::ReportOptions report;
+  cli::ViewOptions view;
   const CLI::App* objects_cmd = AddObjectsVerb(app, objects);
   const CLI::App* simulate_cmd = AddSimulateVerb(app, simulate, true_pose_text, at_text);
   const CLI::App* episode_cmd = AddEpisodeVerb(app, episode);
@@ -400,6 +427,7 @@ int main(int argc, char** argv) {
   const CLI::App* experiment_cmd = AddExperimentVerb(app, experiment);
   const CLI::App* calibrate_cmd = AddCalibrateVerb(app, calibrate);
   const CLI::App* report_cmd = AddReportVerb(app, report);
+  const CLI::App* view_cmd = AddViewVerb(app, view);
 
   try {
     app.parse(argc, argv);
@@ -420,6 +448,7 @@ int main(int argc, char** argv) {
     }
     if (*episode_cmd) return cli::RunEpisode(episode);
     if (*report_cmd) return cli::RunReport(report);
+    if (*view_cmd) return cli::RunView(view);
     if (*diagnose_cmd) return cli::RunDiagnose(diagnose);
     if (*pushes_cmd) return cli::RunPushes(pushes);
     if (*experiment_cmd) return cli::RunExperiment(experiment);

@@ -52,6 +52,15 @@ else
   fail "--world geometric: $(cat "$work/err")"
 fi
 
+# --record-view adds "view" and changes no other key or value (timings aside); without it there
+# is none.
+if "$TACTEX" episode --object box --strategy rrg-goal --seed 3 --world geometric --record-view --json - >"$work/geoview.json" 2>"$work/err" &&
+   python3 -c 'import json,sys; v=json.load(open(sys.argv[1])); d=json.load(open(sys.argv[2])); assert "view" not in d; view=v.pop("view"); t=lambda e: {k: x for k, x in e.items() if not k.endswith("_ms")}; assert set(v) == set(d); assert t(v) | {"steps": None} == t(d) | {"steps": None}; assert [t(s) for s in v["steps"]] == [t(s) for s in d["steps"]]; assert set(view) >= {"object","object_mesh","hand","prior","steps"}; assert len(view["steps"]) == len(d["steps"])' "$work/geoview.json" "$work/geo.json"; then
+  pass
+else
+  fail "episode --record-view: $(cat "$work/err")"
+fi
+
 # The adaptive belief and the goal-mass aim: the final decision on the fine lattice.
 if "$TACTEX" episode --object can --seed 3 --world geometric --belief adaptive --aim goal-mass --json - >"$work/adaptive.json" 2>"$work/err" &&
    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); c=d["config"]; assert c["aim"] == "goal-mass" and c["filter"]["adaptive_grid"]["enabled"] is True, c; g=d["steps"][-1]["grid"]; assert g["cells"][0] < 0.005 and 0 <= g["excluded_mass"] <= 0.02, g' "$work/adaptive.json"; then

@@ -428,6 +428,36 @@ case_observation_unexplained() {
   run episode --object mybox --path "$d" --uncertainty low --seed 1
 }
 
+# --- episode viewer pages ---
+# A box episode of the geometric world (milliseconds per action), with the view: its path.
+viewed_episode() {
+  local file="$work/$1.json"
+  "$TACTEX" episode --object box --world geometric --seed 2 --record-view --json "$file" \
+    >/dev/null 2>&1 || echo "FAIL: $1: the episode did not run" >&2
+  echo "$file"
+}
+case_view_missing() { run view "$work/no-such-episode.json"; }
+case_view_not_json() { printf '{"object": "box", "steps": [' >"$work/$id.json"; run view "$work/$id.json"; }
+case_view_no_view() {
+  "$TACTEX" episode --object box --world geometric --seed 2 --json "$work/$id.json" >/dev/null 2>&1
+  run view "$work/$id.json"
+}
+case_view_malformed() {
+  local file; file=$(viewed_episode "$id")
+  python3 - "$file" <<'PY'
+import json, sys
+episode = json.load(open(sys.argv[1]))
+episode['view']['steps'][0]['belief']['xy'].pop()
+json.dump(episode, open(sys.argv[1], 'w'))
+PY
+  run view "$file"
+}
+case_view_unwritable() {
+  local file; file=$(viewed_episode "$id")
+  run view "$file" --out "$work/no-such-folder/page.html"
+}
+case_record_view_without_json() { run episode --object box --world geometric --record-view; }
+
 # --- the table ---
 # Rows: | `id` | input | what happens | `message` | exit |
 rows=$(grep -E '^\| `[a-z_-]+` \|' "$DOC")
