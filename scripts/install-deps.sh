@@ -23,6 +23,7 @@ else
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
   libjs-three   # three.js r111, which `tactex view` embeds in its pages
+  chromium fonts-dejavu-core   # the viewer's browser test (tests/cli/viewer_test.py), headless
 )
 fi
 

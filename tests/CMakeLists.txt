@@ -124,3 +124,10 @@ add_test(NAME errors_tests
 add_test(NAME include_directions_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_directions_test.py
           ${PROJECT_SOURCE_DIR})
+
+# The episode viewer in a real browser (headless chromium through the DevTools protocol): the
+# page loads without a console error or a request, draws, and follows its slider.
+add_test(NAME viewer_browser_tests
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.py
+          --tactex $<TARGET_FILE:tactex_cli>)
+set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
