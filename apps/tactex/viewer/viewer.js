@@ -22,6 +22,7 @@ const ARM_PATH_COLOUR = '#2c3e50';
 const FINGER_PATH_COLOUR = '#7b8a8b';
 const RISK_COLOUR = '#c0392b';
 const ENTROPY_COLOUR = '#2e6fb7';
+const HAND_OPACITY = 0.45;
 
 function sensorColour(index) {
   return SENSOR_COLOURS[index % SENSOR_COLOURS.length];
@@ -161,12 +162,14 @@ const linkGroups = VIEW.hand.links.map(() => {
 });
 for (const geom of VIEW.hand.geoms) {
   const rgba = geom.rgba;
+  // See-through, so that the object and the contacts behind the hand stay in view.
   const material = new THREE.MeshStandardMaterial({
     color: new THREE.Color(rgba[0], rgba[1], rgba[2]),
     roughness: 0.6,
     metalness: 0.1,
-    transparent: rgba[3] < 1,
-    opacity: rgba[3]
+    transparent: true,
+    opacity: HAND_OPACITY * rgba[3],
+    depthWrite: false
   });
   linkGroups[geom.link].add(geomMesh(geom, material));
 }
@@ -362,15 +365,29 @@ function drawXy(s) {
       context.fillRect(xa, ya, Math.max(1, wx * scale + 0.5), Math.max(1, wy * scale + 0.5));
     }
   }
-  // The grid's outline, and the goal region about the aim: the risk is the mass outside it.
+  // The grid's outline, and the goal region about the aim: the true positions whose grasp
+  // error, seen from the object turned as the aim is, lies within the x and y tolerances (a
+  // box turned with the aim's θ, GoalRegion::Error). The risk is the mass outside it (θ too).
   context.strokeStyle = '#9aa1ab';
   context.lineWidth = 1;
   context.strokeRect(px(x0), py(y0 + ny * wy), nx * wx * scale, ny * wy * scale);
   context.setLineDash([4, 3]);
   context.strokeStyle = '#111111';
-  context.strokeRect(
-      px(belief.aim.x - tolerance.x), py(belief.aim.y + tolerance.y), 2 * tolerance.x * scale,
-      2 * tolerance.y * scale);
+  const turn = belief.aim.theta_deg * DEG;
+  context.beginPath();
+  [[-1, -1], [1, -1], [1, 1], [-1, 1]].forEach(([sx, sy], corner) => {
+    const u = sx * tolerance.x;
+    const v = sy * tolerance.y;
+    const x = belief.aim.x + Math.cos(turn) * u - Math.sin(turn) * v;
+    const y = belief.aim.y + Math.sin(turn) * u + Math.cos(turn) * v;
+    if (corner === 0) {
+      context.moveTo(px(x), py(y));
+    } else {
+      context.lineTo(px(x), py(y));
+    }
+  });
+  context.closePath();
+  context.stroke();
   context.setLineDash([]);
   // The estimate (MAP) and the truth.
   const estimate = estimateAt(s);
