@@ -64,6 +64,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/report_test.cc
   experiment/figures_test.cc
   experiment/episode_test.cc
+  experiment/episode_view_test.cc
   experiment/push_survey_test.cc
   experiment/info_episode_test.cc
   experiment/suite_test.cc
@@ -123,3 +124,10 @@ add_test(NAME errors_tests
 add_test(NAME include_directions_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_directions_test.py
           ${PROJECT_SOURCE_DIR})
+
+# The episode viewer in a real browser (headless chromium through the DevTools protocol): the
+# page loads without a console error or a request, draws, and follows its slider.
+add_test(NAME viewer_browser_tests
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.py
+          --tactex $<TARGET_FILE:tactex_cli>)
+set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
