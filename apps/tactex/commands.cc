@@ -8,7 +8,6 @@
 #include <optional>
 
 #include "paths.h"
-#include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
 #include "tactex/common/execution_context.h"
 #include "tactex/experiment/episode.h"
@@ -318,13 +317,6 @@ int RunPushes(const PushesOptions& options) {
   return 0;
 }
 
-planning::AimRule ParseAimRule(const std::string& text) {
-  if (const std::optional<planning::AimRule> rule = EnumFromName<planning::AimRule>(text)) {
-    return *rule;
-  }
-  TACTEX_THROW("unknown aim '" << text << "'; valid: map, goal-mass");
-}
-
 nlohmann::json ParseWorldOptions(const std::vector<std::string>& settings) {
   nlohmann::json options = nlohmann::json::object();
   for (const std::string& setting : settings) {
@@ -356,16 +348,7 @@ nlohmann::json ParseWorldOptions(const std::vector<std::string>& settings) {
 
 void ApplyWorldOptionFlags(const std::vector<std::string>& settings,
                            experiment::EpisodeConfig* config) {
-  try {
-    experiment::ApplyWorldOptions(ParseWorldOptions(settings), config);
-  } catch (const Error& e) {
-    TACTEX_THROW("--world-option: " << e.what());
-  }
-  if (config->world_kind == world::WorldKind::kGeometric) {
-    ThrowIfInvalid(config->geometric_world, "--world-option");
-  } else {
-    ThrowIfInvalid(config->world, "--world-option");
-  }
+  experiment::ApplyCheckedWorldOptions(ParseWorldOptions(settings), "--world-option", config);
 }
 
 bool ParseWristSensing(const std::string& text) {

@@ -124,7 +124,7 @@ struct CalibrateOptions {
 int RunCalibrate(const CalibrateOptions& options);
 
 /// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
-planning::AimRule ParseAimRule(const std::string& text);
+using planning::ParseAimRule;
 
 /// --belief: true for "adaptive" (FilterConfig::adaptive_grid on), false for "fixed".
 /// @throws tactex::Error for anything else.

@@ -16,10 +16,7 @@ std::string Environment(const char* name) {
 
 }  // namespace
 
-std::filesystem::path DataDir() {
-  const std::string dir = Environment("TACTEX_DATA_DIR");
-  return dir.empty() ? model::SourceDataDir() : std::filesystem::path(dir);
-}
+std::filesystem::path DataDir() { return model::DefaultDataDir(Environment("TACTEX_DATA_DIR")); }
 
 std::filesystem::path CacheDir() {
   return geometry::DefaultCacheDir(Environment("TACTEX_CACHE_DIR"), Environment("XDG_CACHE_HOME"),
@@ -28,12 +25,10 @@ std::filesystem::path CacheDir() {
 
 std::string SearchPath() { return Environment("PATH"); }
 
-model::HandModel LoadHand() { return model::HandModel::Load(DataDir() / "hands" / "bh280.xml"); }
+model::HandModel LoadHand() { return model::HandModel::LoadFromDataDir(DataDir()); }
 
 model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
-  std::vector<std::filesystem::path> roots = {DataDir() / "objects"};
-  roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
-  return model::ObjectLibrary(roots);
+  return model::ObjectLibrary::InDataDir(DataDir(), extra_roots);
 }
 
 }  // namespace tactex::cli

@@ -35,32 +35,6 @@ void RecordGrid(const belief::Belief& belief, EpisodeStep* step) {
   }
 }
 
-// `compiled` is needed by the RRG-Info strategies only.
-std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
-                                             const model::ObjectModel& object,
-                                             const estimation::Filter& filter,
-                                             const planning::CompiledModel* compiled,
-                                             ExecutionContext& context) {
-  const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions,
-                                       config.aim};
-  switch (config.strategy) {
-    case planning::Strategy::kOpenLoop:
-      return std::make_unique<planning::OpenLoopPolicy>(object);
-    case planning::Strategy::kRrgGoal:
-      return std::make_unique<planning::RrgGoalPolicy>(object, rule);
-    // The search's WRTs must be reachable where the simulator's arm stands.
-    case planning::Strategy::kRrgInfo:
-      return std::make_unique<planning::RrgInfoPolicy>(
-          object, filter, *compiled, rule, planning::LeafValue::kRisk, *SearchDepth(config),
-          config.workspace(), context, config.lookahead);
-    case planning::Strategy::kRrgInfoEntropy:
-      return std::make_unique<planning::RrgInfoPolicy>(
-          object, filter, *compiled, rule, planning::LeafValue::kEntropy, *SearchDepth(config),
-          config.workspace(), context, config.lookahead);
-  }
-  TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
-}
-
 bool UsesLookahead(planning::Strategy strategy) {
   return strategy == planning::Strategy::kRrgInfo ||
          strategy == planning::Strategy::kRrgInfoEntropy;
@@ -149,6 +123,41 @@ uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
   return z ^ (z >> 31);
 }
 
+std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
+                                             const model::ObjectModel& object,
+                                             const estimation::Filter& filter,
+                                             const planning::CompiledModel* compiled,
+                                             ExecutionContext& context) {
+  const planning::TerminationRule rule{1.0 - config.target_success, config.max_actions, config.aim};
+  if (UsesLookahead(config.strategy) && compiled == nullptr) {
+    TACTEX_THROW(planning::StrategyName(config.strategy) << " needs the planner's compiled model");
+  }
+  switch (config.strategy) {
+    case planning::Strategy::kOpenLoop:
+      return std::make_unique<planning::OpenLoopPolicy>(object);
+    case planning::Strategy::kRrgGoal:
+      return std::make_unique<planning::RrgGoalPolicy>(object, rule);
+    // The search's WRTs must be reachable where the simulator's arm stands.
+    case planning::Strategy::kRrgInfo:
+      return std::make_unique<planning::RrgInfoPolicy>(
+          object, filter, *compiled, rule, planning::LeafValue::kRisk, *SearchDepth(config),
+          config.workspace(), context, config.lookahead);
+    case planning::Strategy::kRrgInfoEntropy:
+      return std::make_unique<planning::RrgInfoPolicy>(
+          object, filter, *compiled, rule, planning::LeafValue::kEntropy, *SearchDepth(config),
+          config.workspace(), context, config.lookahead);
+  }
+  TACTEX_THROW("unknown strategy " << static_cast<int>(config.strategy));
+}
+
+belief::Belief PriorBelief(const EpisodeConfig& config) {
+  const Uncertainty& u = config.uncertainty;
+  const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
+      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
+  return belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m, u.sigma_y_m,
+                                      u.sigma_theta_rad, grid);
+}
+
 EpisodeRunner::EpisodeRunner(const model::ObjectModel& object, const model::HandModel& hand,
                              const geometry::SignedDistanceField& sdf,
                              std::filesystem::path cache_dir, ExecutionContext& context)
@@ -165,11 +174,7 @@ EpisodeResult EpisodeRunner::Run(const EpisodeConfig& config) const {
   EpisodeResult result;
   result.object = object_.name;
   result.config = config;
-  const Uncertainty& u = config.uncertainty;
-  const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
-      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
-  const belief::Belief prior = belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m,
-                                                            u.sigma_y_m, u.sigma_theta_rad, grid);
+  const belief::Belief prior = PriorBelief(config);
   std::mt19937_64 pose_rng(DeriveSeed(config.seed, 1));
   result.true_pose = DrawTruePose(config, pose_rng);
 
@@ -299,6 +304,20 @@ void ApplyWorldOptions(const nlohmann::json& overrides, EpisodeConfig* config) {
     config->geometric_world = io::ConfigFromJson(overrides, config->geometric_world);
   } else {
     config->world = io::ConfigFromJson(overrides, config->world);
+  }
+}
+
+void ApplyCheckedWorldOptions(const nlohmann::json& overrides, std::string_view what,
+                              EpisodeConfig* config) {
+  try {
+    ApplyWorldOptions(overrides, config);
+  } catch (const Error& e) {
+    TACTEX_THROW(what << ": " << e.what());
+  }
+  if (config->world_kind == world::WorldKind::kGeometric) {
+    ThrowIfInvalid(config->geometric_world, what);
+  } else {
+    ThrowIfInvalid(config->world, what);
   }
 }
 

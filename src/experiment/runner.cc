@@ -59,14 +59,6 @@ EpisodeConfig TimingConfig(const Trial& trial) {
   return config;
 }
 
-belief::Belief PriorBelief(const EpisodeConfig& config) {
-  const Uncertainty& u = config.uncertainty;
-  const belief::PoseGrid grid = belief::PoseGrid::ForPrior(
-      config.prior_mean, u.sigma_x_m, u.sigma_y_m, u.sigma_theta_rad, config.belief);
-  return belief::Belief::FromGaussian(config.prior_mean, u.sigma_x_m, u.sigma_y_m,
-                                      u.sigma_theta_rad, grid);
-}
-
 // Calibration: true poses uniform within ±5 cm, ±5 cm, ±30° of the origin; grasps aimed
 // outside the goal region miss it by 1.0 to 1.5 times the tolerance along one axis.
 constexpr double kCalibrationSpanM = 0.05;

@@ -602,7 +602,11 @@ class HandModel::Loader {
   HandModel hand_;
 };
 
-HandModel HandModel::LoadDefault() { return Load(SourceDataDir() / "hands" / "bh280.xml"); }
+HandModel HandModel::LoadDefault() { return LoadFromDataDir(SourceDataDir()); }
+
+HandModel HandModel::LoadFromDataDir(const std::filesystem::path& data_dir) {
+  return Load(data_dir / "hands" / "bh280.xml");
+}
 
 HandModel HandModel::Load(const std::filesystem::path& mjcf_path) {
   const ModelPtr model = CompileMjcf(mjcf_path);

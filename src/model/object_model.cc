@@ -820,6 +820,13 @@ ObjectLibrary ObjectLibrary::Default() {
   return ObjectLibrary({root});
 }
 
+ObjectLibrary ObjectLibrary::InDataDir(const std::filesystem::path& data_dir,
+                                       const std::vector<std::filesystem::path>& extra_roots) {
+  std::vector<std::filesystem::path> roots = {data_dir / "objects"};
+  roots.insert(roots.end(), extra_roots.begin(), extra_roots.end());
+  return ObjectLibrary(std::move(roots));
+}
+
 std::vector<std::string> ObjectLibrary::names() const {
   std::vector<std::string> names;
   names.reserve(entries_.size());
@@ -836,5 +843,9 @@ ObjectModel ObjectLibrary::Load(const std::string& name) const {
 }
 
 std::filesystem::path SourceDataDir() { return TACTEX_SOURCE_DATA_DIR; }
+
+std::filesystem::path DefaultDataDir(std::string_view tactex_data_dir) {
+  return tactex_data_dir.empty() ? SourceDataDir() : std::filesystem::path(tactex_data_dir);
+}
 
 }  // namespace tactex::model

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <vector>
+
+#include "tactex/common/error.h"
 
 namespace tactex::planning {
 
@@ -55,6 +58,11 @@ geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::
 geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
                         AimRule rule) {
   return rule == AimRule::kGoalMass ? GoalMassAim(object, belief) : Aim(object, belief);
+}
+
+AimRule ParseAimRule(std::string_view text) {
+  if (const std::optional<AimRule> rule = EnumFromName<AimRule>(text)) return *rule;
+  TACTEX_THROW("unknown aim '" << text << "'; valid: map, goal-mass");
 }
 
 double Risk(const belief::Belief& belief, const model::ObjectModel& object) {

@@ -234,6 +234,28 @@ class EpisodeRunner {
 /// @throws tactex::Error naming the field for an unknown key or a value of the wrong type.
 void ApplyWorldOptions(const nlohmann::json& overrides, EpisodeConfig* config);
 
+/// ApplyWorldOptions, then the running world's options checked (MujocoWorldOptions::IsValid
+/// or GeometricWorldOptions'); `what` ("--world-option") prefixes every message.
+/// @throws tactex::Error "WHAT: ..." naming the field.
+void ApplyCheckedWorldOptions(const nlohmann::json& overrides, std::string_view what,
+                              EpisodeConfig* config);
+
+/// The episode's prior: the discretized Gaussian (belief::Belief::FromGaussian) of
+/// config.prior_mean and config.uncertainty on the grid belief::PoseGrid::ForPrior gives
+/// with config.belief. @throws tactex::Error as those do.
+belief::Belief PriorBelief(const EpisodeConfig& config);
+
+/// The policy of config.strategy for `object`, with the termination rule of
+/// config.target_success, max_actions and aim. The RRG-Info strategies search with `filter`
+/// and `compiled` (EpisodeRunner::Compiled; unused, and may be null, for the others) on
+/// `context`, at SearchDepth(config), over the running world's workspace. The policy holds
+/// references to all of these. @throws tactex::Error for a bad rule or a missing `compiled`.
+std::unique_ptr<planning::Policy> MakePolicy(const EpisodeConfig& config,
+                                             const model::ObjectModel& object,
+                                             const estimation::Filter& filter,
+                                             const planning::CompiledModel* compiled,
+                                             ExecutionContext& context);
+
 /// A true pose drawn from the prior itself, N(prior_mean, diag(σx², σy², σθ²)) with θ
 /// wrapped: not confined to the estimator's grid, which spans ±BeliefConfig::span_sigmas,
 /// so that the truth can lie where the grid does not yet reach (about 0.8% of draws at 3σ).

@@ -77,6 +77,8 @@ class HandModel {
 
   /// The shipped Barrett hand of the source tree, `SourceDataDir()/hands/bh280.xml`.
   static HandModel LoadDefault();
+  /// The Barrett hand of a data folder, `data_dir/hands/bh280.xml`. @throws as Load.
+  static HandModel LoadFromDataDir(const std::filesystem::path& data_dir);
 
   const std::filesystem::path& mjcf_path() const { return mjcf_path_; }
   const std::vector<HandLink>& links() const { return links_; }

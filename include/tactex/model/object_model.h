@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tactex/geometry/mesh.h"
@@ -103,6 +104,11 @@ class ObjectLibrary {
   explicit ObjectLibrary(std::vector<std::filesystem::path> roots);
   /// The shipped objects in `data/objects`.
   static ObjectLibrary Default();
+  /// The objects of a data folder, `data_dir/objects`, then those of `extra_roots` (the
+  /// CLI's and the Python module's --path folders), which shadow them.
+  /// @throws tactex::Error as the constructor, naming a root that is not a folder.
+  static ObjectLibrary InDataDir(const std::filesystem::path& data_dir,
+                                 const std::vector<std::filesystem::path>& extra_roots);
 
   std::vector<std::string> names() const;  ///< Sorted.
   /// @throws tactex::Error listing the valid names when `name` is unknown.
@@ -115,5 +121,10 @@ class ObjectLibrary {
 /// The source tree's `data/` (hands, objects), as compiled in. The library reads no
 /// environment: the CLI lets TACTEX_DATA_DIR override this and passes folders in.
 std::filesystem::path SourceDataDir();
+
+/// The data folder (hands, objects) from the value of the environment variable
+/// TACTEX_DATA_DIR (empty when unset), which the caller reads: that folder, else
+/// SourceDataDir().
+std::filesystem::path DefaultDataDir(std::string_view tactex_data_dir);
 
 }  // namespace tactex::model

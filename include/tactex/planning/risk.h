@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <string_view>
 
 #include "tactex/belief/belief.h"
 #include "tactex/common/serialize.h"
@@ -50,6 +51,10 @@ double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, boo
 /// at the edge of its mass along the narrow axis; this aim centres the region on the mass.
 geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::Belief& belief,
                                 int candidates = 32);
+/// "map" or "goal-mass" (the CLI's --aim, the Python module's aim=).
+/// @throws tactex::Error for anything else, listing the valid names.
+AimRule ParseAimRule(std::string_view text);
+
 /// Aim(object, belief) for AimRule::kMap, GoalMassAim for kGoalMass.
 geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
                         AimRule rule);
