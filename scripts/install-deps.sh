@@ -22,6 +22,8 @@ else
   libbenchmark-dev
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
+  # The Python module (python/, docs/python.md), built for and tested on Debian's python3.
+  python3-dev pybind11-dev python3-numpy
 )
 fi
 
