@@ -348,7 +348,13 @@ nlohmann::json ParseWorldOptions(const std::vector<std::string>& settings) {
 
 void ApplyWorldOptionFlags(const std::vector<std::string>& settings,
                            experiment::EpisodeConfig* config) {
-  experiment::ApplyCheckedWorldOptions(ParseWorldOptions(settings), "--world-option", config);
+  nlohmann::json overrides;
+  try {
+    overrides = ParseWorldOptions(settings);
+  } catch (const Error& e) {
+    TACTEX_THROW("--world-option: " << e.what());
+  }
+  experiment::ApplyCheckedWorldOptions(overrides, "--world-option", config);
 }
 
 bool ParseWristSensing(const std::string& text) {
