@@ -24,6 +24,8 @@ else
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
   libjs-three   # three.js r111, which `tactex view` embeds in its pages
   chromium fonts-dejavu-core   # the viewer's browser test (tests/cli/viewer_test.py), headless
+  # The Python module (python/, docs/python.md), built for and tested on Debian's python3.
+  python3-dev pybind11-dev python3-numpy
 )
 fi
 
