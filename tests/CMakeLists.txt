@@ -48,6 +48,11 @@ tactex_add_test_binary(tactex_estimation_tests
   estimation/transition_model_test.cc
   estimation/filter_test.cc
   estimation/geometric_simulator_test.cc
+  estimation/filter_exactness_test.cc
+  # Today's update, the exactness test's reference (see the files' heading).
+  estimation/reference/observation_model.cc
+  estimation/reference/transition_model.cc
+  estimation/reference/filter.cc
 )
 tactex_add_test_binary(tactex_planning_tests
   planning/risk_test.cc

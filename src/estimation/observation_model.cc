@@ -659,10 +659,12 @@ namespace {
 class FieldLookup {
  public:
   explicit FieldLookup(const geometry::SignedDistanceField& sdf)
-      : sdf_(sdf),
+      : values_(sdf.values().data()),
         origin_(sdf.origin()),
         high_(sdf.max_corner()),
         dims_(sdf.dims()),
+        row_(dims_.x()),
+        slice_(static_cast<size_t>(dims_.x()) * dims_.y()),
         inverse_resolution_(1.0 / sdf.resolution_m()) {}
 
   // The field at (x, y, z) (object frame), and with kGradient its gradient.
@@ -679,10 +681,12 @@ class FieldLookup {
     const int j = std::min(static_cast<int>(uy), dims_.y() - 2);
     const int k = std::min(static_cast<int>(uz), dims_.z() - 2);
     const double tx = ux - i, ty = uy - j, tz = uz - k;
-    const double c000 = sdf_.node(i, j, k), c100 = sdf_.node(i + 1, j, k);
-    const double c010 = sdf_.node(i, j + 1, k), c110 = sdf_.node(i + 1, j + 1, k);
-    const double c001 = sdf_.node(i, j, k + 1), c101 = sdf_.node(i + 1, j, k + 1);
-    const double c011 = sdf_.node(i, j + 1, k + 1), c111 = sdf_.node(i + 1, j + 1, k + 1);
+    // The cell's eight nodes (SignedDistanceField::node's layout), from one index.
+    const float* const v = values_ + (static_cast<size_t>(k) * dims_.y() + j) * dims_.x() + i;
+    const double c000 = v[0], c100 = v[1];
+    const double c010 = v[row_], c110 = v[row_ + 1];
+    const double c001 = v[slice_], c101 = v[slice_ + 1];
+    const double c011 = v[slice_ + row_], c111 = v[slice_ + row_ + 1];
     // As SignedDistanceField: along x, then y, then z.
     const double c00 = c000 + tx * (c100 - c000);
     const double c10 = c010 + tx * (c110 - c010);
@@ -712,10 +716,12 @@ class FieldLookup {
   }
 
  private:
-  const geometry::SignedDistanceField& sdf_;
+  const float* values_;
   Eigen::Vector3d origin_;
   Eigen::Vector3d high_;
   Eigen::Vector3i dims_;
+  size_t row_;    // node (i, j + 1, k) − node (i, j, k)
+  size_t slice_;  // node (i, j, k + 1) − node (i, j, k)
   double inverse_resolution_;
 };
 
@@ -954,12 +960,13 @@ struct ContactFactor {
 };
 
 ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& frame,
-                              const geometry::SignedDistanceField& sdf, double position_variance_m2,
+                              const FieldLookup& field, double position_variance_m2,
                               double rotation_variance_rad2) {
   const Eigen::Vector3d location = frame.Point(contact.location_world);
   const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
   Eigen::Vector3d gradient;
-  const double distance = std::abs(sdf.DistanceAndGradient(location, &gradient));
+  const double distance = std::abs(field.Value<true>(location.x(), location.y(), location.z(),
+                                                     &gradient.x(), &gradient.y(), &gradient.z()));
   const double gradient_norm = gradient.norm();
   const double angle = gradient_norm > 1e-12
                            ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
@@ -978,14 +985,12 @@ class FactorEvaluator {
   // `interior_low` and `interior_high` as PenetrationSearch's.
   FactorEvaluator(std::span<const PreparedPath> paths, std::span<const PreparedContact> contacts,
                   std::span<const PreparedFelt> felts, const geometry::SignedDistanceField& sdf,
-                  const ObservationModelConfig& config,
-                  const Eigen::Vector3d& interior_low, const Eigen::Vector3d& interior_high,
-                  double object_horizontal_radius_m, double position_variance_m2,
-                  double rotation_variance_rad2)
+                  const ObservationModelConfig& config, const Eigen::Vector3d& interior_low,
+                  const Eigen::Vector3d& interior_high, double object_horizontal_radius_m,
+                  double position_variance_m2, double rotation_variance_rad2)
       : paths_(paths),
         contacts_(contacts),
         felts_(felts),
-        sdf_(sdf),
         field_(sdf),
         slack_m_(config.bound_slack_voxels * sdf.resolution_m()),
         tolerance_m_(config.penetration_tolerance_m),
@@ -1002,7 +1007,16 @@ class FactorEvaluator {
   void EvaluateChunk(std::span<const geometry::TablePose> poses, int begin, int end,
                      std::vector<TermValues>* terms, Scratch& scratch) const {
     std::array<PoseFrame, kCellsPerChunk> frames;
-    for (int n = begin; n < end; ++n) frames[n - begin] = PoseFrame(poses[n]);
+    for (int n = begin; n < end; ++n) {
+      // Neighbouring cells mostly share θ (x varies fastest): its cosine and sine once.
+      if (n > begin && poses[n].theta_rad == poses[n - 1].theta_rad) {
+        frames[n - begin] = frames[n - begin - 1];
+        frames[n - begin].tx = poses[n].x_m;
+        frames[n - begin].ty = poses[n].y_m;
+      } else {
+        frames[n - begin] = PoseFrame(poses[n]);
+      }
+    }
     for (const PreparedPath& path : paths_) {
       TermValues& term = (*terms)[path.term];
       for (int n = begin; n < end; ++n) {
@@ -1015,7 +1029,7 @@ class FactorEvaluator {
     for (int n = begin; n < end; ++n) {
       for (const PreparedContact& contact : contacts_) {
         const ContactFactor factor = EvaluateContact(
-            contact, frames[n - begin], sdf_, position_variance_m2_, rotation_variance_rad2_);
+            contact, frames[n - begin], field_, position_variance_m2_, rotation_variance_rad2_);
         TermValues& term = (*terms)[contact.term];
         term.log_likelihood[n] = factor.log_likelihood;
         term.residual_sigmas[n] = factor.residual_sigmas;
@@ -1040,7 +1054,6 @@ class FactorEvaluator {
   std::span<const PreparedPath> paths_;
   std::span<const PreparedContact> contacts_;
   std::span<const PreparedFelt> felts_;
-  const geometry::SignedDistanceField& sdf_;
   const FieldLookup field_;
   double slack_m_;
   double tolerance_m_;

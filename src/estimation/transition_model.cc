@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "tactex/common/config_check.h"
@@ -63,23 +65,35 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
     const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
     const int n = counts[a];
     const int stride = strides[a];
+    // Where each cell of a line sends its mass (offset within the line) and with what weight,
+    // offsets in increasing order: the same sums, in the same order, for every line.
+    std::vector<int> first_target(n + 1, 0);
+    std::vector<std::pair<int, double>> targets;
+    targets.reserve(static_cast<size_t>(n) * kernel.size());
+    for (int c = 0; c < n; ++c) {
+      for (int o = -reach; o <= reach; ++o) {
+        int d = c + o;
+        if (wraps) {
+          d = ((d % n) + n) % n;
+        } else if (d < 0 || d >= n) {
+          continue;
+        }
+        targets.emplace_back(d * stride, kernel[o + reach]);
+      }
+      first_target[c + 1] = static_cast<int>(targets.size());
+    }
     std::fill(out.begin(), out.end(), 0.0);
     // The lines along the axis start at low + high · stride · n, low < stride.
     const int num_high = static_cast<int>(values.size()) / (stride * n);
     for (int high = 0; high < num_high; ++high) {
       for (int low = 0; low < stride; ++low) {
         const int line = high * stride * n + low;
+        double* const line_out = out.data() + line;
         for (int c = 0; c < n; ++c) {
           const double v = values[line + c * stride];
           if (v == 0.0) continue;
-          for (int o = -reach; o <= reach; ++o) {
-            int d = c + o;
-            if (wraps) {
-              d = ((d % n) + n) % n;
-            } else if (d < 0 || d >= n) {
-              continue;
-            }
-            out[line + d * stride] += v * kernel[o + reach];
+          for (int t = first_target[c]; t < first_target[c + 1]; ++t) {
+            line_out[targets[t].first] += v * targets[t].second;
           }
         }
       }
@@ -89,58 +103,73 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
   return values;
 }
 
+// Where one axis's coordinate u (PoseGrid::Coordinate) falls: the two cells whose centres
+// bracket it and their trilinear weights. False when u is outside a non-wrapping axis.
+bool Bracket(double u, int n, bool wraps, std::array<int, 2>* corner,
+             std::array<double, 2>* weight) {
+  if (!wraps) {
+    if (!(u >= -0.5 && u <= n - 0.5)) return false;
+    u = std::clamp(u, 0.0, static_cast<double>(n - 1));
+  }
+  const double floor_u = std::floor(u);
+  const double f = u - floor_u;
+  int low = static_cast<int>(floor_u);
+  int high = low + 1;
+  if (wraps) {
+    low = ((low % n) + n) % n;
+    high = ((high % n) + n) % n;
+  } else {
+    high = std::min(high, n - 1);
+  }
+  *corner = {low, high};
+  *weight = {1.0 - f, f};
+  return true;
+}
+
 // Moves each cell's mass to map(canonical pose), shared trilinearly between the cells around
 // it; a target outside the grid drops its mass.
 template <typename Map>
 std::vector<double> Splat(const Belief& belief, const PoseGrid& grid, const Map& map) {
   std::vector<double> out(grid.num_cells(), 0.0);
   const PoseGrid& from = belief.grid();
+  const std::array<int, kNumAxes> counts = grid.counts();
+  const bool theta_wraps = grid.theta_wraps();
+  // The source's axis values, once per axis (each cell's canonical pose is made of them).
+  std::array<std::vector<double>, kNumAxes> axis_values;
+  for (int a = 0; a < kNumAxes; ++a) {
+    axis_values[a].resize(from.count(static_cast<Axis>(a)));
+    for (int c = 0; c < from.count(static_cast<Axis>(a)); ++c) {
+      axis_values[a][c] = from.AxisValue(static_cast<Axis>(a), c);
+    }
+  }
+  const std::span<const double> probabilities = belief.probabilities();
   int s = -1;  // Index order: x fastest, then y, then θ.
   for (int sk = 0; sk < from.count(Axis::kTheta); ++sk) {
-    const double theta = from.AxisValue(Axis::kTheta, sk);
+    const double theta = axis_values[2][sk];
     for (int sj = 0; sj < from.count(Axis::kY); ++sj) {
-      const double y = from.AxisValue(Axis::kY, sj);
+      const double y = axis_values[1][sj];
       for (int si = 0; si < from.count(Axis::kX); ++si) {
         ++s;
-        const double p = belief.probability(s);
+        const double p = probabilities[s];
         if (p <= 0.0) continue;
-        const TablePose target = map(TablePose{from.AxisValue(Axis::kX, si), y, theta});
-        const double values[kNumAxes] = {target.x_m, target.y_m, target.theta_rad};
-        std::array<std::array<int, 2>, kNumAxes> corner{};
-        std::array<std::array<double, 2>, kNumAxes> weight{};
-        bool inside = true;
-        for (int a = 0; a < kNumAxes && inside; ++a) {
-          const Axis axis = static_cast<Axis>(a);
-          const int n = grid.count(axis);
-          double u = grid.Coordinate(axis, values[a]);
-          const bool wraps = axis == Axis::kTheta && grid.theta_wraps();
-          if (!wraps) {
-            if (!(u >= -0.5 && u <= n - 0.5)) {
-              inside = false;
-              break;
-            }
-            u = std::clamp(u, 0.0, static_cast<double>(n - 1));
-          }
-          const double floor_u = std::floor(u);
-          const double f = u - floor_u;
-          int low = static_cast<int>(floor_u);
-          int high = low + 1;
-          if (wraps) {
-            low = ((low % n) + n) % n;
-            high = ((high % n) + n) % n;
-          } else {
-            high = std::min(high, n - 1);
-          }
-          corner[a] = {low, high};
-          weight[a] = {1.0 - f, f};
+        const TablePose target = map(TablePose{axis_values[0][si], y, theta});
+        std::array<std::array<int, 2>, kNumAxes> corner;
+        std::array<std::array<double, 2>, kNumAxes> weight;
+        if (!Bracket(grid.Coordinate(Axis::kX, target.x_m), counts[0], false, &corner[0],
+                     &weight[0]) ||
+            !Bracket(grid.Coordinate(Axis::kY, target.y_m), counts[1], false, &corner[1],
+                     &weight[1]) ||
+            !Bracket(grid.Coordinate(Axis::kTheta, target.theta_rad), counts[2], theta_wraps,
+                     &corner[2], &weight[2])) {
+          continue;
         }
-        if (!inside) continue;
         for (int ck = 0; ck < 2; ++ck) {
           for (int cj = 0; cj < 2; ++cj) {
+            const int row = (corner[2][ck] * counts[1] + corner[1][cj]) * counts[0];
             for (int ci = 0; ci < 2; ++ci) {
               const double w = weight[0][ci] * weight[1][cj] * weight[2][ck];
               if (w == 0.0) continue;
-              out[grid.Index({corner[0][ci], corner[1][cj], corner[2][ck]})] += p * w;
+              out[row + corner[0][ci]] += p * w;
             }
           }
         }
@@ -221,11 +250,10 @@ NetPush SumPushes(const Observation& observation) {
   return push;
 }
 
-TablePose ApplyBump(const TablePose& pose, const NetPush& push,
+// The bump of `pose`, whose θ has cosine c and sine s.
+TablePose ApplyBump(const TablePose& pose, double c, double s, const NetPush& push,
                     const Eigen::Vector3d& com_in_object, const TransitionModelConfig& config) {
   if (push.contacts == 0) return pose;
-  const double c = std::cos(pose.theta_rad);
-  const double s = std::sin(pose.theta_rad);
   const double com_x = pose.x_m + c * com_in_object.x() - s * com_in_object.y();
   const double com_y = pose.y_m + s * com_in_object.x() + c * com_in_object.y();
   const double torque_z = push.moment_z - (com_x * push.force.y() - com_y * push.force.x());
@@ -238,6 +266,12 @@ TablePose ApplyBump(const TablePose& pose, const NetPush& push,
   return {com_x + ct * rx - st * ry + config.bump_m_per_unit_force * push.force.x(),
           com_y + st * rx + ct * ry + config.bump_m_per_unit_force * push.force.y(),
           geometry::WrapAngle(pose.theta_rad + turn)};
+}
+
+TablePose ApplyBump(const TablePose& pose, const NetPush& push,
+                    const Eigen::Vector3d& com_in_object, const TransitionModelConfig& config) {
+  return ApplyBump(pose, std::cos(pose.theta_rad), std::sin(pose.theta_rad), push, com_in_object,
+                   config);
 }
 
 }  // namespace
@@ -384,8 +418,16 @@ TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& 
   for (const Component& component : components) {
     std::vector<double> moved;
     if (component.bumped) {
+      // Splat visits the cells of one θ slice in a row: their θ's trigonometry once.
+      double slice_theta = std::numeric_limits<double>::quiet_NaN();
+      double slice_cos = 1.0, slice_sin = 0.0;
       moved = Splat(source, grid, [&](const TablePose& pose) {
-        return ApplyBump(pose, push, center_of_mass_, config_);
+        if (pose.theta_rad != slice_theta) {
+          slice_theta = pose.theta_rad;
+          slice_cos = std::cos(slice_theta);
+          slice_sin = std::sin(slice_theta);
+        }
+        return ApplyBump(pose, slice_cos, slice_sin, push, center_of_mass_, config_);
       });
     } else if (component.turn_fraction != 0.0) {
       moved = Splat(source, grid, [&](const TablePose& pose) {

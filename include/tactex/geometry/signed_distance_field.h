@@ -68,6 +68,8 @@ class SignedDistanceField {
   float node(int i, int j, int k) const {
     return values_[(static_cast<size_t>(k) * dims_.y() + j) * dims_.x() + i];
   }
+  /// Every node's value, node (i, j, k) at (k · dims.y + j) · dims.x + i.
+  std::span<const float> values() const { return values_; }
   size_t memory_bytes() const { return values_.size() * sizeof(float); }
 
   /// A key that changes with the mesh's vertices and triangles and with the options.

@@ -1,0 +1,147 @@
+// Today's update (main at f3fc53e), kept unchanged but for its namespace
+// (tactex::estimation::reference) and include paths, as the reference the exactness test
+// (filter_exactness_test.cc) compares the library's faster update against. Not production code.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+
+#include "tactex/belief/adaptive_grid.h"
+#include "tactex/belief/belief.h"
+#include "tactex/common/serialize.h"
+#include "tactex/estimation/observation.h"
+#include "tactex/estimation/transition_model.h"
+#include "tactex/geometry/table_pose.h"
+#include "tactex/model/object_model.h"
+#include "tactex/model/wrt.h"
+
+// ReorientPivot is the library's (tactex/estimation/transition_model.h).
+namespace tactex::estimation::reference {
+
+/// Parameters of the transition model Pr(s' | s, a) (the paper, section IV-B), with the
+/// defaults docs/estimation.md justifies. Spreads are in the units of the paper's pose
+/// distance d_p, metres, where `metres_per_radian` of it is one radian of θ (1 cm ~ 0.1 rad).
+struct TransitionModelConfig {
+  /// p_b: probability that a contact bumped the object.
+  double p_bump = 0.2;
+  /// σs of the "stayed" component.
+  double sigma_stay_m = 0.002;
+  /// σb of the "bumped" component.
+  double sigma_bump_m = 0.01;
+  /// d_p's weighting: this many metres count as one radian.
+  double metres_per_radian = 0.1;
+  /// bump(): translation along the net horizontal force, metres per unit of force (each
+  /// contact pushes with a unit force along −n_i).
+  double bump_m_per_unit_force = 0.01;
+  /// bump(): rotation about the centre of mass's vertical, radians per unit of torque
+  /// (unit forces times lever arms in metres).
+  double bump_rad_per_unit_torque = 1.0;
+  /// Gaussian kernels are cut at this many σ along each axis (and renormalized).
+  double truncate_sigmas = 3.0;
+
+  /// Re-orientation WRTs: a mixture of "failed" (the object stays), "exact" (turned by
+  /// Wrt::reorient_rad about the pivot) and "part-way" (turned by
+  /// reorient_partial_fraction of it), each spread wider than the bump model's.
+  double reorient_failed_weight = 0.2;
+  double reorient_exact_weight = 0.5;
+  double reorient_partial_weight = 0.3;
+  double reorient_partial_fraction = 0.5;
+  double sigma_reorient_failed_m = 0.01;
+  double sigma_reorient_exact_m = 0.02;
+  double sigma_reorient_partial_m = 0.03;
+  ReorientPivot reorient_pivot = ReorientPivot::kParameterization;
+  /// Whether a re-orientation first moves the belief onto a grid with the same counts that
+  /// covers both the old grid and where the modes send its mass (coarser cells), so that a
+  /// turn larger than the grid's θ span does not push the mass off the grid.
+  bool reorient_widens_grid = true;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(TACTEX_NVP(p_bump));
+    a->Visit(TACTEX_NVP(sigma_stay_m));
+    a->Visit(TACTEX_NVP(sigma_bump_m));
+    a->Visit(TACTEX_NVP(metres_per_radian));
+    a->Visit(TACTEX_NVP(bump_m_per_unit_force));
+    a->Visit(TACTEX_NVP(bump_rad_per_unit_torque));
+    a->Visit(TACTEX_NVP(truncate_sigmas));
+    a->Visit(TACTEX_NVP(reorient_failed_weight));
+    a->Visit(TACTEX_NVP(reorient_exact_weight));
+    a->Visit(TACTEX_NVP(reorient_partial_weight));
+    a->Visit(TACTEX_NVP(reorient_partial_fraction));
+    a->Visit(TACTEX_NVP(sigma_reorient_failed_m));
+    a->Visit(TACTEX_NVP(sigma_reorient_exact_m));
+    a->Visit(TACTEX_NVP(sigma_reorient_partial_m));
+    a->Visit(TACTEX_NVP(reorient_pivot));
+    a->Visit(TACTEX_NVP(reorient_widens_grid));
+  }
+  /// Whether every field is in range (probabilities in [0, 1] and not all re-orientation
+  /// weights zero, spreads finite and >= 0, metres_per_radian and truncate_sigmas finite
+  /// and > 0, gains finite); otherwise false, with the first field that is not in `error`.
+  bool IsValid(std::string* error) const;
+};
+
+/// The outcome of one transition.
+struct TransitionResult {
+  belief::Belief belief;
+  /// Whether anything was applied (false: the identity, for an infeasible observation or one
+  /// without contacts).
+  bool moved = false;
+  /// Whether the belief now lives on a different grid (a widened re-orientation grid).
+  bool grid_changed = false;
+  /// Mass that left the grid (and was dropped before renormalizing), 0..1.
+  double dropped_mass = 0.0;
+};
+
+/// The transition model of section IV-B applied to a whole belief:
+///   b'(s') ∝ Σ_s Pr(s' | s, a) b(s), with
+/// - no contact in the observation (or an infeasible one): the identity;
+/// - contacts, for goal and information WRTs:
+///   Pr(s' | s) = (1 − p_b) G(d_p(s, s'); 0, σs²) + p_b G(d_p(bump(s, φ, c), s'); 0, σb²);
+///   a stop the wrist felt (MotionObservation::felt) counts as a contact whose push has no
+///   known direction: its bump(s) is s, so its bumped component only spreads by σb;
+/// - contacts, for re-orientation WRTs: the three-mode mixture of TransitionModelConfig.
+/// Implementation: each component moves each source cell's mass to its target pose (the
+/// identity, bump(s) or the re-orientation) by trilinear splatting onto the neighbouring
+/// cells, then convolves with the separable, cell-integrated Gaussian kernel of d_p
+/// (σ along x and y, σ / metres_per_radian along θ, cut at truncate_sigmas), so the cost is
+/// linear in the cells. Only cells with mass are sources. Mass that leaves the grid is
+/// dropped and the rest renormalized (TransitionResult::dropped_mass says how much).
+class TransitionModel {
+ public:
+  /// Copies what it needs of the object (its centre of mass).
+  /// @throws tactex::Error when a parameter is out of range (a probability or weight outside
+  /// [0, 1] or all re-orientation weights zero, a sigma or gain negative or not finite,
+  /// metres_per_radian or truncate_sigmas not > 0).
+  explicit TransitionModel(const model::ObjectModel& object, TransitionModelConfig config = {});
+
+  /// b' = Σ_s Pr(s' | s, a) b(s) for the action τ = `wrt` at `at` that observed `observation`.
+  TransitionResult Apply(const belief::Belief& belief, const model::Wrt& wrt,
+                         const geometry::TablePose& at, const Observation& observation) const;
+
+  /// Grows `box` (of `belief`'s mass) over where Apply can send that mass for a goal or
+  /// information WRT: the "stayed" component's spread around the box, and the bump's image
+  /// of every cell with mass widened by its spread (each cut at truncate_sigmas). Unchanged
+  /// without contacts, and for re-orientation WRTs (reorient_widens_grid covers those).
+  void Reach(const belief::Belief& belief, const model::Wrt& wrt, const Observation& observation,
+             belief::PoseBox* box) const;
+
+  /// bump(w, φ, c): a unit force at each contact location l_i along −n_i; the net force F
+  /// and the vertical torque τ about the centre of mass at w; the object turns by
+  /// bump_rad_per_unit_torque · τ about the centre of mass's vertical and translates by
+  /// bump_m_per_unit_force · (F_x, F_y). The pose itself when there are no contacts.
+  geometry::TablePose Bump(const geometry::TablePose& pose, const Observation& observation) const;
+
+  /// Where a re-orientation by `fraction` · wrt.reorient_rad about the configured pivot takes
+  /// the object at `pose` (the WRT parameterized at `at`).
+  geometry::TablePose Reorient(const geometry::TablePose& pose, const model::Wrt& wrt,
+                               const geometry::TablePose& at, double fraction) const;
+
+  const TransitionModelConfig& config() const { return config_; }
+
+ private:
+  Eigen::Vector3d center_of_mass_ = Eigen::Vector3d::Zero();
+  TransitionModelConfig config_;
+};
+
+}  // namespace tactex::estimation::reference
