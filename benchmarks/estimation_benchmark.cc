@@ -1,7 +1,7 @@
 // One full belief update on the power drill (data/objects/power_drill) from the high-
 // uncertainty prior (σ 5 cm, 5 cm, 30°) on the default 31 × 31 × 25 grid, for a contact
-// observation and for a no-contact one, with the default FilterConfig (2 threads). The
-// drill's SDF is 2.5 mm (geometry::SdfOptions' default), loaded from the disk cache.
+// observation and for a no-contact one, with the default FilterConfig on 1 and 2 threads (/1, /2).
+// The drill's SDF is 2.5 mm (geometry::SdfOptions' default), loaded from the disk cache.
 //
 // The observations are built by hand, as proprioception and the sensors would report them:
 // - contact: the hand palm-down (finger 3 toward +x) descends over the drill's barrel at
@@ -151,15 +151,19 @@ belief::Belief HighUncertaintyPrior() {
                                       belief::PoseGrid::ForPrior(mean, sx, sy, st));
 }
 
+// Arg T: the observation model on T threads (the default FilterConfig's is 2).
 void RunUpdate(benchmark::State& state, const Observation& observation) {
   const DrillScene& scene = Scene();
+  FilterConfig config;
+  config.observation.num_threads = static_cast<int>(state.range(0));
+  const Filter filter(scene.hand, scene.drill, scene.sdf, tactex::testing::SharedContext(), config);
   const belief::Belief prior = HighUncertaintyPrior();
   const model::Wrt& wrt = scene.drill.FindWrt("sweep");
   double transition_ms = 0.0, observation_ms = 0.0;
   int runs = 0;
   UpdateResult last{.belief = prior};
   for (auto _ : state) {
-    last = scene.filter->Update(prior, wrt, prior.Map(), observation);
+    last = filter.Update(prior, wrt, prior.Map(), observation);
     transition_ms += last.transition_ms;
     observation_ms += last.observation_ms;
     ++runs;
@@ -173,7 +177,7 @@ void RunUpdate(benchmark::State& state, const Observation& observation) {
   state.counters["belief_bytes"] = static_cast<double>(prior.memory_bytes());
   const std::vector<int> cells = prior.Support();
   const ObservationLikelihood likelihood =
-      scene.filter->observation_model().Evaluate(prior.grid(), cells, observation);
+      filter.observation_model().Evaluate(prior.grid(), cells, observation);
   state.counters["path_queries"] = static_cast<double>(likelihood.path_queries);
   state.counters["node_queries"] = static_cast<double>(likelihood.node_queries);
   state.counters["sample_queries"] = static_cast<double>(likelihood.sample_queries);
@@ -183,12 +187,20 @@ void RunUpdate(benchmark::State& state, const Observation& observation) {
 void BM_FilterUpdateDrillContact(benchmark::State& state) {
   RunUpdate(state, ContactObservation(Scene().hand));
 }
-BENCHMARK(BM_FilterUpdateDrillContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FilterUpdateDrillContact)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_FilterUpdateDrillNoContact(benchmark::State& state) {
   RunUpdate(state, NoContactObservation(Scene().hand));
 }
-BENCHMARK(BM_FilterUpdateDrillNoContact)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FilterUpdateDrillNoContact)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The contact observation's descent, stopped by the wrist instead (a felt stop, no reading):
 // the felt factor's nearest-gap search at every cell, besides the swept paths.
@@ -201,7 +213,7 @@ Observation FeltObservation(const model::HandModel& hand) {
 void BM_FilterUpdateDrillFelt(benchmark::State& state) {
   RunUpdate(state, FeltObservation(Scene().hand));
 }
-BENCHMARK(BM_FilterUpdateDrillFelt)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FilterUpdateDrillFelt)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A belief the touches have narrowed (σ 5 mm, 5 mm, 3° about the prior's mean, on the high
 // prior's grid): where the adaptive belief has a fine lattice. Arg 0: the fixed grid's update;

@@ -1116,9 +1116,20 @@ ObservationLikelihood ObservationModel::EvaluateImpl(std::span<const geometry::T
 ObservationLikelihood ObservationModel::Evaluate(const belief::PoseGrid& grid,
                                                  std::span<const int> cells,
                                                  const Observation& observation) const {
+  // The canonical poses, from each axis's values computed once (PoseGrid::CanonicalPose's).
+  std::array<std::vector<double>, belief::kNumAxes> axis_values;
+  for (int a = 0; a < belief::kNumAxes; ++a) {
+    const auto axis = static_cast<belief::Axis>(a);
+    for (int c = 0; c < grid.count(axis); ++c) axis_values[a].push_back(grid.AxisValue(axis, c));
+  }
+  const int nx = grid.count(belief::Axis::kX), ny = grid.count(belief::Axis::kY);
   std::vector<geometry::TablePose> poses;
   poses.reserve(cells.size());
-  for (int cell : cells) poses.push_back(grid.CanonicalPose(cell));
+  for (int cell : cells) {
+    TACTEX_CHECK(cell >= 0 && cell < grid.num_cells());
+    poses.push_back({axis_values[0][cell % nx], axis_values[1][(cell / nx) % ny],
+                     axis_values[2][cell / (nx * ny)]});
+  }
   CellSpread spread;
   if (config_.inflate_for_cell_size) {
     const double dx = grid.cell_size(belief::Axis::kX);
