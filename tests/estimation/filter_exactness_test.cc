@@ -68,11 +68,11 @@ std::vector<Recorded> RecordObservations(const testing::ShippedScene& scene, con
 
 TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservations) {
   const testing::ShippedScene& scene = testing::Shipped("power_drill");
-  // The high-uncertainty prior (σ 5 cm, 5 cm, 30°) over ±3σ, on a grid of 15 × 15 × 13 cells
+  // The high-uncertainty prior (σ 5 cm, 5 cm, 30°) over ±3σ, on a grid of 11 × 11 × 9 cells
   // so that 400 updates take seconds.
   const TablePose mean{0, 0, 0};
   const double sigma_xy = 0.05, sigma_theta = DegToRad(30);
-  const PoseGrid grid(mean, {15, 15, 13}, {3 * sigma_xy, 3 * sigma_xy, 3 * sigma_theta});
+  const PoseGrid grid(mean, {11, 11, 9}, {3 * sigma_xy, 3 * sigma_xy, 3 * sigma_theta});
   const Belief prior = Belief::FromGaussian(mean, sigma_xy, sigma_xy, sigma_theta, grid);
   const Filter filter(scene.hand, scene.object, scene.sdf, testing::SharedContext());
   const reference::Filter today(scene.hand, scene.object, scene.sdf, testing::SharedContext());
@@ -99,9 +99,9 @@ TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservati
   EXPECT_LT(contacts, 200);
   EXPECT_GT(felt, 0);
   std::printf(
-      "total variation over %zu observations (%d with contacts, %d felt): max %.3g, "
-      "mean %.3g\n",
-      recorded.size(), contacts, felt, worst, sum / recorded.size());
+      "total variation over %zu observations (%d with contacts, %d felt) on %d cells: "
+      "max %.3g, mean %.3g\n",
+      recorded.size(), contacts, felt, prior.num_cells(), worst, sum / recorded.size());
 }
 
 }  // namespace
