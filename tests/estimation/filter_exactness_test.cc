@@ -15,6 +15,7 @@
 #include "tactex/belief/belief.h"
 #include "tactex/estimation/filter.h"
 #include "tactex/estimation/geometric_simulator.h"
+#include "tactex/io/config_json.h"
 #include "testing/execution_context.h"
 #include "testing/shipped.h"
 
@@ -75,7 +76,11 @@ TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservati
   const PoseGrid grid(mean, {11, 11, 9}, {3 * sigma_xy, 3 * sigma_xy, 3 * sigma_theta});
   const Belief prior = Belief::FromGaussian(mean, sigma_xy, sigma_xy, sigma_theta, grid);
   const Filter filter(scene.hand, scene.object, scene.sdf, testing::SharedContext());
-  const reference::Filter today(scene.hand, scene.object, scene.sdf, testing::SharedContext());
+  // Today's update with the library's parameters (the reference's own defaults are those of
+  // the day it was copied): the two configs share every field's name.
+  const reference::Filter today(scene.hand, scene.object, scene.sdf, testing::SharedContext(),
+                                io::ConfigFromJson<reference::FilterConfig>(
+                                    io::ConfigToJson(FilterConfig{})));
 
   const std::vector<Recorded> recorded = RecordObservations(scene, mean, sigma_xy, sigma_theta);
   double worst = 0.0, sum = 0.0;
