@@ -74,6 +74,32 @@ TEST(LookaheadTest, OnTheLongBoxDepthOnePrefersTheEndTouchWhileTheLengthIsUncert
   EXPECT_GT(result.belief_updates, 2);
 }
 
+// The root's sub-sampling (LookaheadConfig::root_branch_mass): the root's value and prediction
+// average the most likely outcomes up to that share of the kept mass, and with 1 every kept
+// outcome; a candidate's branches then carry all of its kept mass.
+TEST(LookaheadTest, TheRootBranchesOnAsMuchOfTheKeptMassAsItIsAsked) {
+  const Belief wide = BoxBelief(0.05);
+  LookaheadConfig all;
+  all.exact_root_values = true;
+  all.root_branch_mass = 1.0;
+  all.root_max_branches = 1000;
+  LookaheadConfig half = all;
+  half.root_branch_mass = 0.5;
+  const SearchResult every = SearchBox(wide, {}, all);
+  const SearchResult most_likely = SearchBox(wide, {}, half);
+  int more = 0;
+  for (size_t j = 0; j < every.candidates.size(); ++j) {
+    const CandidateValue& a = every.candidates[j];
+    const CandidateValue& b = most_likely.candidates[j];
+    if (!a.feasible || a.branches == 0 || a.kept_mass == 0.0) continue;
+    EXPECT_NEAR(a.branch_mass, a.kept_mass, 1e-9) << a.wrt->name;
+    EXPECT_GE(b.branch_mass, 0.5 * b.kept_mass - 1e-12) << b.wrt->name;
+    EXPECT_LE(b.branches, a.branches) << b.wrt->name;
+    more += a.branches > b.branches;
+  }
+  EXPECT_GT(more, 0) << "some WRT has outcomes beyond the likeliest half of its mass";
+}
+
 TEST(LookaheadTest, OnTheLongBoxDepthOneChoosesTheGoalGraspOnceTheLengthIsKnown) {
   const SearchResult result = SearchBox(BoxBelief(0.003));
   ASSERT_NE(result.best, nullptr);
@@ -309,6 +335,14 @@ TEST(LookaheadTest, BadConfigsAreRejected) {
   config.reduction.max_branches = 0;
   EXPECT_FALSE(config.IsValid(&error));
   EXPECT_EQ(error, "reduction.max_branches must be >= 1, got 0");
+  config = {};
+  config.root_branch_mass = 0.0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "root_branch_mass must be in (0, 1], got 0");
+  config = {};
+  config.root_max_branches = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "root_max_branches must be >= 1, got 0");
   config = {};
   config.num_threads = 0;
   EXPECT_THROWS_MESSAGE(SearchBox(BoxBelief(0.05), {}, config), Error,

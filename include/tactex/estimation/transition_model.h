@@ -36,7 +36,9 @@ struct tactex::EnumNames<tactex::estimation::ReorientPivot> {
 namespace tactex::estimation {
 
 /// Parameters of the transition model Pr(s' | s, a) (the paper, section IV-B), with the
-/// defaults docs/estimation.md justifies. Spreads are in the units of the paper's pose
+/// defaults docs/estimation.md justifies: p_bump, sigma_stay_m and sigma_bump_m fitted to the
+/// objects' measured motion in MuJoCo (scripts/fit_transition.py), both components centred on
+/// the old pose (the bump gains 0). Spreads are in the units of the paper's pose
 /// distance d_p, metres, where `metres_per_radian` of it is one radian of θ (1 cm ~ 0.1 rad).
 struct TransitionModelConfig {
   /// p_b: probability that a contact bumped the object.
@@ -48,7 +50,7 @@ struct TransitionModelConfig {
   /// d_p's weighting: this many metres count as one radian.
   double metres_per_radian = 0.1;
   /// bump(): translation along the net horizontal force, metres per unit of force (each
-  /// contact pushes with a unit force along −n_i).
+  /// contact pushes with a unit force along −n_i); 0: the bumped component is centred on s.
   double bump_m_per_unit_force = 0.0;
   /// bump(): rotation about the centre of mass's vertical, radians per unit of torque
   /// (unit forces times lever arms in metres).
