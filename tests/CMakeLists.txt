@@ -126,6 +126,10 @@ add_test(NAME errors_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/errors_test.sh)
 
 # Which module may include which (docs/architecture.md): a wrong include fails here.
+# scripts/fit_transition.py, which fitted the transition model's defaults (docs/estimation.md).
+add_test(NAME fit_transition_tests
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_transition_test.py)
+
 add_test(NAME include_directions_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_directions_test.py
           ${PROJECT_SOURCE_DIR})
