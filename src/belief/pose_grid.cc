@@ -86,6 +86,12 @@ CellIndex PoseGrid::Cell(int index) const {
   return {i, rest % counts_[1], rest / counts_[1]};
 }
 
+std::vector<double> PoseGrid::AxisValues(Axis axis) const {
+  std::vector<double> values(count(axis));
+  for (int c = 0; c < count(axis); ++c) values[c] = AxisValue(axis, c);
+  return values;
+}
+
 double PoseGrid::AxisValue(Axis axis, int c) const {
   const int a = static_cast<int>(axis);
   TACTEX_CHECK(c >= 0 && c < counts_[a]);

@@ -1117,11 +1117,9 @@ ObservationLikelihood ObservationModel::Evaluate(const belief::PoseGrid& grid,
                                                  std::span<const int> cells,
                                                  const Observation& observation) const {
   // The canonical poses, from each axis's values computed once (PoseGrid::CanonicalPose's).
-  std::array<std::vector<double>, belief::kNumAxes> axis_values;
-  for (int a = 0; a < belief::kNumAxes; ++a) {
-    const auto axis = static_cast<belief::Axis>(a);
-    for (int c = 0; c < grid.count(axis); ++c) axis_values[a].push_back(grid.AxisValue(axis, c));
-  }
+  const std::array<std::vector<double>, belief::kNumAxes> axis_values = {
+      grid.AxisValues(belief::Axis::kX), grid.AxisValues(belief::Axis::kY),
+      grid.AxisValues(belief::Axis::kTheta)};
   const int nx = grid.count(belief::Axis::kX), ny = grid.count(belief::Axis::kY);
   std::vector<geometry::TablePose> poses;
   poses.reserve(cells.size());

@@ -135,13 +135,8 @@ std::vector<double> Splat(const Belief& belief, const PoseGrid& grid, const Map&
   const std::array<int, kNumAxes> counts = grid.counts();
   const bool theta_wraps = grid.theta_wraps();
   // The source's axis values, once per axis (each cell's canonical pose is made of them).
-  std::array<std::vector<double>, kNumAxes> axis_values;
-  for (int a = 0; a < kNumAxes; ++a) {
-    axis_values[a].resize(from.count(static_cast<Axis>(a)));
-    for (int c = 0; c < from.count(static_cast<Axis>(a)); ++c) {
-      axis_values[a][c] = from.AxisValue(static_cast<Axis>(a), c);
-    }
-  }
+  const std::array<std::vector<double>, kNumAxes> axis_values = {
+      from.AxisValues(Axis::kX), from.AxisValues(Axis::kY), from.AxisValues(Axis::kTheta)};
   const std::span<const double> probabilities = belief.probabilities();
   int s = -1;  // Index order: x fastest, then y, then θ.
   for (int sk = 0; sk < from.count(Axis::kTheta); ++sk) {
@@ -376,7 +371,7 @@ TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& 
     double weight;
     double sigma_m;
     double turn_fraction;  // re-orientation: 0 for "failed"
-    bool bumped;           // goal and information WRTs
+    bool bumped;           // goal and information WRTs whose bump(s) moves s
   };
   const bool reorient = wrt.kind == model::WrtKind::kReorient;
   std::vector<Component> components;
@@ -386,8 +381,12 @@ TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& 
                   {config_.reorient_partial_weight, config_.sigma_reorient_partial_m,
                    config_.reorient_partial_fraction, false}};
   } else {
-    components = {{1.0 - config_.p_bump, config_.sigma_stay_m, 0.0, false},
-                  {config_.p_bump, config_.sigma_bump_m, 0.0, true}};
+    components = {
+        {1.0 - config_.p_bump, config_.sigma_stay_m, 0.0, false},
+        // With both gains 0, bump(s) = s: the bumped component is the stayed
+        // one's belief, spread wider, and needs no splat.
+        {config_.p_bump, config_.sigma_bump_m, 0.0,
+         config_.bump_m_per_unit_force != 0.0 || config_.bump_rad_per_unit_torque != 0.0}};
   }
   std::erase_if(components, [](const Component& c) { return c.weight <= 0.0; });
 

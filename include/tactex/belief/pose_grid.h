@@ -3,6 +3,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tactex/common/serialize.h"
 #include "tactex/geometry/table_pose.h"
@@ -87,6 +88,8 @@ class PoseGrid {
 
   /// The canonical coordinate of cell `c` along an axis (θ wrapped to (−π, π]).
   double AxisValue(Axis axis, int c) const;
+  /// AxisValue of every cell along an axis, in order: for loops that build many cells' poses.
+  std::vector<double> AxisValues(Axis axis) const;
   /// The canonical pose w̄ of a cell: its centre.
   geometry::TablePose CanonicalPose(int index) const;
   geometry::TablePose CanonicalPose(const CellIndex& cell) const;
