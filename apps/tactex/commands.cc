@@ -10,6 +10,7 @@
 #include "paths.h"
 #include "tactex/common/error.h"
 #include "tactex/common/execution_context.h"
+#include "tactex/estimation/observation_model.h"
 #include "tactex/experiment/episode.h"
 #include "tactex/experiment/object_check.h"
 #include "tactex/experiment/push_survey.h"
@@ -30,8 +31,26 @@ std::string FormatPoint(const Eigen::Vector3d& p) {
   return buffer;
 }
 
+// Each reading's distance to the surface and normal error at `truth` (the contact factor's
+// d_l and d_n), when `model` is given.
+std::string ResidualsText(const estimation::ObservationModel* model,
+                          const geometry::TablePose& truth,
+                          const estimation::ContactReading& reading) {
+  if (model == nullptr) return "";
+  const estimation::ContactResiduals r = model->ContactResidualsAt(truth, reading);
+  char text[96];
+  std::snprintf(text, sizeof text, "; at the true pose %.1f mm off the surface", 1000 * r.distance_m);
+  std::string result = text;
+  if (reading.normal_measured) {
+    std::snprintf(text, sizeof text, ", normal %.0f deg off", RadToDeg(r.angle_rad));
+    result += text;
+  }
+  return result;
+}
+
 void PrintObservation(const estimation::Observation& observation, const model::HandModel& hand,
-                      double max_flex_rad) {
+                      double max_flex_rad, const estimation::ObservationModel* model = nullptr,
+                      const geometry::TablePose& truth = {}) {
   for (const estimation::MotionObservation& motion : observation.motions) {
     const std::string name(estimation::MotionName(motion.motion));
     std::printf("  %-8s ", name.c_str());
@@ -55,15 +74,35 @@ void PrintObservation(const estimation::Observation& observation, const model::H
     for (const estimation::ContactReading& reading : motion.contacts) {
       const model::SensorInfo& sensor = hand.sensors().at(reading.sensor);
       if (reading.normal_measured) {
-        std::printf("           %-14s fingertip at %s, normal %s\n", sensor.name.c_str(),
+        std::printf("           %-14s fingertip at %s, normal %s%s\n", sensor.name.c_str(),
                     FormatPoint(reading.location_world).c_str(),
-                    FormatPoint(reading.normal_world).c_str());
+                    FormatPoint(reading.normal_world).c_str(),
+                    ResidualsText(model, truth, reading).c_str());
       } else {
-        std::printf("           %-14s pad, centre at %s\n", sensor.name.c_str(),
-                    FormatPoint(reading.location_world).c_str());
+        std::printf("           %-14s pad, centre at %s%s\n", sensor.name.c_str(),
+                    FormatPoint(reading.location_world).c_str(),
+                    ResidualsText(model, truth, reading).c_str());
       }
     }
   }
+}
+
+// Per reading, d_l and d_n at `truth`: what the contact factor would find at the true pose.
+nlohmann::json ResidualsJson(const estimation::ObservationModel& model,
+                             const geometry::TablePose& truth,
+                             const estimation::Observation& observation) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const estimation::MotionObservation& motion : observation.motions) {
+    for (const estimation::ContactReading& reading : motion.contacts) {
+      const estimation::ContactResiduals r = model.ContactResidualsAt(truth, reading);
+      list.push_back({{"motion", estimation::MotionName(motion.motion)},
+                      {"sensor", model.hand().sensors().at(reading.sensor).name},
+                      {"kind", reading.normal_measured ? "fingertip" : "pad"},
+                      {"distance_m", r.distance_m},
+                      {"normal_error_rad", r.angle_rad}});
+    }
+  }
+  return list;
 }
 
 }  // namespace
@@ -142,12 +181,13 @@ int RunSimulate(const SimulateOptions& options) {
   config.world_kind = world::ParseWorldKind(options.world);
   config.SetWristSensing(ParseWristSensing(options.wrist));
   ApplyWorldOptionFlags(options.world_options, &config);
-  // The geometric world touches the estimator's own geometry; MuJoCo needs no distance field.
-  std::optional<geometry::SignedDistanceField> sdf;
-  if (config.world_kind == world::WorldKind::kGeometric)
-    sdf = experiment::LoadObjectSdf(object, CacheDir());
-  const std::unique_ptr<world::SimulatedWorld> world = experiment::MakeWorld(
-      config, object, hand, sdf ? &*sdf : nullptr, options.true_pose, options.seed);
+  // The geometric world touches the estimator's own geometry, and the readings are compared
+  // with it at the true pose (the observation model's d_l and d_n) in either world.
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(object, CacheDir());
+  ExecutionContext context;
+  const estimation::ObservationModel model(hand, object, sdf, context);
+  const std::unique_ptr<world::SimulatedWorld> world =
+      experiment::MakeWorld(config, object, hand, &sdf, options.true_pose, options.seed);
   const geometry::TablePose settled = world->TruePose();
   estimation::Observation observation;
   world::GraspOutcome outcome;
@@ -175,6 +215,7 @@ int RunSimulate(const SimulateOptions& options) {
                            {"at", io::ToJson(at)},
                            {"feasible", observation.feasible},
                            {"motions", io::MotionsToJson(observation, hand)},
+                           {"contact_residuals", ResidualsJson(model, truth.object_after, observation)},
                            {"object_moved", io::ToJson(moved)},
                            {"object_after", io::ToJson(truth.object_after)},
                            {"object_toppled", truth.object_toppled},
@@ -196,7 +237,7 @@ int RunSimulate(const SimulateOptions& options) {
     std::printf("  infeasible: %s\n", observation.infeasible_reason.c_str());
     return 0;
   }
-  PrintObservation(observation, hand, hand.max_flex_rad());
+  PrintObservation(observation, hand, hand.max_flex_rad(), &model, truth.object_after);
   // A grasp's motion and topple are judged once the hand has closed, before the lift; the
   // drop after it is not the grasp's doing.
   std::printf("  object moved%s by dx=%+.1f mm, dy=%+.1f mm, dtheta=%+.1f deg%s\n",

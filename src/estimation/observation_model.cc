@@ -952,6 +952,19 @@ double NearestGap(const PreparedPath& hand, const PoseFrame& frame, const FieldL
   return best;
 }
 
+// d_l and d_n of a reading at `location` with unit `normal`, both in the object frame.
+ContactResiduals ResidualsInObjectFrame(const Eigen::Vector3d& location,
+                                        const Eigen::Vector3d& normal, const FieldLookup& field) {
+  Eigen::Vector3d gradient;
+  const double distance = std::abs(field.Value<true>(location.x(), location.y(), location.z(),
+                                                     &gradient.x(), &gradient.y(), &gradient.z()));
+  const double gradient_norm = gradient.norm();
+  const double angle = gradient_norm > 1e-12
+                           ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
+                           : 0.5 * kPi;
+  return {distance, angle};
+}
+
 // One contact reading's factor G(d_l; 0, σl²) · G(d_n; 0, σn²) at one pose, σl² inflated by
 // the cell's spread at the reading's radius: its log and its standardized residual.
 struct ContactFactor {
@@ -963,14 +976,8 @@ ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& f
                               const FieldLookup& field, double position_variance_m2,
                               double rotation_variance_rad2) {
   const Eigen::Vector3d location = frame.Point(contact.location_world);
-  const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
-  Eigen::Vector3d gradient;
-  const double distance = std::abs(field.Value<true>(location.x(), location.y(), location.z(),
-                                                     &gradient.x(), &gradient.y(), &gradient.z()));
-  const double gradient_norm = gradient.norm();
-  const double angle = gradient_norm > 1e-12
-                           ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
-                           : 0.5 * kPi;
+  const auto [distance, angle] =
+      ResidualsInObjectFrame(location, frame.Vector(contact.normal_world), field);
   const double radius2 = location.x() * location.x() + location.y() * location.y();
   const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
                                    position_variance_m2 + radius2 * rotation_variance_rad2;
@@ -1154,6 +1161,13 @@ double ObservationModel::LogLikelihood(const geometry::TablePose& pose,
   const ObservationLikelihood likelihood =
       EvaluatePoses(std::span<const geometry::TablePose>(&pose, 1), observation);
   return likelihood.Total()[0];
+}
+
+ContactResiduals ObservationModel::ContactResidualsAt(const geometry::TablePose& pose,
+                                                      const ContactReading& reading) const {
+  const PoseFrame frame(pose);
+  return ResidualsInObjectFrame(frame.Point(reading.location_world),
+                                frame.Vector(reading.normal_world.normalized()), FieldLookup(sdf_));
 }
 
 double ObservationModel::Penetration(const geometry::TablePose& pose,

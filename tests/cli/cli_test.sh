@@ -46,7 +46,7 @@ fi
 if "$TACTEX" episode --object box --strategy rrg-goal --seed 3 --world geometric --json - >"$work/geo.json" 2>"$work/err" &&
    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["world"] == "geometric", d["world"]; t=d["true_pose"]; assert d["steps"] and all(s["object_after"] == t for s in d["steps"]), "the object moved"; assert any(s["num_contacts"] > 0 for s in d["steps"])' "$work/geo.json" &&
    "$TACTEX" simulate --object can --wrt grasp --true-pose 0,0,0 --lift --world geometric --json - >"$work/geosim.json" 2>"$work/err" &&
-   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["world"] == "geometric"; assert d["outcome"]["in_goal"] is True, d["outcome"]; assert d["object_moved"] == {"x": 0.0, "y": 0.0, "theta_deg": 0.0}' "$work/geosim.json"; then
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["world"] == "geometric"; assert d["outcome"]["in_goal"] is True, d["outcome"]; assert d["object_moved"] == {"x": 0.0, "y": 0.0, "theta_deg": 0.0}; r=d["contact_residuals"]; assert len(r) == sum(len(m["contacts"]) for m in d["motions"]) > 0; assert all(x["distance_m"] < 0.008 for x in r), r' "$work/geosim.json"; then
   pass
 else
   fail "--world geometric: $(cat "$work/err")"

@@ -110,6 +110,25 @@ TEST(ObservationModelTest, NormalOpposingTheNearestFaceLowersTheLikelihood) {
               18.0, 0.1);
 }
 
+TEST(ObservationModelTest, ContactResidualsAreTheReadingsDistanceAndNormalErrorAtThePose) {
+  const ObservationModel model = Model();
+  // A reading 3 mm outside the +x face, its normal turned 20° from the face's about z.
+  const double turn = geometry::DegToRad(20.0);
+  const ContactReading reading =
+      TipReading(model::Finger::kFinger3, {0.5 * kSx + 0.003, 0.0, kPalmZ},
+                 {std::cos(turn), std::sin(turn), 0.0});
+  const ContactResiduals at_origin = model.ContactResidualsAt({0, 0, 0}, reading);
+  EXPECT_NEAR(at_origin.distance_m, 0.003, 2e-4);
+  EXPECT_NEAR(at_origin.angle_rad, turn, 0.01);
+  // The box turned by the same 20° and moved so that the face's centre is at the reading: the
+  // reading is on its face, and its normal is the face's.
+  const Eigen::Vector2d face_centre = 0.5 * kSx * Eigen::Vector2d(std::cos(turn), std::sin(turn));
+  const ContactResiduals at_truth = model.ContactResidualsAt(
+      {0.5 * kSx + 0.003 - face_centre.x(), -face_centre.y(), turn}, reading);
+  EXPECT_LT(at_truth.distance_m, 5e-4);
+  EXPECT_LT(at_truth.angle_rad, 0.02);
+}
+
 TEST(ObservationModelTest, PadReadingsUseThePadsWiderSigmas) {
   const ObservationModel model = Model();
   ContactReading pad;

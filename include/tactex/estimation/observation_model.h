@@ -128,6 +128,13 @@ struct TermValues {
   double min_residual_sigmas() const;
 };
 
+/// How far one contact reading is from what the object at a pose explains: the contact
+/// factor's d_l and d_n before they are divided by σ.
+struct ContactResiduals {
+  double distance_m = 0.0;  ///< d_l = |SDF(l)|, the reading's distance to the surface.
+  double angle_rad = 0.0;   ///< d_n, its normal's angle to the SDF's gradient at l.
+};
+
 /// Pr(o | w) factor by factor at a list of poses (the motions independent given the pose,
 /// the paper's assumption 2, so the log-likelihood is the sum of the factors).
 struct ObservationLikelihood {
@@ -199,6 +206,10 @@ class ObservationModel {
 
   /// log Pr(o | w) at one exact pose: the sum of the factors.
   double LogLikelihood(const geometry::TablePose& pose, const Observation& observation) const;
+
+  /// d_l and d_n of one reading at an exact pose, as the contact factor computes them.
+  ContactResiduals ContactResidualsAt(const geometry::TablePose& pose,
+                                      const ContactReading& reading) const;
 
   /// d* of one motion at an exact pose, as the swept-path factor computes it (capped at
   /// max_penetration_sigmas · σp; 0 when the motion has no checked configuration).
