@@ -12,8 +12,12 @@ model's sigma_l and sigma_n, says how much of a reading's error the model must a
 
 Prints, per sensor kind (fingertip, pad): the number of readings, quantiles of d_l and d_n,
 sqrt(mean(d^2)) (the maximum-likelihood sigma of a zero-mean Gaussian of d), and how many
-readings lie beyond 3 sigma for a few candidate sigmas; then the same per object.
-`--json FILE` writes every reading.
+readings lie beyond 3 sigma for a few candidate sigmas; then the same per object; then, per
+kind, the maximum-likelihood (sigma, w) of a half-normal mixed with a uniform outlier,
+(1 - w) HalfNormal(d; sigma) + w / D on [0, D] (D: 2 cm for d_l, pi for d_n), fitted by EM:
+the form of ObservationModelConfig's fingertip normal term.
+`--json FILE` writes every reading; `--readings FILE` summarizes and fits such a file
+without simulating.
 """
 import argparse
 import concurrent.futures
@@ -74,6 +78,50 @@ def summarize(label, readings, candidates_mm):
     return line
 
 
+def half_normal(d, sigma):
+    return 2.0 / (math.sqrt(2.0 * math.pi) * sigma) * math.exp(-d * d / (2.0 * sigma * sigma))
+
+
+def fit_with_outliers(values, support, sigma=None, w=0.1, iterations=500):
+    """EM for (sigma, w) of (1 - w) HalfNormal(d; sigma) + w / support on [0, support]."""
+    if sigma is None:
+        sigma = math.sqrt(sum(d * d for d in values) / len(values))
+    for _ in range(iterations):
+        inlier = []
+        for d in values:
+            g = (1.0 - w) * half_normal(d, sigma)
+            inlier.append(g / (g + w / support))
+        kept = sum(inlier)
+        last = (sigma, w)
+        w = 1.0 - kept / len(values)
+        sigma = math.sqrt(sum(r * d * d for r, d in zip(inlier, values)) / kept)
+        if abs(sigma - last[0]) < 1e-6 * sigma and abs(w - last[1]) < 1e-6:
+            break
+    return sigma, w
+
+
+def print_fits(readings):
+    for kind in ("fingertip", "pad"):
+        of_kind = [r for r in readings if r["kind"] == kind]
+        if not of_kind:
+            continue
+        sigma, w = fit_with_outliers([r["distance_m"] for r in of_kind], 0.02)
+        line = f"fit {kind:<9} d_l: sigma {1000 * sigma:.2f} mm, w {w:.3f}"
+        if kind == "fingertip":
+            sigma, w = fit_with_outliers([r["normal_error_rad"] for r in of_kind], math.pi)
+            line += f"; d_n: sigma {math.degrees(sigma):.1f} deg, w {w:.3f}"
+        print(line)
+
+
+def print_summary(readings, names):
+    for kind, candidates in (("fingertip", (2, 3, 4, 5)), ("pad", (5, 7.5, 10))):
+        of_kind = [r for r in readings if r["kind"] == kind]
+        print(summarize(kind, of_kind, candidates))
+        for name in names:
+            print(summarize(f"  {name}", [r for r in of_kind if r["object"] == name], candidates))
+    print_fits(readings)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tactex", default="build/apps/tactex/tactex")
@@ -84,7 +132,14 @@ def main():
                         help="the prior's sigma_x, sigma_y (m) and sigma_theta (deg)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--json", help="write every reading to this file")
+    parser.add_argument("--readings", help="summarize and fit this --json file; no simulation")
     args = parser.parse_args()
+    if args.readings:
+        with open(args.readings) as saved:
+            readings = json.load(saved)
+        print(f"{len(readings)} tactile readings from {args.readings}")
+        print_summary(readings, sorted({r["object"] for r in readings}))
+        return
     sigmas = [float(v) for v in args.sigmas.split(",")]
     if len(sigmas) != 3 or args.aims < 1:
         sys.exit("--sigmas takes three numbers and --aims at least 1")
@@ -118,11 +173,7 @@ def main():
 
     print(f"{len(runs)} simulated WRTs, {len(readings)} tactile readings "
           f"(true poses from sigmas {args.sigmas} around the aim, seed {args.seed})")
-    for kind, candidates in (("fingertip", (2, 3, 4, 5)), ("pad", (5, 7.5, 10))):
-        of_kind = [r for r in readings if r["kind"] == kind]
-        print(summarize(kind, of_kind, candidates))
-        for name in wanted:
-            print(summarize(f"  {name}", [r for r in of_kind if r["object"] == name], candidates))
+    print_summary(readings, wanted)
 
 
 if __name__ == "__main__":

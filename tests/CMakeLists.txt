@@ -125,11 +125,11 @@ add_test(NAME errors_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/errors_test.sh)
 
-# Which module may include which (docs/architecture.md): a wrong include fails here.
 # scripts/fit_transition.py, which fitted the transition model's defaults (docs/estimation.md).
 add_test(NAME fit_transition_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_transition_test.py)
 
+# Which module may include which (docs/architecture.md): a wrong include fails here.
 add_test(NAME include_directions_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_directions_test.py
           ${PROJECT_SOURCE_DIR})
@@ -140,3 +140,7 @@ add_test(NAME viewer_browser_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.py
           --tactex $<TARGET_FILE:tactex_cli>)
 set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
+
+# scripts/contact_residuals.py, whose fit gave the contact factor's sigmas (docs/estimation.md).
+add_test(NAME contact_residuals_tests
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contact_residuals_test.py)

@@ -74,6 +74,13 @@ struct PoseFrame {
 
 bool ObservationModelConfig::IsValid(std::string* error) const {
   return CheckPositive(sigma_penetration_m, "sigma_penetration_m", error) &&
+         CheckPositive(sigma_fingertip_location_m, "sigma_fingertip_location_m", error) &&
+         CheckPositive(sigma_fingertip_normal_rad, "sigma_fingertip_normal_rad", error) &&
+         Require(fingertip_normal_outlier_weight >= 0.0 && fingertip_normal_outlier_weight < 1.0,
+                 "fingertip_normal_outlier_weight", "in [0, 1)", fingertip_normal_outlier_weight,
+                 error) &&
+         CheckPositive(sigma_pad_location_m, "sigma_pad_location_m", error) &&
+         CheckPositive(sigma_pad_normal_rad, "sigma_pad_normal_rad", error) &&
          CheckNonNegative(arm_tail_m, "arm_tail_m", error) &&
          CheckNonNegative(finger_tail_rad, "finger_tail_rad", error) &&
          CheckNonNegative(finger_head_rad, "finger_head_rad", error) &&
@@ -129,6 +136,8 @@ struct PreparedContact {
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();
   double sigma_location_m = 0.0;
   double sigma_normal_rad = 0.0;
+  /// w of the normal term's uniform component (ObservationModelConfig).
+  double normal_outlier_weight = 0.0;
 };
 
 // The hand at an arm stop the wrist felt: its points in a tree (PreparedPath's, one
@@ -598,15 +607,15 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
         TACTEX_THROW("Observation: " << MotionName(kind) << " contact " << c
                                      << " needs a finite location and a finite non-zero normal");
       }
-      const model::SensorInfo& sensor = hand_.sensors()[reading.sensor];
+      const model::SensorKind sensor_kind = hand_.sensors()[reading.sensor].kind;
       PreparedContact contact;
       contact.term = static_cast<int>(prepared.terms.size());
       contact.location_world = reading.location_world;
       contact.normal_world = reading.normal_world.normalized();
-      contact.sigma_location_m = sensor.sigma_location_m;
-      contact.sigma_normal_rad = sensor.sigma_normal_rad;
-      if (!(contact.sigma_location_m > 0.0) || !(contact.sigma_normal_rad > 0.0)) {
-        TACTEX_THROW("hand sensor '" << sensor.name << "' has no positive model sigma");
+      contact.sigma_location_m = config_.SigmaLocation(sensor_kind);
+      contact.sigma_normal_rad = config_.SigmaNormal(sensor_kind);
+      if (sensor_kind == model::SensorKind::kFingertip) {
+        contact.normal_outlier_weight = config_.fingertip_normal_outlier_weight;
       }
       prepared.terms.push_back({.kind = TermKind::kContact,
                                 .motion = kind,
@@ -982,8 +991,20 @@ ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& f
   const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
                                    position_variance_m2 + radius2 * rotation_variance_rad2;
   const double normal_variance = contact.sigma_normal_rad * contact.sigma_normal_rad;
-  return {LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance),
-          std::max(distance / std::sqrt(location_variance), angle / contact.sigma_normal_rad)};
+  const double location_residual = distance / std::sqrt(location_variance);
+  const double w = contact.normal_outlier_weight;
+  if (w == 0.0) {
+    return {LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance),
+            std::max(location_residual, angle / contact.sigma_normal_rad)};
+  }
+  // log((1 − w) G(d_n; 0, σn²) + w / π), and no residual for the normal: the uniform
+  // component explains any.
+  const double inlier = std::log1p(-w) + LogGaussian(angle, normal_variance);
+  const double outlier = std::log(w / kPi);
+  const double top = std::max(inlier, outlier);
+  return {LogGaussian(distance, location_variance) + top +
+              std::log(std::exp(inlier - top) + std::exp(outlier - top)),
+          location_residual};
 }
 
 // The factors of one prepared observation at any pose, for one cell spread.

@@ -17,12 +17,6 @@
 namespace tactex::model {
 namespace {
 
-// The paper's sensor noise (section IV-A.1).
-constexpr double kFingertipSigmaLocationM = 0.005;
-constexpr double kFingertipSigmaNormalRad = 30.0 * std::numbers::pi / 180.0;
-constexpr double kPadSigmaLocationM = 0.01;
-constexpr double kPadSigmaNormalRad = 90.0 * std::numbers::pi / 180.0;
-
 // A sample is dropped when a point this far out along its normal lies inside another geom
 // rigidly attached to the same link: it is then covered (e.g. a link face under its pad).
 constexpr double kCoverProbeM = 0.0005;
@@ -506,8 +500,6 @@ class HandModel::Loader {
                               << "tip_torque must be <force> and <torque> on site " << name);
         }
         info.kind = SensorKind::kFingertip;
-        info.sigma_location_m = kFingertipSigmaLocationM;
-        info.sigma_normal_rad = kFingertipSigmaNormalRad;
         tip_sensor_[f] = static_cast<int>(hand_.sensors_.size());
       } else if (EndsWith(name, "_pad")) {
         if (!SensorOnSite(name, mjSENS_TOUCH, site)) {
@@ -520,8 +512,6 @@ class HandModel::Loader {
         info.kind = SensorKind::kPad;
         info.half_size_m = Eigen::Vector3d(m_->site_size[3 * site], m_->site_size[3 * site + 1],
                                            m_->site_size[3 * site + 2]);
-        info.sigma_location_m = kPadSigmaLocationM;
-        info.sigma_normal_rad = kPadSigmaNormalRad;
       } else {
         continue;
       }

@@ -377,8 +377,6 @@ uint64_t CompiledModelKey(const model::HandModel& hand, const model::ObjectModel
     h.Int(static_cast<int>(sensor.kind));
     h.Int(sensor.link);
     HashPose(sensor.site_in_link, &h);
-    h.Double(sensor.sigma_location_m);
-    h.Double(sensor.sigma_normal_rad);
   }
   for (double flex : {0.0, 0.7, 1.4, 2.1}) {
     model::HandConfiguration probe;

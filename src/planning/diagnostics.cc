@@ -56,20 +56,21 @@ AxisVerdict Verdict(int axis, const std::vector<int>& pure, const std::vector<bo
 double Informativeness(const NominalObservation& a, const NominalObservation& b,
                        const model::HandModel& hand) {
   if (!a.SameStructure(b)) return 0.0;
+  const estimation::ObservationModelConfig model;
   double exponent = 0.0;
   if (a.felt_stop.has_value()) {
     // A felt stop tells where the palm stopped, to within the felt factor's σf.
-    const double df = (a.felt_stop->hand_in_world.translation() -
-                       b.felt_stop->hand_in_world.translation())
-                          .norm() /
-                      estimation::ObservationModelConfig{}.sigma_felt_m;
+    const double df =
+        (a.felt_stop->hand_in_world.translation() - b.felt_stop->hand_in_world.translation())
+            .norm() /
+        model.sigma_felt_m;
     exponent += df * df;
   }
   for (size_t c = 0; c < a.contacts.size(); ++c) {
-    const model::SensorInfo& sensor = hand.sensors().at(a.contacts[c].sensor);
+    const model::SensorKind kind = hand.sensors().at(a.contacts[c].sensor).kind;
     const double dl =
-        (a.contacts[c].location - b.contacts[c].location).norm() / sensor.sigma_location_m;
-    const double dn = Angle(a.contacts[c].normal, b.contacts[c].normal) / sensor.sigma_normal_rad;
+        (a.contacts[c].location - b.contacts[c].location).norm() / model.SigmaLocation(kind);
+    const double dn = Angle(a.contacts[c].normal, b.contacts[c].normal) / model.SigmaNormal(kind);
     exponent += dl * dl + dn * dn;
   }
   return std::exp(-exponent / 8.0);

@@ -82,8 +82,17 @@ ObservationModel Model(ObservationModelConfig config = {}) {
                           config);
 }
 
+// The paper's fingertip model: σl = 5 mm, σn = 30°, no outlier component.
+ObservationModelConfig PapersFingertips() {
+  ObservationModelConfig config;
+  config.sigma_fingertip_location_m = 0.005;
+  config.sigma_fingertip_normal_rad = geometry::DegToRad(30.0);
+  config.fingertip_normal_outlier_weight = 0.0;
+  return config;
+}
+
 TEST(ObservationModelTest, ContactOnAFaceIsMostLikelyWhereTheFaceIs) {
-  const ObservationModel model = Model();
+  const ObservationModel model = Model(PapersFingertips());
   const Observation o = ArmObservation(
       {},
       {TipReading(model::Finger::kFinger3, {0.5 * kSx, 0.0, kPalmZ}, Eigen::Vector3d::UnitX())});
@@ -99,7 +108,7 @@ TEST(ObservationModelTest, ContactOnAFaceIsMostLikelyWhereTheFaceIs) {
 }
 
 TEST(ObservationModelTest, NormalOpposingTheNearestFaceLowersTheLikelihood) {
-  const ObservationModel model = Model();
+  const ObservationModel model = Model(PapersFingertips());
   const Eigen::Vector3d on_face(0.5 * kSx, 0.0, 0.05);
   const Observation agrees =
       ArmObservation({}, {TipReading(model::Finger::kFinger1, on_face, Eigen::Vector3d::UnitX())});
@@ -108,6 +117,38 @@ TEST(ObservationModelTest, NormalOpposingTheNearestFaceLowersTheLikelihood) {
   // An angle of π at σn = 30°: (π / (π/6))² / 2 = 18.
   EXPECT_NEAR(model.LogLikelihood({0, 0, 0}, agrees) - model.LogLikelihood({0, 0, 0}, opposes),
               18.0, 0.1);
+}
+
+TEST(ObservationModelTest, TheNormalsOutlierComponentBoundsWhatAWrongNormalCosts) {
+  const ObservationModelConfig config;  // σn 13.4°, w = 0.2
+  const ObservationModel model = Model(config);
+  const Eigen::Vector3d on_face(0.5 * kSx, 0.0, 0.05);
+  const auto reading = [&](double angle_deg) {
+    const double a = geometry::DegToRad(angle_deg);
+    return ArmObservation(
+        {}, {TipReading(model::Finger::kFinger1, on_face, {std::cos(a), std::sin(a), 0.0})});
+  };
+  const double sigma = config.sigma_fingertip_normal_rad;
+  const double w = config.fingertip_normal_outlier_weight;
+  const double at_zero = model.LogLikelihood({0, 0, 0}, reading(0.0));
+  // log((1 − w) G(d; 0, σ²) + w/π) relative to d = 0, at one σ and at 180°.
+  const auto mixture = [&](double d) {
+    return std::log((1 - w) * std::exp(-0.5 * d * d / (sigma * sigma)) /
+                        (std::sqrt(2 * geometry::kPi) * sigma) +
+                    w / geometry::kPi);
+  };
+  const double one_sigma = geometry::RadToDeg(sigma);
+  EXPECT_NEAR(at_zero - model.LogLikelihood({0, 0, 0}, reading(one_sigma)),
+              mixture(0.0) - mixture(sigma), 1e-3);
+  EXPECT_NEAR(at_zero - model.LogLikelihood({0, 0, 0}, reading(180.0)),
+              mixture(0.0) - mixture(geometry::kPi), 1e-3);
+  // A normal turned right round costs about 3.1 nats, not the (π/σ)²/2 = 88 of a Gaussian;
+  // and it is no residual (the filter does not call it unexplained).
+  EXPECT_LT(at_zero - model.LogLikelihood({0, 0, 0}, reading(180.0)), 3.5);
+  const ObservationLikelihood turned =
+      model.EvaluatePoses(std::vector<TablePose>{{0, 0, 0}}, reading(180.0));
+  ASSERT_EQ(turned.terms.size(), 1u);
+  EXPECT_LT(turned.terms[0].residual_sigmas[0], 0.5);
 }
 
 TEST(ObservationModelTest, ContactResidualsAreTheReadingsDistanceAndNormalErrorAtThePose) {

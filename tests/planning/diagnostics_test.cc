@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "tactex/common/error.h"
+#include "tactex/estimation/observation_model.h"
 #include "testing/expect_throws_message.h"
 #include "testing/shipped.h"
 
@@ -30,13 +31,15 @@ TEST(DiagnosticsTest, InformativenessIsTheBhattacharyyaCoefficientOfTheSensorMod
   a.contacts.push_back({1, tip, {0, 0, 0}, {1, 0, 0}, true});
   EXPECT_DOUBLE_EQ(Informativeness(a, a, hand), 1.0);
   EXPECT_DOUBLE_EQ(Informativeness(NominalObservation{}, NominalObservation{}, hand), 1.0);
-  // 1 cm off with σ 0.5 cm: exp(−(2²)/8).
+  // With the observation model's fingertip σl and σn: 2 σl off, exp(−(2²)/8)...
+  const estimation::ObservationModelConfig model;
   NominalObservation b = a;
-  b.contacts[0].location.x() = 0.01;
+  b.contacts[0].location.x() = 2 * model.sigma_fingertip_location_m;
   EXPECT_NEAR(Informativeness(a, b, hand), std::exp(-0.5), 1e-9);
-  // 30° off in normal with σ 30°: exp(−1/8).
+  // ... and one σn off in normal, exp(−1/8).
   NominalObservation c = a;
-  c.contacts[0].normal = Eigen::Vector3d(std::cos(DegToRad(30)), std::sin(DegToRad(30)), 0);
+  const double sigma_n = model.sigma_fingertip_normal_rad;
+  c.contacts[0].normal = Eigen::Vector3d(std::cos(sigma_n), std::sin(sigma_n), 0);
   EXPECT_NEAR(Informativeness(a, c, hand), std::exp(-0.125), 1e-9);
   // A contact where the other has none: disjoint distributions.
   EXPECT_EQ(Informativeness(a, NominalObservation{}, hand), 0.0);

@@ -21,6 +21,18 @@ namespace tactex::estimation {
 struct ObservationModelConfig {
   /// σp of the no-contact factor P_f(ψ, w) = G(d*(ψ, w); 0, σp²).
   double sigma_penetration_m = 0.005;
+  /// σl of a fingertip reading's distance to the surface, G(d_l; 0, σl²): fitted to 1,800
+  /// MuJoCo readings at the true pose (scripts/contact_residuals.py; the paper's is 5 mm).
+  double sigma_fingertip_location_m = 0.0022;
+  /// A fingertip reading's normal error d_n is a mixture: with probability 1 − w,
+  /// G(d_n; 0, σn²); with w, uniform over [0, π] (edges, corners and friction tilt the
+  /// measured normal anywhere). Fitted with σl; the paper's is σn = 30° and w = 0.
+  double sigma_fingertip_normal_rad = 0.2335;  // 13.4°
+  double fingertip_normal_outlier_weight = 0.2;
+  /// σl and σn of a pad reading, whose "location" is the pad's centre and "normal" the
+  /// pad's own (the paper's 1 cm and 90°).
+  double sigma_pad_location_m = 0.01;
+  double sigma_pad_normal_rad = 1.5707963267948966;  // 90°
   /// Treat a cell as the spread of poses it stands for, not only its centre: add in
   /// quadrature to σp and to each contact's σl the displacement, along one direction, of a
   /// point at horizontal radius r when the pose is uniform over the cell,
@@ -82,6 +94,11 @@ struct ObservationModelConfig {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit(TACTEX_NVP(sigma_penetration_m));
+    a->Visit(TACTEX_NVP(sigma_fingertip_location_m));
+    a->Visit(TACTEX_NVP(sigma_fingertip_normal_rad));
+    a->Visit(TACTEX_NVP(fingertip_normal_outlier_weight));
+    a->Visit(TACTEX_NVP(sigma_pad_location_m));
+    a->Visit(TACTEX_NVP(sigma_pad_normal_rad));
     a->Visit(TACTEX_NVP(inflate_for_cell_size));
     a->Visit(TACTEX_NVP(arm_tail_m));
     a->Visit(TACTEX_NVP(finger_tail_rad));
@@ -100,9 +117,19 @@ struct ObservationModelConfig {
     a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
   }
   /// Whether every field is in range (σ, spacings and radii finite and > 0, tails and
-  /// tolerances finite and >= 0, num_threads >= 1); otherwise false, with the first field
-  /// that is not and why in `error`.
+  /// tolerances finite and >= 0, the outlier weight in [0, 1), num_threads >= 1); otherwise
+  /// false, with the first field that is not and why in `error`.
   bool IsValid(std::string* error) const;
+
+  /// σl and σn of a reading by a sensor of `kind`.
+  double SigmaLocation(model::SensorKind kind) const {
+    return kind == model::SensorKind::kFingertip ? sigma_fingertip_location_m
+                                                 : sigma_pad_location_m;
+  }
+  double SigmaNormal(model::SensorKind kind) const {
+    return kind == model::SensorKind::kFingertip ? sigma_fingertip_normal_rad
+                                                 : sigma_pad_normal_rad;
+  }
 };
 
 /// What a factor of the likelihood stands for.
@@ -121,7 +148,8 @@ struct TermValues {
   /// log of the factor at each pose (Gaussian densities with their normalizing constants).
   std::vector<double> log_likelihood;
   /// The factor's standardized residual at each pose: d*/σp for a swept path,
-  /// max(d_l/σl, d_n/σn) for a contact, g/σf for a felt stop.
+  /// max(d_l/σl, d_n/σn) for a contact (d_l/σl alone when its normal term has an outlier
+  /// component, which explains any normal), g/σf for a felt stop.
   std::vector<double> residual_sigmas;
 
   /// The smallest residual over the evaluated poses (+inf when there are none).
@@ -163,10 +191,10 @@ struct ObservationLikelihood {
 ///   move) at the checked configurations of its swept path ψ, or of [ψ] when the motion made
 ///   contact (see ObservationModelConfig for the tail and the resampling); an empty swept
 ///   path contributes no factor;
-/// - for each contact reading, G(d_l; 0, σl²) · G(d_n; 0, σn²) with d_l = |SDF(l)| the
-///   distance to the nearest surface f* and d_n the angle between the reading's normal and
-///   the SDF's gradient at l (π/2 where the gradient vanishes), σl, σn from the sensor
-///   (model::SensorInfo).
+/// - for each contact reading, G(d_l; 0, σl²) · N(d_n) with d_l = |SDF(l)| the distance to
+///   the nearest surface f* and d_n the angle between the reading's normal and the SDF's
+///   gradient at l (π/2 where the gradient vanishes); N(d_n) = (1 − w) G(d_n; 0, σn²) + w / π,
+///   with σl, σn and w by the sensor's kind (ObservationModelConfig; w = 0 for pads).
 /// - when the wrist felt the arm's stop (MotionObservation::felt), G(g; 0, σf²), g the gap
 ///   between the hand at the stop (every penetration sample of every link) and the nearest
 ///   surface: the object at the pose, or the table; the arm's swept path is then checked on

@@ -67,8 +67,7 @@ struct SensorInfo {
   /// The sensor site in its link's frame; for a pad, +z is the pad's outward normal.
   Eigen::Isometry3d site_in_link = Eigen::Isometry3d::Identity();
   Eigen::Vector3d half_size_m = Eigen::Vector3d::Zero();  ///< Half extents of a pad's site box.
-  double sigma_location_m = 0.0;   ///< Model noise: 0.005 fingertip, 0.01 pad (the paper).
-  double sigma_normal_rad = 0.0;   ///< Model noise: 30° fingertip, 90° pad (the paper).
+  // The estimator's model of a reading's noise is estimation::ObservationModelConfig's.
 };
 
 /// The hand as the estimator and the simulator see it, read from its MJCF

@@ -44,8 +44,9 @@ struct DiagnosticsConfig {
 
 /// I = ∫ sqrt(f_a(o) f_b(o)) do, the Bhattacharyya coefficient of the observation
 /// distributions around two nominal contact observations under the estimator's sensor model
-/// (independent Gaussians on each contact's location and normal angle, σ from the hand's
-/// sensors): exp(−Σ (|Δl|²/σl² + ∠²/σn²) / 8) when both observations have the same contacts
+/// (independent Gaussians on each contact's location and normal angle, σl and σn by the
+/// sensor's kind, ObservationModelConfig's defaults; the normal's outlier component is left
+/// out): exp(−Σ (|Δl|²/σl² + ∠²/σn²) / 8) when both observations have the same contacts
 /// (the same motions and sensors), 0 when they do not (the model has no missed or false
 /// contacts), 1 between two observations without contacts. Two stops the wrist felt add
 /// |Δ palm|²/σf² (σf: ObservationModelConfig's default sigma_felt_m).

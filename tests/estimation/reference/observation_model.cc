@@ -132,6 +132,7 @@ struct PreparedContact {
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();
   double sigma_location_m = 0.0;
   double sigma_normal_rad = 0.0;
+  double normal_outlier_weight = 0.0;
 };
 
 // The hand at an arm stop the wrist felt: its points in a tree (PreparedPath's, one
@@ -602,16 +603,16 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
         TACTEX_THROW("Observation: " << MotionName(kind) << " contact " << c
                                      << " needs a finite location and a finite non-zero normal");
       }
-      const model::SensorInfo& sensor = hand_.sensors()[reading.sensor];
+      const bool fingertip = hand_.sensors()[reading.sensor].kind == model::SensorKind::kFingertip;
       PreparedContact contact;
       contact.term = static_cast<int>(prepared.terms.size());
       contact.location_world = reading.location_world;
       contact.normal_world = reading.normal_world.normalized();
-      contact.sigma_location_m = sensor.sigma_location_m;
-      contact.sigma_normal_rad = sensor.sigma_normal_rad;
-      if (!(contact.sigma_location_m > 0.0) || !(contact.sigma_normal_rad > 0.0)) {
-        TACTEX_THROW("hand sensor '" << sensor.name << "' has no positive model sigma");
-      }
+      contact.sigma_location_m =
+          fingertip ? config_.sigma_fingertip_location_m : config_.sigma_pad_location_m;
+      contact.sigma_normal_rad =
+          fingertip ? config_.sigma_fingertip_normal_rad : config_.sigma_pad_normal_rad;
+      contact.normal_outlier_weight = fingertip ? config_.fingertip_normal_outlier_weight : 0.0;
       prepared.terms.push_back({.kind = TermKind::kContact,
                                 .motion = kind,
                                 .contact = static_cast<int>(c),
@@ -972,8 +973,17 @@ ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& f
   const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
                                    position_variance_m2 + radius2 * rotation_variance_rad2;
   const double normal_variance = contact.sigma_normal_rad * contact.sigma_normal_rad;
-  return {LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance),
-          std::max(distance / std::sqrt(location_variance), angle / contact.sigma_normal_rad)};
+  const double w = contact.normal_outlier_weight;
+  if (w == 0.0) {
+    return {LogGaussian(distance, location_variance) + LogGaussian(angle, normal_variance),
+            std::max(distance / std::sqrt(location_variance), angle / contact.sigma_normal_rad)};
+  }
+  const double inlier = std::log1p(-w) + LogGaussian(angle, normal_variance);
+  const double outlier = std::log(w / kPi);
+  const double top = std::max(inlier, outlier);
+  return {LogGaussian(distance, location_variance) + top +
+              std::log(std::exp(inlier - top) + std::exp(outlier - top)),
+          distance / std::sqrt(location_variance)};
 }
 
 // The factors of one prepared observation at any pose, for one cell spread.

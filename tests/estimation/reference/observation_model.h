@@ -24,6 +24,12 @@ namespace tactex::estimation::reference {
 struct ObservationModelConfig {
   /// σp of the no-contact factor P_f(ψ, w) = G(d*(ψ, w); 0, σp²).
   double sigma_penetration_m = 0.005;
+  /// The contact factor's σl, σn and the fingertip normal's outlier weight (the library's).
+  double sigma_fingertip_location_m = 0.0022;
+  double sigma_fingertip_normal_rad = 0.2335;
+  double fingertip_normal_outlier_weight = 0.2;
+  double sigma_pad_location_m = 0.01;
+  double sigma_pad_normal_rad = 1.5707963267948966;
   /// Treat a cell as the spread of poses it stands for, not only its centre: add in
   /// quadrature to σp and to each contact's σl the displacement, along one direction, of a
   /// point at horizontal radius r when the pose is uniform over the cell,
@@ -85,6 +91,11 @@ struct ObservationModelConfig {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit(TACTEX_NVP(sigma_penetration_m));
+    a->Visit(TACTEX_NVP(sigma_fingertip_location_m));
+    a->Visit(TACTEX_NVP(sigma_fingertip_normal_rad));
+    a->Visit(TACTEX_NVP(fingertip_normal_outlier_weight));
+    a->Visit(TACTEX_NVP(sigma_pad_location_m));
+    a->Visit(TACTEX_NVP(sigma_pad_normal_rad));
     a->Visit(TACTEX_NVP(inflate_for_cell_size));
     a->Visit(TACTEX_NVP(arm_tail_m));
     a->Visit(TACTEX_NVP(finger_tail_rad));
