@@ -139,6 +139,10 @@ endif()
 # Not in sanitized builds: an ASan-built extension loads only into a python run under
 # LD_PRELOAD of the ASan runtime (tests/sanitizer/skip.txt).
 if(TACTEX_BUILD_PYTHON AND NOT TACTEX_SANITIZE AND NOT TACTEX_FUZZ)
+  # The module links the static library into a shared object. Set whether or not pybind11 is
+  # found, so that a build folder configured before pybind11 was installed (`make demo`, whose
+  # packages leave it out) keeps the library's objects when `make test` finds it.
+  set_target_properties(tactex PROPERTIES POSITION_INDEPENDENT_CODE ON)
   add_subdirectory(python)
 endif()
 if(TACTEX_FUZZ)

@@ -14,12 +14,16 @@ FUZZ_SECONDS ?= 60
 # tests/sanitizer/skip.txt lists, with the reason for each.
 SANITIZE_SKIP := $(shell grep -v -e '^\#' -e '^$$' tests/sanitizer/skip.txt | paste -sd'|')
 
-.PHONY: all deps configure build test test-sanitize fuzz demo bench clean
+.PHONY: all deps deps-demo configure build test test-sanitize fuzz demo bench clean
 
 all: build
 
 deps:
 	@bash scripts/install-deps.sh
+
+# What the library and the CLI need, without the tests' packages (Chromium, GoogleTest, ...).
+deps-demo:
+	@bash scripts/install-deps.sh --demo
 
 configure: deps
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
@@ -57,8 +61,14 @@ fuzz:
 	  object_load_fuzzer results_report_fuzzer
 	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
-# The demo builds the CLI alone, not every test and benchmark.
-demo: configure
+# The demo installs what the CLI needs and builds the CLI alone, not every test and benchmark.
+# A build folder that `make test` configured is kept as it is; a new one is configured without
+# the tests and benchmarks, whose packages the demo does not install (`make test` turns them
+# on in the same folder and reuses the library's objects).
+demo: deps-demo
+	@test -f $(BUILD_DIR)/CMakeCache.txt || cmake -S . -B $(BUILD_DIR) \
+	  -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DTACTEX_BUILD_TESTS=OFF -DTACTEX_BUILD_BENCHMARKS=OFF \
+	  -DTACTEX_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target tactex_cli
 	@$(TACTEX) episode --object can --strategy rrg-goal --uncertainty high --seed 1
 

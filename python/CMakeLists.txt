@@ -29,8 +29,8 @@ set_target_properties(tactex_python PROPERTIES
   OUTPUT_NAME _tactex
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/tactex)
 target_link_libraries(tactex_python PRIVATE tactex::tactex tactex_warnings)
-# The static library goes into a shared object.
-set_target_properties(tactex PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The static library goes into a shared object: the top-level CMakeLists.txt builds it as
+# position-independent code.
 # The package's pure-Python part beside the extension.
 add_custom_command(TARGET tactex_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/tactex/__init__.py

@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
-# Installs every Debian package that tactex's build, tests and benchmarks need; with
-# --fuzz, instead what `make fuzz` needs beyond them: clang and its runtime libraries
-# (libFuzzer, ASan, UBSan), which `make test` does not.
+# Installs the Debian packages tactex needs, in three sets:
+#   (none)   everything `make test` needs: the CLI's set below and the tests' and
+#            benchmarks' (GoogleTest, Google Benchmark, python3, Chromium, the Python module's)
+#   --demo   only what building and running the library and the CLI needs (`make demo`):
+#            no test framework, no browser, no Python module (on a fresh machine of the
+#            project's kind, 29 MB to download instead of 159 MB; docs/performance.md)
+#   --fuzz   what `make fuzz` needs beyond the full set: clang and its runtime libraries
+#            (libFuzzer, ASan, UBSan), which `make test` does not
 # Idempotent and quiet when everything is present; uses sudo when not run as root.
 set -euo pipefail
 
-if [ "${1:-}" = "--fuzz" ]; then
-  packages=(clang libclang-rt-dev)
-else
-  packages=(
+# The library and the CLI: compilers, CMake and every library the build links or includes,
+# three.js (which `tactex view` embeds at build time) and gnuplot (which `tactex report` runs).
+cli_packages=(
   build-essential cmake pkg-config
   libeigen3-dev
   libassimp-dev
@@ -18,16 +22,25 @@ else
   libcli11-dev
   nlohmann-json3-dev
   libboost-dev libboost-math-dev
+  libjs-three   # three.js r111, which `tactex view` embeds in its pages
+  gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
+)
+# The tests and benchmarks on top of that.
+test_packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
-  gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
   python3       # the CLI tests (tests/cli/*.sh) check JSON with it
-  libjs-three   # three.js r111, which `tactex view` embeds in its pages
   chromium fonts-dejavu-core   # the viewer's browser test (tests/cli/viewer_test.py), headless
   # The Python module (python/, docs/python.md), built for and tested on Debian's python3.
   python3-dev pybind11-dev python3-numpy
 )
-fi
+
+case "${1:-}" in
+  --fuzz) packages=(clang libclang-rt-dev) ;;
+  --demo) packages=("${cli_packages[@]}") ;;
+  "") packages=("${cli_packages[@]}" "${test_packages[@]}") ;;
+  *) echo "usage: $0 [--demo|--fuzz]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
