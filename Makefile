@@ -10,6 +10,10 @@ TACTEX := $(BUILD_DIR)/apps/tactex/tactex
 SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
+# The sanitized build's debug information: line tables (-g1) are what the sanitizers' stack
+# traces print, and compile about a fifth faster than -g, with objects half the size to link
+# (docs/performance.md). SANITIZE_DEBUG=-g for a build to step through in gdb.
+SANITIZE_DEBUG ?= -g1
 # Under the sanitizers: every test but the long statistical runs that
 # tests/sanitizer/skip.txt lists, with the reason for each.
 SANITIZE_SKIP := $(shell grep -v -e '^\#' -e '^$$' tests/sanitizer/skip.txt | paste -sd'|')
@@ -35,11 +39,13 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# ASan + UBSan (no recovery) over the library, the unit tests and the CLI tests, Debug at -O1.
+# ASan + UBSan (no recovery) over the library, the unit tests and the CLI tests, Debug at -O1
+# with line tables only (SANITIZE_DEBUG above).
 # LeakSanitizer reports leaks at exit; the suppressions (MuJoCo, system libraries) are in
 # tests/sanitizer/lsan.supp with the reason for each.
 test-sanitize: deps
-	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
+	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS_DEBUG="$(SANITIZE_DEBUG) -O1" \
 	  -DTACTEX_SANITIZE=ON -DTACTEX_BUILD_TESTS=ON -DTACTEX_BUILD_BENCHMARKS=OFF \
 	  -DTACTEX_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)

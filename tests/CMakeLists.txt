@@ -140,3 +140,7 @@ add_test(NAME viewer_browser_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.py
           --tactex $<TARGET_FILE:tactex_cli>)
 set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
+
+# Long tests first under `ctest -j` (tests/test_costs.cmake). Keep this last: it sets COST on
+# the tests added above.
+include(test_costs.cmake)

@@ -1,0 +1,47 @@
+# The tests that take longest, with their seconds (the larger of Release and sanitized, main
+# at 7fb8732, loaded 2-core machine): `ctest -j` starts tests in decreasing COST, so these
+# start first and the workers finish together instead of one waiting on a long test started
+# last. On a clean clone ctest has no timings of its own (Testing/Temporary/CTestCostData.txt,
+# which it prefers once written); without COST it runs tests in the order they were added,
+# and the 200 s RRG-Info episode test of the experiment binary started two thirds of the way.
+# A name no longer defined is ignored; a slow new test belongs here once measured.
+set(tactex_test_costs
+  InfoEpisodeTest.RrgInfoDepthTwoOnTheDrillEndsInTheGoalRegionFarMoreOftenThanRrgGoal=204
+  EpisodeTest.TheAdaptiveBeliefAimsTheCansFinalGraspCloserThanTheFixedGrid=88
+  FilterExactnessTest.PosteriorsMatchTodaysUpdateOn200RecordedDrillObservations=54
+  ObservationModelTest.TreeSearchMatchesABruteForceOnTheBox=47
+  EpisodeTest.RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop=45
+  DiagnosticsTest.TheLongBoxsGraspAloneIsUninformativeAlongItsLengthAndTheSetSuffices=38
+  DiagnosticsTest.WithoutTheEndTouchTheSetIsNotSufficientAlongX=29
+  NominalObservationsTest.TheTableGivesWhatDirectSimulationGivesAtEveryBeliefCell=20
+  EpisodeReproducibilityTest.AnRrgInfoEpisodeDoesNotDependOnTheThreadCount=16
+  EpisodeReproducibilityTest.AnRrgInfoEpisodeIsTheSameTwiceAndFromTheCache=15
+  cli_calibrate_tests=14
+  ObservationModelTest.PrunedSearchFindsTheDeepestSampleWithinItsTolerance=13
+  RunnerTest.AResumedRunCompletesWithoutDuplicates=12
+  ObjectSetTest.SweepsMeetTheObjectWhenTheEstimateIsCentimetresOff=12
+  ShippedObjectsTest.EveryGoalFromTheSideOfAnAsymmetricObjectHasAReorientation=11
+  RunnerTest.ATrialRerunAloneGivesTheSameResult=10
+  RunnerTest.ResultsDoNotDependOnTheNumberOfWorkers=10
+  viewer_browser_tests=10
+  cli_tests=9
+  FilterTest.ContactFarFromEverySurfaceIsDroppedAndTheRestApplied=9
+  FilterTest.FingertipContactOnAFaceConcentratesTheBeliefAlongItsNormalOnly=9
+  errors_tests=8
+)
+# Tests added here with add_test take COST now; the GoogleTest cases exist only once
+# gtest_discover_tests has listed them after the build, so theirs go into a file that ctest
+# includes after the discovered tests' files (TEST_INCLUDE_FILES, in order of addition).
+set(tactex_discovered_costs "")
+foreach(entry IN LISTS tactex_test_costs)
+  string(REGEX MATCH "^(.+)=([0-9]+)$" matched "${entry}")
+  if(TEST "${CMAKE_MATCH_1}")
+    set_tests_properties("${CMAKE_MATCH_1}" PROPERTIES COST ${CMAKE_MATCH_2})
+  else()
+    string(APPEND tactex_discovered_costs
+           "set_tests_properties([==[${CMAKE_MATCH_1}]==] PROPERTIES COST ${CMAKE_MATCH_2})\n")
+  endif()
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_costs_discovered.cmake "${tactex_discovered_costs}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+             ${CMAKE_CURRENT_BINARY_DIR}/test_costs_discovered.cmake)
