@@ -14,6 +14,7 @@
 #include "tactex/geometry/mesh.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/object_model.h"
+#include "testing/paths.h"
 
 namespace tactex::testing {
 
@@ -57,7 +58,11 @@ struct ObjectScene {
 };
 
 /// BoxObject(name, half, 0.5 kg) and its SDF at the default SdfOptions (2.5 mm voxels, 3 cm
-/// padding), built once per test process and per (half extents, name).
+/// padding), made once per test process and per (half extents, name). The SDF comes from the
+/// build tree's cache (CachedSdf, keyed by the mesh's content), as the shipped objects' do:
+/// ctest runs every case in a process of its own, and building it there cost each case of the
+/// observation model, filter and simulator tests 6-8 s under the sanitizers (0.3 s in
+/// Release); the build itself is tested in SignedDistanceFieldTest, the cache in SdfCacheTest.
 inline const ObjectScene& BoxScene(const Eigen::Vector3d& half,
                                    const std::string& name = "test_box") {
   static std::mutex mutex;
@@ -67,7 +72,7 @@ inline const ObjectScene& BoxScene(const Eigen::Vector3d& half,
   std::unique_ptr<ObjectScene>& scene = (*scenes)[{{half.x(), half.y(), half.z()}, name}];
   if (!scene) {
     model::ObjectModel object = BoxObject(name, half, 0.5);
-    geometry::SignedDistanceField sdf = geometry::SignedDistanceField::Build(object.mesh);
+    geometry::SignedDistanceField sdf = CachedSdf(object.mesh);
     scene = std::make_unique<ObjectScene>(ObjectScene{std::move(object), std::move(sdf)});
   }
   return *scene;
