@@ -3,7 +3,8 @@
 # start first and the workers finish together instead of one waiting on a long test started
 # last. On a clean clone ctest has no timings of its own (Testing/Temporary/CTestCostData.txt,
 # which it prefers once written); without COST it runs tests in the order they were added,
-# and the 200 s RRG-Info episode test of the experiment binary started two thirds of the way.
+# and the 200 s RRG-Info episode test of the experiment binary started after about 310 s of
+# the 680 s of Release test time, so one worker idled at the end.
 # A name no longer defined is ignored; a slow new test belongs here once measured.
 set(tactex_test_costs
   InfoEpisodeTest.RrgInfoDepthTwoOnTheDrillEndsInTheGoalRegionFarMoreOftenThanRrgGoal=204
