@@ -48,7 +48,9 @@ test-sanitize: deps
 	  -DCMAKE_CXX_FLAGS_DEBUG="$(SANITIZE_DEBUG) -O1" \
 	  -DTACTEX_SANITIZE=ON -DTACTEX_BUILD_TESTS=ON -DTACTEX_BUILD_BENCHMARKS=OFF \
 	  -DTACTEX_WERROR=$(WERROR) >/dev/null
-	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@# The test binaries alone: every test of the CLI binary is left out here (skip.txt), so a
+	@# sanitized CLI would be built and never run.
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS) --target tactex_test_binaries
 	@cd $(SANITIZE_DIR) && \
 	  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer/lsan.supp:print_suppressions=0 \

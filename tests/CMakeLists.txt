@@ -1,9 +1,13 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
+# Every test binary: what `make test-sanitize` builds (the CLI's tests do not run sanitized).
+add_custom_target(tactex_test_binaries)
+
 # One test binary per module; ctest sees every TEST through gtest_discover_tests.
 function(tactex_add_test_binary name)
   add_executable(${name} ${ARGN})
+  add_dependencies(tactex_test_binaries ${name})
   target_link_libraries(${name} PRIVATE tactex::tactex tactex_warnings GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
