@@ -14,6 +14,7 @@
 #include "tactex/estimation/filter.h"
 #include "tactex/planning/compiled_model.h"
 #include "testing/execution_context.h"
+#include "testing/paths.h"
 #include "testing/shipped.h"
 
 namespace tactex::testing {
@@ -39,9 +40,15 @@ inline planning::CompiledModelConfig CompiledShippedConfig(const std::array<int,
   return config;
 }
 
-/// Shipped(name) compiled on a grid of `counts` cells (x, y, θ), built once per test process
+/// Shipped(name) compiled on a grid of `counts` cells (x, y, θ), made once per test process
 /// and per (name, counts): a grid coarser than the default (31 × 31 × 25) compiles in seconds
-/// instead of minutes. The tables are compiled, not read from a cache.
+/// instead of minutes. The tables come from the build tree's cache (TestCacheDir(), through
+/// LoadOrCompileModel, keyed by the compile format's version, the models and the config):
+/// ctest runs every case in a process of its own, and compiling the long box's tables there
+/// cost each lookahead and RRG-Info policy case 7-8 s in Release. The first process of a
+/// build tree compiles them; compiling itself, and that loaded tables equal compiled ones,
+/// is tested in CompiledModelTest, which never reads this cache. A change to the compile
+/// that keeps kFormatVersion reaches these cases only in a new build tree (CI's clone).
 inline const CompiledShippedScene& CompiledShipped(const std::string& name,
                                                    const std::array<int, 3>& counts) {
   static std::mutex mutex;
@@ -58,7 +65,8 @@ inline const CompiledShippedScene& CompiledShipped(const std::string& name,
         shipped.object,
         shipped.sdf,
         config,
-        planning::CompileModel(shipped.hand, shipped.object, shipped.sdf, config),
+        planning::LoadOrCompileModel(shipped.hand, shipped.object, shipped.sdf, config,
+                                     TestCacheDir()),
         belief::PoseGrid::ForPrior({0, 0, 0}, sigma[0], sigma[1], sigma[2], config.belief),
         estimation::Filter(shipped.hand, shipped.object, shipped.sdf, SharedContext())};
   }
