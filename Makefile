@@ -10,16 +10,24 @@ TACTEX := $(BUILD_DIR)/apps/tactex/tactex
 SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
+# The sanitized build's debug information: line tables (-g1) are what the sanitizers' stack
+# traces print, and compile about a fifth faster than -g, with objects half the size to link
+# (docs/performance.md). SANITIZE_DEBUG=-g for a build to step through in gdb.
+SANITIZE_DEBUG ?= -g1
 # Under the sanitizers: every test but the long statistical runs that
 # tests/sanitizer/skip.txt lists, with the reason for each.
 SANITIZE_SKIP := $(shell grep -v -e '^\#' -e '^$$' tests/sanitizer/skip.txt | paste -sd'|')
 
-.PHONY: all deps configure build test test-sanitize fuzz demo bench clean
+.PHONY: all deps deps-demo configure build test test-sanitize fuzz demo bench clean
 
 all: build
 
 deps:
 	@bash scripts/install-deps.sh
+
+# What the library and the CLI need, without the tests' packages (Chromium, GoogleTest, ...).
+deps-demo:
+	@bash scripts/install-deps.sh --demo
 
 configure: deps
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
@@ -31,14 +39,18 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# ASan + UBSan (no recovery) over the library, the unit tests and the CLI tests, Debug at -O1.
+# ASan + UBSan (no recovery) over the library, the unit tests and the CLI tests, Debug at -O1
+# with line tables only (SANITIZE_DEBUG above).
 # LeakSanitizer reports leaks at exit; the suppressions (MuJoCo, system libraries) are in
 # tests/sanitizer/lsan.supp with the reason for each.
 test-sanitize: deps
-	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
+	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS_DEBUG="$(SANITIZE_DEBUG) -O1" \
 	  -DTACTEX_SANITIZE=ON -DTACTEX_BUILD_TESTS=ON -DTACTEX_BUILD_BENCHMARKS=OFF \
 	  -DTACTEX_WERROR=$(WERROR) >/dev/null
-	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@# The test binaries alone: every test of the CLI binary is left out here (skip.txt), so a
+	@# sanitized CLI would be built and never run.
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS) --target tactex_test_binaries
 	@cd $(SANITIZE_DIR) && \
 	  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer/lsan.supp:print_suppressions=0 \
@@ -57,8 +69,14 @@ fuzz:
 	  object_load_fuzzer results_report_fuzzer
 	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
-# The demo builds the CLI alone, not every test and benchmark.
-demo: configure
+# The demo installs what the CLI needs and builds the CLI alone, not every test and benchmark.
+# A build folder that `make test` configured is kept as it is; a new one is configured without
+# the tests and benchmarks, whose packages the demo does not install (`make test` turns them
+# on in the same folder and reuses the library's objects).
+demo: deps-demo
+	@test -f $(BUILD_DIR)/CMakeCache.txt || cmake -S . -B $(BUILD_DIR) \
+	  -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DTACTEX_BUILD_TESTS=OFF -DTACTEX_BUILD_BENCHMARKS=OFF \
+	  -DTACTEX_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target tactex_cli
 	@$(TACTEX) episode --object can --strategy rrg-goal --uncertainty high --seed 1
 

@@ -1,9 +1,13 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
+# Every test binary: what `make test-sanitize` builds (the CLI's tests do not run sanitized).
+add_custom_target(tactex_test_binaries)
+
 # One test binary per module; ctest sees every TEST through gtest_discover_tests.
 function(tactex_add_test_binary name)
   add_executable(${name} ${ARGN})
+  add_dependencies(tactex_test_binaries ${name})
   target_link_libraries(${name} PRIVATE tactex::tactex tactex_warnings GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
@@ -144,3 +148,7 @@ set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
 # scripts/contact_residuals.py, whose fit gave the contact factor's sigmas (docs/estimation.md).
 add_test(NAME contact_residuals_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contact_residuals_test.py)
+
+# Long tests first under `ctest -j` (tests/test_costs.cmake). Keep this last: it sets COST on
+# the tests added above.
+include(test_costs.cmake)
