@@ -95,6 +95,7 @@ set(TACTEX_SOURCES
   # experiment
   src/experiment/statistics.cc
   src/experiment/report.cc
+  src/experiment/report_html.cc
   src/experiment/figures.cc
   src/experiment/episode.cc
   src/experiment/episode_view.cc

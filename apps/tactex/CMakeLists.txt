@@ -1,6 +1,7 @@
 add_executable(tactex_cli
   main.cc
   report_command.cc
+  report_views.cc
   commands.cc
   experiment_command.cc
   paths.cc

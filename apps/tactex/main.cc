@@ -330,22 +330,33 @@ CLI::App* AddCalibrateVerb(CLI::App& app, tactex::cli::CalibrateOptions& calibra
 CLI::App* AddReportVerb(CLI::App& app, tactex::cli::ReportOptions& report) {
   CLI::App* report_cmd = app.add_subcommand(
       "report",
-      "Merge results folders of `tactex experiment` and write report.md (success rates with\n"
-      "90% Clopper-Pearson bounds, mean actions with 90% Student-t intervals, timing and\n"
-      "goal-calibration tables) and the paper-style figures fig4/fig5/fig6.png (gnuplot)");
+      "Merge results folders of `tactex experiment` and write report.md and report.html\n"
+      "(success rates with 90% Clopper-Pearson bounds, mean actions with 90% Student-t\n"
+      "intervals, timing and goal-calibration tables), the paper-style figures\n"
+      "fig4/fig5/fig6.png (gnuplot), and viewer pages of a sample of the failed episodes");
   report_cmd->add_option("DIR", report.folders, "Results folders (each holds *.jsonl files)")
       ->required();
   report_cmd->add_option("--out", report.out_dir,
-                         "Where to write report.md and the figures (default: the first DIR's "
-                         "report/)");
+                         "Where to write report.md, report.html and the figures (default: the "
+                         "first DIR's report/)");
   report_cmd->add_flag("--no-figures", report.no_figures,
                        "Do not run gnuplot; write report.md and the figures' scripts and data");
+  report_cmd->add_option("--views", report.views,
+                         "Failed episodes per group and cause to re-run with view recording and "
+                         "link from 'why episodes failed' as views/*.html; 0 for none (default " +
+                             std::to_string(tactex::cli::ReportOptions::kDefaultViews) + ")");
+  report_cmd->add_option("--path", report.extra_roots,
+                         "Also load objects from this folder (for the re-runs of --views)");
   report_cmd->footer(
       "\nA trial read twice (a resumed run, overlapping shards) counts once. Without gnuplot\n"
       "report.md is still written, and the exit status is 2 unless --no-figures is given.\n"
+      "A view re-runs its trial from the results line and the folder's manifest.json (same\n"
+      "config, seed and world) and says whether it reproduced the line; an RRG-Info re-run\n"
+      "needs the object's planner tables (compiled once, about a minute, then cached).\n"
       "See docs/report.md for how to read the tables and figures.\n\n"
       "Examples:\n"
       "  tactex report results/\n"
+      "  tactex report results/ --views 0          # tables and figures only, no re-runs\n"
       "  tactex report shard-1/ shard-2/ shard-3/ --out report/");
   return report_cmd;
 }

@@ -1,8 +1,10 @@
 #include "paths.h"
 
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
+#include "tactex/common/error.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/object_model.h"
 
@@ -29,6 +31,19 @@ model::HandModel LoadHand() { return model::HandModel::LoadFromDataDir(DataDir()
 
 model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra_roots) {
   return model::ObjectLibrary::InDataDir(DataDir(), extra_roots);
+}
+
+void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) TACTEX_THROW(temporary.string() << ": cannot be written");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) TACTEX_THROW(path.string() << ": cannot be written (" << error.message() << ")");
 }
 
 }  // namespace tactex::cli

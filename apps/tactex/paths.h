@@ -26,4 +26,8 @@ model::ObjectLibrary OpenLibrary(const std::vector<std::filesystem::path>& extra
 /// The Barrett hand of the data folder, `DataDir()/hands/bh280.xml`.
 model::HandModel LoadHand();
 
+/// Writes `text` to `path` through a temporary file renamed into place, so a reader never
+/// sees half a file. @throws tactex::Error "PATH: cannot be written".
+void WriteAtomically(const std::filesystem::path& path, const std::string& text);
+
 }  // namespace tactex::cli

@@ -1,10 +1,11 @@
 #include "report_command.h"
 
-#include <fstream>
+#include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "paths.h"
+#include "report_views.h"
 #include "tactex/common/error.h"
 #include "tactex/experiment/figures.h"
 #include "tactex/experiment/report.h"
@@ -15,23 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 namespace report = experiment::report;
 
-// Through a temporary file renamed into place, so a reader never sees half a report.
-void WriteAtomically(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) TACTEX_THROW(temporary.string() << ": cannot be written");
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) TACTEX_THROW(path.string() << ": cannot be written (" << error.message() << ")");
-}
-
 }  // namespace
 
 int RunReport(const ReportOptions& options) {
+  if (options.views < 0) TACTEX_THROW("--views must be >= 0, got " << options.views);
   const report::ResultSet results = report::ReadResultFolders(options.folders);
   for (const std::string& warning : results.warnings) {
     std::cerr << "tactex: warning: " << warning << "\n";
@@ -74,13 +62,27 @@ int RunReport(const ReportOptions& options) {
     }
   }
 
-  WriteAtomically(out_dir / "report.md", report::RenderMarkdown(results, figures, note));
+  const report::FailureViews views =
+      MakeFailureViews(results, options.views, out_dir, options.extra_roots);
+  const std::string markdown = report::RenderMarkdown(results, figures, note, views);
+  WriteAtomically(out_dir / "report.md", markdown);
+  WriteAtomically(out_dir / "report.html", report::RenderHtml(markdown, out_dir));
   std::cout << "report: " << results.records.size() << " trials from " << results.files.size()
             << " files";
   if (results.duplicates > 0) std::cout << " (" << results.duplicates << " repeats dropped)";
-  std::cout << " -> " << (out_dir / "report.md").string();
+  std::cout << " -> " << (out_dir / "report.md").string() << ", report.html";
   for (const report::FigureFile& figure : figures) std::cout << ", " << figure.file;
   std::cout << "\n";
+  if (!views.links.empty()) {
+    int counts[3] = {0, 0, 0};
+    for (const auto& [id, link] : views.links) ++counts[static_cast<int>(link.status)];
+    std::printf(
+        "views: %zu failed episodes re-run in %.1f s: %d reproduced, %d re-run differs, "
+        "%d not re-run (pages in %s)\n",
+        views.links.size(), views.seconds, counts[0], counts[1], counts[2],
+        (out_dir / "views").string().c_str());
+    std::fflush(stdout);
+  }
   if (!failure.empty()) {
     std::cerr << "tactex: error: " << failure << "\n";
     return 2;

@@ -37,10 +37,36 @@ const json* Find(const json& root, std::string_view path) {
   return node;
 }
 
-std::string Shown(const json& value) {
+std::string Shown(const json& value, size_t limit = 40) {
   std::string text = value.dump();
-  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  if (text.size() > limit) text = text.substr(0, limit - 3) + "...";
   return text;
+}
+
+// Equal JSON values, numbers within 1e-9 (relative above 1): what "the same episode" means
+// for values read back from a results line.
+bool SameValue(const json& a, const json& b) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>();
+    const double y = b.get<double>();
+    return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)});
+  }
+  if (a.is_object() && b.is_object()) {
+    if (a.size() != b.size()) return false;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const auto other = b.find(it.key());
+      if (other == b.end() || !SameValue(*it, *other)) return false;
+    }
+    return true;
+  }
+  if (a.is_array() && b.is_array()) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!SameValue(a[i], b[i])) return false;
+    }
+    return true;
+  }
+  return a == b;
 }
 
 class LineReader {
@@ -376,11 +402,109 @@ struct GroupColumns {
   }
 };
 
+GroupKey KeyOf(const TrialRecord& record) {
+  return GroupKey{record.suite, record.object,      record.strategy,
+                  record.depth, record.uncertainty, record.target_success};
+}
+
+// The kinds of failure whose episodes the report links to viewer pages: those the method is
+// answerable for, and whose lines carry the steps to re-run and compare.
+bool HasViewSample(Failure failure) {
+  return failure == Failure::kObjectMoved || failure == Failure::kActionLimit ||
+         failure == Failure::kMissedGrasp;
+}
+
+// SampleFailedEpisodes by group and kind of failure, in the results' order.
+std::map<std::pair<GroupKey, Failure>, std::vector<const TrialRecord*>> FailureSamples(
+    const ResultSet& results, int per_cause) {
+  if (per_cause < 0) TACTEX_THROW("--views must be >= 0, got " << per_cause);
+  std::map<std::pair<GroupKey, Failure>, std::vector<const TrialRecord*>> samples;
+  for (const TrialRecord& record : results.records) {
+    if (!IsEpisodeSuite(record.suite) || !HasViewSample(record.failure)) continue;
+    std::vector<const TrialRecord*>& sample = samples[{KeyOf(record), record.failure}];
+    if (static_cast<int>(sample.size()) < per_cause) sample.push_back(&record);
+  }
+  return samples;
+}
+
+// "#17": the trial's repetition, the last part of its id, names it within its cell.
+std::string ShortName(std::string_view id) {
+  const size_t slash = id.rfind('/');
+  return "#" + std::string(slash == std::string_view::npos ? id : id.substr(slash + 1));
+}
+
+// The links of one cell's sample: "([#3](views/a.html), [#8 re-run differs](views/b.html))".
+std::string SampleLinks(const std::vector<const TrialRecord*>& sample, const FailureViews& views) {
+  std::string links;
+  for (const TrialRecord* record : sample) {
+    const auto it = views.links.find({record->suite, record->id});
+    std::string link;
+    if (it == views.links.end() || it->second.status == RerunStatus::kNotRerun) {
+      link = ShortName(record->id) + " not re-run";
+    } else if (it->second.status == RerunStatus::kDiffers) {
+      link = "[" + ShortName(record->id) + " re-run differs](" + it->second.file + ")";
+    } else {
+      link = "[" + ShortName(record->id) + "](" + it->second.file + ")";
+    }
+    links += (links.empty() ? "" : ", ") + link;
+  }
+  return links.empty() ? "" : " (" + links + ")";
+}
+
+// The count of a cell, with the links of its sample when the report has views.
+std::string CountWithViews(
+    int count, const GroupKey& key, Failure failure,
+    const std::map<std::pair<GroupKey, Failure>, std::vector<const TrialRecord*>>& samples,
+    const FailureViews& views) {
+  std::string cell = std::to_string(count);
+  if (views.per_cause == 0) return cell;
+  const auto it = samples.find({key, failure});
+  if (it != samples.end()) cell += SampleLinks(it->second, views);
+  return cell;
+}
+
+// Below a suite's failure table: which of its pages reproduced, and why the others did not.
+void RenderViewNotes(
+    std::ostringstream& out, SuiteKind suite,
+    const std::map<std::pair<GroupKey, Failure>, std::vector<const TrialRecord*>>& samples,
+    const FailureViews& views) {
+  int reproduced = 0;
+  std::vector<std::string> notes;
+  for (const auto& [key, sample] : samples) {
+    if (key.first.suite != suite) continue;
+    for (const TrialRecord* record : sample) {
+      const auto it = views.links.find({record->suite, record->id});
+      if (it != views.links.end() && it->second.status == RerunStatus::kReproduced) {
+        ++reproduced;
+        continue;
+      }
+      const bool differs = it != views.links.end() && it->second.status == RerunStatus::kDiffers;
+      const std::string detail = it == views.links.end() ? "no page was made" : it->second.detail;
+      notes.push_back("- `" + record->id + "`: " + (differs ? "re-run differs: " : "not re-run: ") +
+                      detail + "\n");
+    }
+  }
+  if (reproduced == 0 && notes.empty()) return;
+  out << "\nViewer pages: the first " << views.per_cause
+      << " failed episodes of each cell, re-run from their results lines with view recording "
+         "(the same trial, seed and world); "
+      << reproduced
+      << " reproduced their line (the same true pose, actions, outcome and final "
+         "estimate)";
+  if (notes.empty()) {
+    out << ".\n";
+    return;
+  }
+  out << ", " << notes.size() << " did not:\n\n";
+  for (const std::string& note : notes) out << note;
+}
+
 // Why the failed episodes of a suite failed, per group with failures (docs/report.md).
 void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
-                    const GroupColumns& columns) {
+                    const GroupColumns& columns, const FailureViews& views) {
   const std::vector<FailureRow> rows = SummarizeFailures(results, suite);
   if (rows.empty()) return;
+  const auto samples = FailureSamples(results, views.per_cause);
   out << "\nWhy episodes failed, the first that applies: the object had moved more than "
       << Fixed(1000.0 * kMovedM, 0) << " mm or " << Fixed(kMovedDeg, 0)
       << "° from where it started before the final grasp (pushed by the hand); the action limit "
@@ -398,7 +522,9 @@ void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind
     out << " " << failed << "/" << row.trials;
     if (row.diverged > 0) out << " (" << row.diverged << " simulation diverged)";
     if (row.unknown > 0) out << " (" << row.unknown << " unknown)";
-    out << " | " << row.object_moved << " | " << row.action_limit << " | " << row.missed_grasp
+    out << " | " << CountWithViews(row.object_moved, row.key, Failure::kObjectMoved, samples, views)
+        << " | " << CountWithViews(row.action_limit, row.key, Failure::kActionLimit, samples, views)
+        << " | " << CountWithViews(row.missed_grasp, row.key, Failure::kMissedGrasp, samples, views)
         << " | ";
     if (row.median_miss) {
       const std::array<double, 3>& m = *row.median_miss;
@@ -409,10 +535,11 @@ void RenderFailures(std::ostringstream& out, const ResultSet& results, SuiteKind
     }
     out << " |\n";
   }
+  if (views.per_cause > 0) RenderViewNotes(out, suite, samples, views);
 }
 
 void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, SuiteKind suite,
-                        std::span<const FigureFile> figures) {
+                        std::span<const FigureFile> figures, const FailureViews& views) {
   const std::vector<EpisodeGroup> groups = SummarizeEpisodes(results, suite);
   int trials = 0;
   for (const EpisodeGroup& g : groups) trials += g.success.trials;
@@ -458,7 +585,7 @@ void RenderEpisodeSuite(std::ostringstream& out, const ResultSet& results, Suite
         << " | " << Interval(g.success) << " | " << g.lifted << "/" << g.success.trials << " | "
         << MeanWithInterval(g.actions) << " |\n";
   }
-  RenderFailures(out, results, suite, columns);
+  RenderFailures(out, results, suite, columns, views);
   AppendFigure(out, suite, figures);
 }
 
@@ -745,6 +872,23 @@ void FindingsForTiming(std::ostringstream& out, const ResultSet& results) {
         << ".** Paper: 3 s at depth 1 (Python), ×10 at depth 2, ×60 at depth 3. Ours: "
         << Fixed(base.median_ms, 1) << " ms at depth 1 (median), " << Join(ratios) << ".\n";
   }
+}
+
+// The report's one line on its viewer pages: how many, and how many reproduced.
+void RenderViewSummary(std::ostringstream& out, const ResultSet& results,
+                       const FailureViews& views) {
+  const std::vector<const TrialRecord*> sample = SampleFailedEpisodes(results, views.per_cause);
+  std::array<int, 3> counts{};  // reproduced, differs, not re-run
+  for (const TrialRecord* record : sample) {
+    const auto it = views.links.find({record->suite, record->id});
+    const RerunStatus status = it == views.links.end() ? RerunStatus::kNotRerun : it->second.status;
+    ++counts[static_cast<int>(status)];
+  }
+  out << "\nViewer pages: " << sample.size() << " failed episodes (up to " << views.per_cause
+      << " per cell of each \"why episodes failed\" table) re-run with view recording in "
+      << (views.seconds < 120.0 ? Fixed(views.seconds, 1) + " s" : Duration(1000.0 * views.seconds))
+      << ": " << counts[0] << " reproduced their results line, " << counts[1] << " re-run differs, "
+      << counts[2] << " not re-run.\n";
 }
 
 void RenderFindings(std::ostringstream& out, const ResultSet& results) {
@@ -1145,8 +1289,70 @@ std::vector<SuiteKind> SuitesPresent(const ResultSet& results) {
   return {present.begin(), present.end()};
 }
 
+std::vector<const TrialRecord*> SampleFailedEpisodes(const ResultSet& results, int per_cause) {
+  std::vector<const TrialRecord*> sample;
+  for (const auto& [key, records] : FailureSamples(results, per_cause)) {
+    sample.insert(sample.end(), records.begin(), records.end());
+  }
+  std::sort(sample.begin(), sample.end(), [](const TrialRecord* a, const TrialRecord* b) {
+    return std::tie(a->suite, a->index, a->id) < std::tie(b->suite, b->index, b->id);
+  });
+  return sample;
+}
+
+const json* FindField(const json& root, std::string_view dotted_path) {
+  return Find(root, dotted_path);
+}
+
+std::string ViewFileName(std::string_view trial_id) {
+  std::string name = "views/";
+  for (char c : trial_id) {
+    const bool kept = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '_' || c == '-';
+    name += kept ? c : '_';
+  }
+  return name + ".html";
+}
+
+std::vector<std::string> EpisodeDifferences(const json& recorded, const json& rerun) {
+  std::vector<std::string> differences;
+  const auto compare = [&](std::string_view what, const json* a, const json* b) {
+    if (a != nullptr && b != nullptr && SameValue(*a, *b)) return;
+    differences.push_back(std::string(what) + " " + (a ? Shown(*a, 120) : "absent") + ", re-run " +
+                          (b ? Shown(*b, 120) : "absent"));
+  };
+  compare("true_pose", Find(recorded, "true_pose"), Find(rerun, "true_pose"));
+  const json* steps_a = Find(recorded, "steps");
+  const json* steps_b = Find(rerun, "steps");
+  const bool arrays = steps_a && steps_b && steps_a->is_array() && steps_b->is_array();
+  if (!arrays || steps_a->size() != steps_b->size()) {
+    const auto count = [](const json* steps) {
+      return steps && steps->is_array() ? std::to_string(steps->size()) : std::string("none");
+    };
+    differences.push_back("steps " + count(steps_a) + ", re-run " + count(steps_b));
+  } else {
+    for (size_t i = 0; i < steps_a->size(); ++i) {
+      const json* wrt_a = Find((*steps_a)[i], "wrt");
+      const json* wrt_b = Find((*steps_b)[i], "wrt");
+      if (wrt_a && wrt_b && *wrt_a == *wrt_b) continue;
+      compare("steps[" + std::to_string(i) + "].wrt", wrt_a, wrt_b);
+      break;  // The episodes parted here; what follows differs as a consequence.
+    }
+  }
+  for (const char* key :
+       {"outcome.in_goal", "outcome.lifted", "outcome.success", "outcome.actions"}) {
+    compare(key, Find(recorded, key), Find(rerun, key));
+  }
+  if (arrays && !steps_a->empty() && !steps_b->empty()) {
+    compare("final estimate (last step's map)", Find(steps_a->back(), "map"),
+            Find(steps_b->back(), "map"));
+    compare("last step's at", Find(steps_a->back(), "at"), Find(steps_b->back(), "at"));
+  }
+  return differences;
+}
+
 std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
-                           std::string_view figures_note) {
+                           std::string_view figures_note, const FailureViews& views) {
   std::ostringstream out;
   out << "# tactex experiment report\n\n"
       << results.records.size() << " trials from " << results.files.size() << " results files";
@@ -1155,6 +1361,7 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
          "binomial interval, mean actions with the Student-t interval (both from Boost.Math). "
          "See docs/report.md for how to read each table.\n";
   if (!figures_note.empty()) out << "\nFigures: " << figures_note << "\n";
+  if (views.per_cause > 0) RenderViewSummary(out, results, views);
   for (const std::string& warning : results.warnings) out << "\nWarning: " << warning << "\n";
   RenderFindings(out, results);
 
@@ -1164,7 +1371,7 @@ std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile>
       case SuiteKind::kFig4:
       case SuiteKind::kFig5:
       case SuiteKind::kFig6:
-        RenderEpisodeSuite(out, results, suite, figures);
+        RenderEpisodeSuite(out, results, suite, figures, views);
         break;
       case SuiteKind::kTiming:
         RenderTiming(out, results);

@@ -4,6 +4,8 @@
 #include <compare>
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
@@ -257,11 +259,65 @@ struct FigureFile {
   std::string file;  ///< Relative to the report folder: "fig4.png".
 };
 
+/// The failed episodes whose viewer pages the report links (`tactex report --views N`): per
+/// suite, group and kind of failure (object moved, action limit, missed grasp), the first
+/// `per_cause` in the results' order (suite, trial index, id). The same sample RenderMarkdown
+/// links. @throws tactex::Error when per_cause < 0.
+std::vector<const TrialRecord*> SampleFailedEpisodes(const ResultSet& results, int per_cause);
+
+/// The viewer page of a trial, relative to the report folder: "views/" and the trial id with
+/// every character but [A-Za-z0-9._-] replaced by '_', then ".html"
+/// ("fig5/box/rrg-goal/t0.90/3" → "views/fig5_box_rrg-goal_t0.90_3.html").
+std::string ViewFileName(std::string_view trial_id);
+
+/// What re-running a failed episode with view recording gave.
+enum class RerunStatus {
+  kReproduced,  ///< Same true pose, actions, outcome and final estimate as its results line.
+  kDiffers,     ///< A page was made, but of an episode that differs from its results line.
+  kNotRerun,    ///< No page: the trial could not be re-run (why in `detail`).
+};
+
+/// A failed episode's viewer page, as the report links it.
+struct EpisodeViewLink {
+  RerunStatus status = RerunStatus::kNotRerun;
+  std::string file;    ///< ViewFileName; empty for kNotRerun.
+  std::string detail;  ///< kDiffers: what differs; kNotRerun: why it was not re-run.
+};
+
+/// The viewer pages of SampleFailedEpisodes(results, per_cause), by (suite, trial id).
+struct FailureViews {
+  int per_cause = 0;  ///< 0: no pages, and the report says nothing of them.
+  std::map<std::pair<SuiteKind, std::string>, EpisodeViewLink> links;
+  double seconds = 0.0;  ///< The re-runs' wall time, for the report's note.
+};
+
+/// The field of `root` at a dotted path ("trial.seed"), or nullptr when a part is absent or
+/// null.
+const nlohmann::json* FindField(const nlohmann::json& root, std::string_view dotted_path);
+
+/// How a re-run episode (ToJson(EpisodeResult)) differs from the results line it re-ran,
+/// in the keys that say which episode it was: the true pose, the number of steps and each
+/// step's WRT, the outcome (in_goal, lifted, success, actions), and the final estimate (the
+/// last step's "map") and aim ("at"). Numbers agree within 1e-9. One phrase per difference
+/// ("outcome.actions 7, re-run 8"); empty when the re-run reproduces the line.
+std::vector<std::string> EpisodeDifferences(const nlohmann::json& recorded,
+                                            const nlohmann::json& rerun);
+
 /// The Markdown summary: the paper's claims (Section V-A) beside the results, then one
 /// section per suite present with its table (Fig. 4/5: object × strategy; Fig. 6:
 /// strategy × target; timing; goal-calibration) and its figure from `figures`, and
-/// `figures_note` (why figures are missing, when they are); the sources last.
+/// `figures_note` (why figures are missing, when they are); the sources last. With
+/// views.per_cause > 0, each cell of "why episodes failed" links the viewer pages of its
+/// sample (SampleFailedEpisodes), a page of a re-run that differs marked "re-run differs",
+/// and the report counts the pages that reproduced, differ or could not be made.
 std::string RenderMarkdown(const ResultSet& results, std::span<const FigureFile> figures,
-                           std::string_view figures_note);
+                           std::string_view figures_note, const FailureViews& views = {});
+
+/// The report as one self-contained HTML page, from the Markdown RenderMarkdown writes: its
+/// headings, paragraphs, lists, tables, bold, code and links, and each image inlined as a
+/// data: URI read from `image_dir` (PNG or SVG, by extension; an image that cannot be read
+/// is shown as its alt text and why). The page loads nothing else: no script, no style
+/// sheet, no font, no image from anywhere but itself.
+std::string RenderHtml(std::string_view markdown, const std::filesystem::path& image_dir);
 
 }  // namespace tactex::experiment::report

@@ -125,6 +125,11 @@ class ExperimentRunner {
   /// on_result after the workers have stopped (lines delivered before it stay delivered).
   RunSummary Run(const std::vector<Trial>& trials, const RunOptions& options) const;
 
+  /// The config a trial runs with in the suite's world: what RunTrial runs, so that a caller
+  /// can run the same episode again with another EpisodeRecord (`tactex report`'s viewer
+  /// pages). A calibration trial uses only its world.
+  EpisodeConfig ConfigFor(const Trial& trial) const;
+
   /// The runner of an object of the suite. @throws tactex::Error for another object.
   const EpisodeRunner& runner(const std::string& object) const;
   const model::ObjectModel& object(const std::string& name) const;
@@ -136,8 +141,6 @@ class ExperimentRunner {
   nlohmann::json RunEpisode(const Trial& trial, int threads) const;
   nlohmann::json RunCalibration(const Trial& trial) const;
   nlohmann::json RunTiming(const Trial& trial) const;
-  // The config a trial runs with, in the suite's world (a calibration trial uses its world).
-  EpisodeConfig ConfigFor(const Trial& trial) const;
 
   model::HandModel hand_;
   world::WorldKind world_kind_;
