@@ -67,6 +67,7 @@ tactex_add_test_binary(tactex_planning_tests
 tactex_add_test_binary(tactex_experiment_tests
   experiment/statistics_test.cc
   experiment/report_test.cc
+  experiment/report_html_test.cc
   experiment/figures_test.cc
   experiment/episode_test.cc
   experiment/episode_view_test.cc

@@ -1317,6 +1317,7 @@ std::string ViewFileName(std::string_view trial_id) {
 std::vector<std::string> EpisodeDifferences(const json& recorded, const json& rerun) {
   std::vector<std::string> differences;
   const auto compare = [&](std::string_view what, const json* a, const json* b) {
+    if (a == nullptr && b == nullptr) return;
     if (a != nullptr && b != nullptr && SameValue(*a, *b)) return;
     differences.push_back(std::string(what) + " " + (a ? Shown(*a, 120) : "absent") + ", re-run " +
                           (b ? Shown(*b, 120) : "absent"));

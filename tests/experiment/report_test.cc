@@ -725,5 +725,118 @@ TEST(ReportTest, APredictedRiskOutsideZeroToOneIsAnErrorNamingTheStep) {
                         "f.jsonl:1: steps[0].risk must be a number in [0, 1], got nothing");
 }
 
+// Three missed grasps and one push of the box, and one missed grasp of the can, in fig5.
+ResultSet FailuresToView(TempFolder& tmp) {
+  const json start = Pose(0.0, 0.0, 0.0);
+  std::vector<json> lines;
+  for (int i = 0; i < 3; ++i) {
+    lines.push_back(StepsLine("fig5/box/rrg-info-d2/t0.90/" + std::to_string(i), false, start,
+                              {start}, Pose(0.0, 0.003, 2.0)));
+  }
+  lines.push_back(StepsLine("fig5/box/rrg-info-d2/t0.90/3", false, start, {Pose(0.02, 0, 0)},
+                            Pose(0.02, 0, 0)));
+  json can = StepsLine("fig5/can/rrg-info-d2/t0.90/0", false, start, {start}, Pose(0.0, 0.01, 0));
+  can["trial"]["object"] = "can";
+  lines.push_back(can);
+  lines.push_back(StepsLine("fig5/box/rrg-info-d2/t0.90/4", true, start, {start}, start));
+  AppendLines(tmp.path() / "results.jsonl", lines);
+  const std::vector<std::filesystem::path> folders = {tmp.path()};
+  return ReadResultFolders(folders);
+}
+
+std::vector<std::string> Ids(const std::vector<const TrialRecord*>& records) {
+  std::vector<std::string> ids;
+  for (const TrialRecord* record : records) ids.push_back(record->id);
+  return ids;
+}
+
+TEST(ReportTest, TheViewSampleIsTheFirstFailuresOfEachGroupAndCause) {
+  TempFolder tmp;
+  const ResultSet results = FailuresToView(tmp);
+  EXPECT_EQ(
+      Ids(SampleFailedEpisodes(results, 2)),
+      (std::vector<std::string>{"fig5/box/rrg-info-d2/t0.90/0", "fig5/box/rrg-info-d2/t0.90/1",
+                                "fig5/box/rrg-info-d2/t0.90/3", "fig5/can/rrg-info-d2/t0.90/0"}));
+  EXPECT_EQ(SampleFailedEpisodes(results, 1).size(), 3u);
+  EXPECT_TRUE(SampleFailedEpisodes(results, 0).empty());
+  EXPECT_THROWS_MESSAGE(SampleFailedEpisodes(results, -1), Error, "--views must be >= 0, got -1");
+}
+
+TEST(ReportTest, AViewFileNameKeepsOnlySafeCharactersOfTheTrialId) {
+  EXPECT_EQ(ViewFileName("fig5/box/rrg-goal/t0.90/3"), "views/fig5_box_rrg-goal_t0.90_3.html");
+  EXPECT_EQ(ViewFileName("a b/../<x>"), "views/a_b_..__x_.html");
+}
+
+TEST(ReportTest, ARerunThatMatchesItsLineHasNoDifferences) {
+  const json line =
+      StepsLine("fig5/box/0", false, Pose(0, 0, 0), {Pose(0, 0, 0)}, Pose(0.0, 0.003, 2.0));
+  json rerun = line;
+  rerun["steps"].back()["at"]["x"] = 1e-13;  // Read back from JSON: equal within 1e-9.
+  rerun["view"] = json::object();            // More keys are fine.
+  EXPECT_TRUE(EpisodeDifferences(line, rerun).empty());
+}
+
+TEST(ReportTest, ARerunThatDiffersSaysInWhat) {
+  const json line =
+      StepsLine("fig5/box/0", false, Pose(0, 0, 0), {Pose(0, 0, 0)}, Pose(0.0, 0.003, 2.0));
+  json rerun = line;
+  rerun["outcome"]["actions"] = 4;
+  rerun["steps"][0]["wrt"] = "sweep";
+  rerun["steps"].back()["at"]["y"] = 0.004;
+  const std::vector<std::string> differences = EpisodeDifferences(line, rerun);
+  ASSERT_EQ(differences.size(), 3u);
+  EXPECT_EQ(differences[0], "steps[0].wrt \"end_touch\", re-run \"sweep\"");
+  EXPECT_EQ(differences[1], "outcome.actions 3, re-run 4");
+  EXPECT_EQ(differences[2].substr(0, 15), "last step's at ");
+
+  json shorter = line;
+  shorter["steps"].erase(0);
+  shorter["true_pose"]["x"] = 0.01;
+  const std::vector<std::string> more = EpisodeDifferences(line, shorter);
+  ASSERT_GE(more.size(), 2u);
+  EXPECT_EQ(more[0],
+            "true_pose {\"theta_deg\":0.0,\"x\":0.0,\"y\":0.0}, re-run "
+            "{\"theta_deg\":0.0,\"x\":0.01,\"y\":0.0}");
+  EXPECT_EQ(more[1], "steps 2, re-run 1");
+}
+
+TEST(ReportTest, WhyEpisodesFailedLinksEachCausesViewsAndMarksARerunThatDiffers) {
+  TempFolder tmp;
+  const ResultSet results = FailuresToView(tmp);
+  FailureViews views;
+  views.per_cause = 2;
+  const auto link = [&](const std::string& id, RerunStatus status, const std::string& detail) {
+    views.links[{SuiteKind::kFig5, id}] = {
+        status, status == RerunStatus::kNotRerun ? "" : ViewFileName(id), detail};
+  };
+  link("fig5/box/rrg-info-d2/t0.90/0", RerunStatus::kReproduced, "");
+  link("fig5/box/rrg-info-d2/t0.90/1", RerunStatus::kDiffers, "outcome.actions 3, re-run 4");
+  link("fig5/box/rrg-info-d2/t0.90/3", RerunStatus::kReproduced, "");
+  link("fig5/can/rrg-info-d2/t0.90/0", RerunStatus::kNotRerun, "unknown object 'can'");
+  const std::string markdown = RenderMarkdown(results, {}, "", views);
+  EXPECT_NE(markdown.find("| box | RRG-Info D=2 | 4/5 | 1 ([#3](views/fig5_box_rrg-info-d2_t0.90_3."
+                          "html)) | 0 | 3 ([#0](views/fig5_box_rrg-info-d2_t0.90_0.html), [#1 "
+                          "re-run differs](views/fig5_box_rrg-info-d2_t0.90_1.html)) |"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("| can | RRG-Info D=2 | 1/1 | 0 | 0 | 1 (#0 not re-run) |"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("Viewer pages: 4 failed episodes (up to 2 per cell"), std::string::npos);
+  EXPECT_NE(markdown.find(": 2 reproduced their results line, 1 re-run differs, 1 not re-run."),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("- `fig5/box/rrg-info-d2/t0.90/1`: re-run differs: outcome.actions 3, "
+                          "re-run 4\n"),
+            std::string::npos);
+  EXPECT_NE(markdown.find("- `fig5/can/rrg-info-d2/t0.90/0`: not re-run: unknown object 'can'\n"),
+            std::string::npos);
+
+  // Without views, the table is as it was.
+  const std::string plain = RenderMarkdown(results, {}, "");
+  EXPECT_NE(plain.find("| box | RRG-Info D=2 | 4/5 | 1 | 0 | 3 |"), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("Viewer pages"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace tactex::experiment::report
