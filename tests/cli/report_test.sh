@@ -134,6 +134,127 @@ else
   fail "no gnuplot, --no-figures: $(cat "$work/err")"
 fi
 
+# --- report.html, and viewer pages of failed episodes re-run from a real results folder ---
+# Open-loop in the geometric world: cheap episodes (no planner tables), and at high
+# uncertainty its grasps miss. Caches go to the scratch folder.
+export TACTEX_CACHE_DIR="$work/cache"
+real="$work/real"
+if "$TACTEX" experiment --suite fig5 --objects box --strategies open-loop,rrg-goal --trials 3 \
+     --world geometric --seed 1 --out "$real" >/dev/null 2>"$work/err"; then
+  pass
+else
+  fail "experiment for the views: $(cat "$work/err")"
+fi
+untouched=$(cat "$real/results.jsonl" "$real/manifest.json" | sha256sum)
+
+# check_links HTML [differs]: report.html links at least one page, every views/ page it links
+# exists, and (unless "differs") each says it reproduces its results line.
+check_links() {
+  local html=$1 dir links=0 bad=0 target
+  dir=$(dirname "$1")
+  for target in $(grep -o 'href="views/[^"]*"' "$html" | sed 's/^href="//; s/"$//' | sort -u); do
+    links=$((links + 1))
+    if [ ! -s "$dir/$target" ]; then
+      echo "  $html links $target, which does not exist"
+      bad=$((bad + 1))
+    elif [ "${2:-}" != differs ] && ! grep -qF 'data-reproduced="true"' "$dir/$target"; then
+      echo "  $target does not say it reproduces its results line"
+      bad=$((bad + 1))
+    fi
+  done
+  [ "$links" -gt 0 ] && [ "$bad" -eq 0 ]
+}
+
+if "$TACTEX" report "$real" --no-figures >"$work/out" 2>"$work/err"; then
+  pass
+else
+  fail "report with views: exit $?: $(cat "$work/err")"
+fi
+html="$real/report/report.html"
+if [ -s "$html" ] && grep -qF "<h1" "$html"; then pass; else fail "report: no $html"; fi
+# Self-contained: nothing fetched over the network, no script.
+if grep -Eq '(src|href)="(https?:)?//' "$html" || grep -qF '<script' "$html"; then
+  fail "report.html fetches from the network: $(grep -Eo '(src|href)="(https?:)?//[^"]*' "$html" | head -3)"
+else
+  pass
+fi
+if grep -qF "views: 2 failed episodes re-run" "$work/out" &&
+   grep -qF "2 reproduced, 0 re-run differs, 0 not re-run" "$work/out"; then
+  pass
+else
+  fail "report: views summary: $(cat "$work/out")"
+fi
+expect_row "views in report.md" "$real/report/report.md" "| box | Open-loop | 3/3 | 0 | 0 | 3 ([#0](views/fig5_box_open-loop_t0.90_0.html), [#1](views/fig5_box_open-loop_t0.90_1.html)) |"
+if check_links "$html"; then pass; else fail "report.html: broken or unverified view links"; fi
+page="$real/report/views/fig5_box_open-loop_t0.90_0.html"
+if grep -qF "reproduces its results line" "$page" && grep -qF 'href="../report.html"' "$page"; then
+  pass
+else
+  fail "view page lacks its banner"
+fi
+if [ "$(cat "$real/results.jsonl" "$real/manifest.json" | sha256sum)" = "$untouched" ]; then
+  pass
+else
+  fail "report changed the results folder"
+fi
+# The link check itself fails on a missing page.
+cp -r "$real/report" "$work/broken"
+rm "$work/broken/views/fig5_box_open-loop_t0.90_1.html"
+if check_links "$work/broken/report.html" >/dev/null; then
+  fail "check_links passed although a linked page is missing"
+else
+  pass
+fi
+# --views 0: no re-runs, no links.
+if "$TACTEX" report "$real" --no-figures --views 0 --out "$work/noviews" >"$work/out" 2>"$work/err" &&
+   ! grep -qF "views/" "$work/noviews/report.html" && [ ! -e "$work/noviews/views" ] &&
+   ! grep -qF "views:" "$work/out"; then
+  pass
+else
+  fail "--views 0: $(cat "$work/out" "$work/err")"
+fi
+
+# A results line that its re-run does not reproduce: linked, and marked.
+tampered="$work/tampered"
+cp -r "$real" "$tampered" && rm -rf "$tampered/report"
+python3 -c '
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+for line in lines:
+    if line["trial"]["id"] == "fig5/box/open-loop/t0.90/0":
+        line["steps"][-1]["map"]["x"] += 0.01
+with open(sys.argv[1], "w") as f:
+    f.writelines(json.dumps(l) + "\n" for l in lines)
+' "$tampered/results.jsonl"
+if "$TACTEX" report "$tampered" --no-figures >"$work/out" 2>"$work/err" &&
+   grep -qF "1 reproduced, 1 re-run differs, 0 not re-run" "$work/out"; then
+  pass
+else
+  fail "tampered line: $(cat "$work/out" "$work/err")"
+fi
+expect_row "re-run differs in report.md" "$tampered/report/report.md" "[#0 re-run differs](views/fig5_box_open-loop_t0.90_0.html)"
+expect_row "what differs" "$tampered/report/report.md" "- \`fig5/box/open-loop/t0.90/0\`: re-run differs: final estimate (last step's map)"
+page="$tampered/report/views/fig5_box_open-loop_t0.90_0.html"
+if grep -qF 'data-reproduced="false"' "$page" && grep -qF "RE-RUN DIFFERS" "$page" &&
+   check_links "$tampered/report/report.html" differs; then
+  pass
+else
+  fail "tampered line: the page is not marked"
+fi
+
+# A folder without its manifest: the trials cannot be rebuilt, and the report says so.
+orphan="$work/orphan"
+mkdir -p "$orphan" && cp "$real/results.jsonl" "$orphan/"
+if "$TACTEX" report "$orphan" --no-figures >"$work/out" 2>"$work/err" &&
+   grep -qF "0 reproduced, 0 re-run differs, 2 not re-run" "$work/out"; then
+  pass
+else
+  fail "no manifest: $(cat "$work/out" "$work/err")"
+fi
+expect_row "no manifest in report.md" "$orphan/report/report.md" "3 (#0 not re-run, #1 not re-run)"
+expect_row "why not" "$orphan/report/report.md" "not re-run: no $orphan/manifest.json, so the trial's settings are unknown"
+unset TACTEX_CACHE_DIR
+
 # --- bad results ---
 expect_error "missing folder" "no such directory" -- report "$work/nowhere"
 mkdir -p "$work/empty"
@@ -158,6 +279,7 @@ expect_error "missing field" "fig4.jsonl:3: missing field outcome.actions" -- re
 mkdir -p "$work/garbage"
 printf 'not json\n' >"$work/garbage/x.jsonl"
 expect_error "garbage line" "x.jsonl:1: not valid JSON" -- report "$work/garbage"
+expect_error "negative --views" "--views must be >= 0, got -1" -- report "$work/r1" --views -1
 
 echo "$passed passed, $failed failed, $skipped skipped"
 [ "$failed" -eq 0 ]
