@@ -77,7 +77,7 @@ int RunReport(const ReportOptions& options) {
     int counts[3] = {0, 0, 0};
     for (const auto& [id, link] : views.links) ++counts[static_cast<int>(link.status)];
     std::printf(
-        "views: %zu failed episodes re-run in %.1f s: %d reproduced, %d re-run differs, "
+        "views: %zu failed episodes (%.1f s of re-runs): %d reproduced, %d re-run differs, "
         "%d not re-run (pages in %s)\n",
         views.links.size(), views.seconds, counts[0], counts[1], counts[2],
         (out_dir / "views").string().c_str());

@@ -2,6 +2,7 @@
 // writes their viewer pages beside report.html (docs/report.md).
 #include "report_views.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -66,6 +67,12 @@ FolderSettings ReadSettings(const fs::path& folder) {
 // (a trial's seed depends on the suite seed and its id only).
 experiment::Suite SuiteOf(const experiment::Manifest& m, const report::TrialRecord& record,
                           const model::ObjectLibrary& library) {
+  const std::vector<std::string> names = library.names();
+  if (std::find(names.begin(), names.end(), record.object) == names.end()) {
+    TACTEX_THROW("object '" << record.object
+                            << "' is not in the object library; pass the folder that holds it "
+                               "with --path");
+  }
   return experiment::MakeSuite({.name = m.suite,
                                 .objects = {record.object},
                                 .strategies = m.strategies,

@@ -884,11 +884,11 @@ void RenderViewSummary(std::ostringstream& out, const ResultSet& results,
     const RerunStatus status = it == views.links.end() ? RerunStatus::kNotRerun : it->second.status;
     ++counts[static_cast<int>(status)];
   }
-  out << "\nViewer pages: " << sample.size() << " failed episodes (up to " << views.per_cause
-      << " per cell of each \"why episodes failed\" table) re-run with view recording in "
+  out << "\nViewer pages of " << sample.size() << " failed episodes (up to " << views.per_cause
+      << " per cell of each \"why episodes failed\" table), re-run with view recording ("
       << (views.seconds < 120.0 ? Fixed(views.seconds, 1) + " s" : Duration(1000.0 * views.seconds))
-      << ": " << counts[0] << " reproduced their results line, " << counts[1] << " re-run differs, "
-      << counts[2] << " not re-run.\n";
+      << "): " << counts[0] << " reproduced their results line, " << counts[1]
+      << " re-run differs, " << counts[2] << " not re-run.\n";
 }
 
 void RenderFindings(std::ostringstream& out, const ResultSet& results) {

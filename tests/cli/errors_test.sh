@@ -414,6 +414,15 @@ case_report_bad_line() {
   local r; r=$(results "$id"); sed -i '1s/"success":[a-z]*/"success":"yes"/' "$r/results.jsonl"
   run report "$r" --out "$work/$id-report"
 }
+# Checked before the folder is read.
+case_report_views_negative() { run report "$work/$id" --views -1; }
+case_report_view_not_rerun() {
+  # A failed open-loop episode of mybox, from --path, reported without --path.
+  local d; d=$(object "$id")
+  "$TACTEX" experiment --suite fig5 --objects mybox --strategies open-loop --trials 1 \
+    --world geometric --out "$work/$id" --path "$d" >/dev/null 2>&1 || echo "FAIL: $id: no results" >&2
+  run report "$work/$id" --no-figures
+}
 case_report_conflicting_duplicate() {
   local r; r=$(results "$id"); head -1 "$r/results.jsonl" | sed 's/"actions":1/"actions":2/' >>"$r/results.jsonl"
   run report "$r" --out "$work/$id-report"

@@ -178,7 +178,7 @@ if grep -Eq '(src|href)="(https?:)?//' "$html" || grep -qF '<script' "$html"; th
 else
   pass
 fi
-if grep -qF "views: 2 failed episodes re-run" "$work/out" &&
+if grep -qF "views: 2 failed episodes (" "$work/out" &&
    grep -qF "2 reproduced, 0 re-run differs, 0 not re-run" "$work/out"; then
   pass
 else

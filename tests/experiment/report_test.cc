@@ -822,7 +822,8 @@ TEST(ReportTest, WhyEpisodesFailedLinksEachCausesViewsAndMarksARerunThatDiffers)
   EXPECT_NE(markdown.find("| can | RRG-Info D=2 | 1/1 | 0 | 0 | 1 (#0 not re-run) |"),
             std::string::npos)
       << markdown;
-  EXPECT_NE(markdown.find("Viewer pages: 4 failed episodes (up to 2 per cell"), std::string::npos);
+  EXPECT_NE(markdown.find("Viewer pages of 4 failed episodes (up to 2 per cell"),
+            std::string::npos);
   EXPECT_NE(markdown.find(": 2 reproduced their results line, 1 re-run differs, 1 not re-run."),
             std::string::npos)
       << markdown;
