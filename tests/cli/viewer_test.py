@@ -9,7 +9,9 @@ runs a geometric-world episode with --record-view, writes its page with `tactex 
 it from file:// and checks that it loads with no console error and no request beyond the page
 itself, that the 3D canvas and the plots are not blank (their pixels, from screenshots), and
 that moving the slider with the mouse changes the step shown (its label, the hand in the 3D
-scene, the belief plots).
+scene, the belief plots). Then it writes `tactex report` of a small run and checks that
+report.html loads the same way and that a click on a failed episode's link opens its viewer
+page, which renders and says it reproduces its results line.
 
 Screenshots (docs/viewer.md):
     viewer_test.py --screenshot OUT.png --page PAGE.html [--step K]
@@ -362,12 +364,61 @@ def test_viewer(args):
             problems = page_problems(browser.events, url)
             checks.check(not problems, 'no console error, exception or request: %s'
                          % ('; '.join(problems) if problems else 'none'))
+            test_report(args, browser, checks, work, env)
         finally:
             browser.close()
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print('%d passed, %d failed' % (checks.passed, checks.failed))
     return 0 if checks.failed == 0 else 1
+
+
+def test_report(args, browser, checks, work, env):
+    """report.html of a small geometric-world run: it loads with no console error and no
+    request but the page, its figure (inlined) decodes, and a click on a failed episode's link
+    opens that episode's viewer page, which renders and says it reproduces its results line."""
+    results = os.path.join(work, 'results')
+    run([args.tactex, 'experiment', '--suite', 'fig5', '--objects', 'box', '--strategies',
+         'open-loop', '--trials', '2', '--world', 'geometric', '--seed', '1', '--out', results],
+        env=env, cwd=work)
+    figures = [] if shutil.which('gnuplot', path=env.get('PATH')) else ['--no-figures']
+    run([args.tactex, 'report', results, '--views', '1'] + figures, env=env, cwd=work)
+    url = 'file://' + os.path.join(results, 'report', 'report.html')
+    browser.events = []
+    browser.open_page(url)
+    if not figures:
+        loaded = browser.evaluate(
+            "Array.from(document.images).every(i => i.complete && i.naturalWidth > 0) && "
+            "document.images.length")
+        checks.check(loaded, 'report.html: its %s inlined figure(s) decode' % loaded)
+    problems = page_problems(browser.events, url)
+    checks.check(not problems, 'report.html: no console error, exception or request: %s'
+                 % ('; '.join(problems) if problems else 'none'))
+
+    link = 'a[href^="views/"]'
+    href = browser.evaluate('(document.querySelector(%s) || {}).href || ""' % json.dumps(link))
+    checks.check(href.endswith('.html'), 'report.html links a viewer page: %s' % href)
+    if not href:
+        return
+    browser.evaluate('document.querySelector(%s).scrollIntoView({block: "center"})'
+                     % json.dumps(link))
+    rect = rect_of(browser, link)
+    browser.events = []
+    browser.click(rect['x'] + rect['width'] / 2, rect['y'] + rect['height'] / 2)
+    browser.wait_for_event('Page.loadEventFired', timeout=30)
+    browser.wait_until('window.tactexViewer && window.tactexViewer.ready')
+    checks.check(browser.evaluate('location.href') == href,
+                 'the click opened %s' % browser.evaluate('location.href'))
+    banner = browser.evaluate("(document.getElementById('rerun') || {}).textContent || ''")
+    checks.check('reproduces its results line' in banner, 'the view page says: %s' % banner[:120])
+    canvas = rect_of(browser, '#scene canvas')
+    colours, common, _ = pixel_stats(browser.screenshot(clip_of(canvas)))
+    checks.check(colours >= 50 and common < 0.9,
+                 'the linked page draws its 3D scene: %d colours, the commonest on %.0f%%'
+                 % (colours, 100 * common))
+    problems = [p for p in page_problems(browser.events, href) if p != 'request: ' + href]
+    checks.check(not problems, 'the linked page: no console error, exception or request: %s'
+                 % ('; '.join(problems) if problems else 'none'))
 
 
 def take_screenshot(args):
