@@ -150,6 +150,21 @@ class Runners {
   std::map<std::string, std::unique_ptr<experiment::ExperimentRunner>> runners_;
 };
 
+// The pages an earlier report left, which this one may no longer link: the .html files of
+// the views folder, and the folder when nothing else is in it.
+void RemoveOldPages(const fs::path& views_dir) {
+  std::error_code error;
+  if (!fs::is_directory(views_dir, error)) return;
+  std::vector<fs::path> pages;
+  for (const fs::directory_entry& entry : fs::directory_iterator(views_dir, error)) {
+    if (entry.path().extension() == ".html" && entry.is_regular_file(error)) {
+      pages.push_back(entry.path());
+    }
+  }
+  for (const fs::path& page : pages) fs::remove(page, error);
+  fs::remove(views_dir, error);  // Only when empty.
+}
+
 }  // namespace
 
 report::FailureViews MakeFailureViews(const report::ResultSet& results, int per_cause,
@@ -160,6 +175,7 @@ report::FailureViews MakeFailureViews(const report::ResultSet& results, int per_
   views.per_cause = per_cause;
   const std::vector<const report::TrialRecord*> sample =
       report::SampleFailedEpisodes(results, per_cause);
+  RemoveOldPages(out_dir / "views");
   if (sample.empty()) return views;
 
   std::error_code error;

@@ -16,7 +16,8 @@ namespace tactex::cli {
 /// whether the re-run reproduced the line (experiment::report::EpisodeDifferences). A trial
 /// that cannot be re-run (no manifest, an object the library lacks, a seed that does not
 /// match) gets no page and a link entry saying why. `extra_roots` are the --path folders of
-/// the object library. Nothing is written outside `out_dir`/views but the planner's cache.
+/// the object library. The .html pages an earlier report left in `out_dir`/views are removed
+/// first. Nothing is written outside `out_dir`/views but the planner's cache.
 /// @throws tactex::Error when the views folder or a page cannot be written.
 experiment::report::FailureViews MakeFailureViews(
     const experiment::report::ResultSet& results, int per_cause,

@@ -205,7 +205,8 @@ if check_links "$work/broken/report.html" >/dev/null; then
 else
   pass
 fi
-# --views 0: no re-runs, no links.
+# --views 0: no re-runs, no links, and no pages left of an earlier report.
+cp -r "$real/report" "$work/noviews"
 if "$TACTEX" report "$real" --no-figures --views 0 --out "$work/noviews" >"$work/out" 2>"$work/err" &&
    ! grep -qF "views/" "$work/noviews/report.html" && [ ! -e "$work/noviews/views" ] &&
    ! grep -qF "views:" "$work/out"; then
