@@ -127,8 +127,6 @@ std::string PageWithBanner(const json& episode, const std::string& banner) {
 // run share their object, distance field and planner tables.
 class Runners {
  public:
-  Runners() : hand_(LoadHand()) {}
-
   const experiment::ExperimentRunner& For(const experiment::Manifest& m,
                                           const experiment::Suite& suite,
                                           const std::string& object) {
@@ -136,7 +134,10 @@ class Runners {
                             m.world_options.dump() + "|" + object;
     std::unique_ptr<experiment::ExperimentRunner>& runner = runners_[key];
     if (!runner) {
-      runner = std::make_unique<experiment::ExperimentRunner>(suite, *library_, hand_, CacheDir(),
+      // The hand is loaded with the first runner, so that a report whose samples cannot be
+      // re-run at all needs no data folder for them.
+      if (!hand_) hand_ = LoadHand();
+      runner = std::make_unique<experiment::ExperimentRunner>(suite, *library_, *hand_, CacheDir(),
                                                               context_);
     }
     return *runner;
@@ -144,7 +145,7 @@ class Runners {
   void SetLibrary(const model::ObjectLibrary& library) { library_ = &library; }
 
  private:
-  model::HandModel hand_;
+  std::optional<model::HandModel> hand_;
   const model::ObjectLibrary* library_ = nullptr;
   ExecutionContext context_;
   std::map<std::string, std::unique_ptr<experiment::ExperimentRunner>> runners_;
