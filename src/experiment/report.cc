@@ -878,6 +878,7 @@ void FindingsForTiming(std::ostringstream& out, const ResultSet& results) {
 void RenderViewSummary(std::ostringstream& out, const ResultSet& results,
                        const FailureViews& views) {
   const std::vector<const TrialRecord*> sample = SampleFailedEpisodes(results, views.per_cause);
+  if (sample.empty()) return;   // No failure of a kind with pages: nothing to say.
   std::array<int, 3> counts{};  // reproduced, differs, not re-run
   for (const TrialRecord* record : sample) {
     const auto it = views.links.find({record->suite, record->id});

@@ -760,6 +760,16 @@ TEST(ReportTest, TheViewSampleIsTheFirstFailuresOfEachGroupAndCause) {
   EXPECT_EQ(SampleFailedEpisodes(results, 1).size(), 3u);
   EXPECT_TRUE(SampleFailedEpisodes(results, 0).empty());
   EXPECT_THROWS_MESSAGE(SampleFailedEpisodes(results, -1), Error, "--views must be >= 0, got -1");
+
+  // Failures whose lines lack the steps are of no kind with pages: the report says nothing
+  // of pages.
+  TempFolder bare;
+  AppendLines(bare.path() / "fig4.jsonl", Fig4Lines());
+  const std::vector<std::filesystem::path> folders = {bare.path()};
+  const ResultSet unknown = ReadResultFolders(folders);
+  EXPECT_TRUE(SampleFailedEpisodes(unknown, 2).empty());
+  EXPECT_EQ(RenderMarkdown(unknown, {}, "", FailureViews{.per_cause = 2}).find("Viewer pages"),
+            std::string::npos);
 }
 
 TEST(ReportTest, AViewFileNameKeepsOnlySafeCharactersOfTheTrialId) {
