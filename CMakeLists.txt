@@ -23,6 +23,10 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 # Boost.Math (header-only here): the binomial and Student-t intervals of `tactex report`.
 find_package(Boost 1.74 REQUIRED CONFIG COMPONENTS headers)
+# cmark-gfm renders report.md as report.html. Debian ships no CMake config for it, only
+# libcmark-gfm.pc, whose Libs name the GFM extensions library as well.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CMARK_GFM REQUIRED IMPORTED_TARGET libcmark-gfm>=0.29)
 
 # Warnings for our own targets only.
 add_library(tactex_warnings INTERFACE)
@@ -116,7 +120,7 @@ target_include_directories(tactex
 target_link_libraries(tactex
   PUBLIC Eigen3::Eigen mujoco::mujoco nlohmann_json::nlohmann_json
   PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp Boost::headers
-          Threads::Threads)
+          Threads::Threads PkgConfig::CMARK_GFM)
 # CGAL's target adds -frounding-math to every source; under it GCC 12 builds Boost.Math's
 # ibeta_inv so that it returns NaN or loses seven digits (checked by statistics_test.cc).
 # The statistics use no CGAL, so they are built with the default rounding assumption.

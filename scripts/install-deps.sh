@@ -18,6 +18,7 @@ else
   libcli11-dev
   nlohmann-json3-dev
   libboost-dev libboost-math-dev
+  libcmark-gfm-dev libcmark-gfm-extensions-dev   # tactex report renders report.md as HTML
   libgtest-dev libgmock-dev
   libbenchmark-dev
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)

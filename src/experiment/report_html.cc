@@ -1,42 +1,24 @@
-// report.html from report.md: the Markdown that RenderMarkdown writes (headings,
-// paragraphs, "- " lists, pipe tables, **bold**, *emphasis*, `code`, [links](href) and
-// ![images](file)) as HTML, with the images inlined, so that the page is one file that
-// opens offline. Only that subset is read: the input is ours, not arbitrary Markdown.
+// report.html from report.md: the Markdown that RenderMarkdown writes, parsed and rendered by
+// cmark-gfm (CommonMark with the GFM table extension), with the images inlined as data: URIs
+// so that the page is one file that opens offline.
+#include <cmark-gfm-core-extensions.h>
+#include <cmark-gfm.h>
+
+#include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "tactex/common/error.h"
 #include "tactex/experiment/report.h"
 
 namespace tactex::experiment::report {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Escape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string Base64(std::string_view bytes) {
   static constexpr char kDigits[] =
@@ -77,151 +59,97 @@ std::string DataUri(const fs::path& image_dir, std::string_view file, std::strin
   return std::string("data:") + mime + ";base64," + Base64(bytes.str());
 }
 
-// Inline Markdown of one line or cell, as HTML.
-class InlineRenderer {
- public:
-  explicit InlineRenderer(const fs::path& image_dir) : image_dir_(image_dir) {}
-
-  std::string Render(std::string_view text) const {
-    std::string out;
-    size_t i = 0;
-    while (i < text.size()) {
-      const char c = text[i];
-      if (c == '\\' && i + 1 < text.size() &&
-          std::string_view("\\|*`[]()!_").find(text[i + 1]) != std::string_view::npos) {
-        out += Escape(text.substr(i + 1, 1));
-        i += 2;
-      } else if (c == '`') {
-        const size_t end = text.find('`', i + 1);
-        if (end == std::string_view::npos) {
-          out += '`';
-          ++i;
-          continue;
-        }
-        out += "<code>" + Escape(text.substr(i + 1, end - i - 1)) + "</code>";
-        i = end + 1;
-      } else if (c == '*' && text.substr(i, 2) == "**") {
-        const size_t end = text.find("**", i + 2);
-        if (end == std::string_view::npos) {
-          out += "**";
-          i += 2;
-          continue;
-        }
-        out += "<strong>" + Render(text.substr(i + 2, end - i - 2)) + "</strong>";
-        i = end + 2;
-      } else if (c == '*' && i + 1 < text.size() && text[i + 1] != ' ') {
-        const size_t end = text.find('*', i + 1);
-        if (end == std::string_view::npos) {
-          out += '*';
-          ++i;
-          continue;
-        }
-        out += "<em>" + Render(text.substr(i + 1, end - i - 1)) + "</em>";
-        i = end + 1;
-      } else if (c == '[' || (c == '!' && i + 1 < text.size() && text[i + 1] == '[')) {
-        const bool image = c == '!';
-        const size_t open = image ? i + 1 : i;
-        const size_t close = text.find("](", open);
-        const size_t end = close == std::string_view::npos ? close : text.find(')', close);
-        // A label holds no bracket: "[0.1, 0.2)" before a link is text, not the label.
-        if (end == std::string_view::npos || text.find(']', open) != close) {
-          out += Escape(text.substr(i, 1));
-          ++i;
-          continue;
-        }
-        const std::string_view label = text.substr(open + 1, close - open - 1);
-        const std::string_view target = text.substr(close + 2, end - close - 2);
-        out += image ? Image(label, target)
-                     : "<a href=\"" + Escape(target) + "\">" + Render(label) + "</a>";
-        i = end + 1;
-      } else {
-        out += Escape(text.substr(i, 1));
-        ++i;
-      }
-    }
-    return out;
-  }
-
- private:
-  std::string Image(std::string_view alt, std::string_view file) const {
-    std::string why;
-    const std::string uri = DataUri(image_dir_, file, &why);
-    if (uri.empty()) {
-      return "<span class=\"missing\">[" + Escape(alt) + ": " + Escape(file) + " " + why +
-             "]</span>";
-    }
-    return "<img alt=\"" + Escape(alt) + "\" title=\"" + Escape(file) + "\" src=\"" + uri + "\">";
-  }
-
-  const fs::path& image_dir_;
+// cmark's handles, and the strings its renderers return (allocated with malloc).
+struct CmarkFree {
+  void operator()(cmark_parser* parser) const { cmark_parser_free(parser); }
+  void operator()(cmark_node* node) const { cmark_node_free(node); }
+  void operator()(cmark_iter* iter) const { cmark_iter_free(iter); }
+  void operator()(char* text) const { std::free(text); }
 };
+template <typename T>
+using CmarkPtr = std::unique_ptr<T, CmarkFree>;
 
-// The cells of a table row "| a | b \| c |": split on the pipes that are not escaped.
-std::vector<std::string> Cells(std::string_view row) {
-  if (!row.empty() && row.front() == '|') row.remove_prefix(1);
-  if (!row.empty() && row.back() == '|' && (row.size() < 2 || row[row.size() - 2] != '\\')) {
-    row.remove_suffix(1);
-  }
-  std::vector<std::string> cells(1);
-  for (size_t i = 0; i < row.size(); ++i) {
-    if (row[i] == '\\' && i + 1 < row.size()) {
-      cells.back() += row.substr(i, 2);
-      ++i;
-    } else if (row[i] == '|') {
-      cells.emplace_back();
-    } else {
-      cells.back() += row[i];
-    }
-  }
-  for (std::string& cell : cells) {
-    const size_t first = cell.find_first_not_of(' ');
-    const size_t last = cell.find_last_not_of(' ');
-    cell = first == std::string::npos ? "" : cell.substr(first, last - first + 1);
-  }
-  return cells;
+// A custom inline node: `on_enter`, `text` as escaped HTML, `on_exit`. It is how an image
+// gets its data: URI past the safe renderer, which blanks data:image/svg+xml sources.
+CmarkPtr<cmark_node> CustomInline(const std::string& on_enter, const std::string& text,
+                                  const std::string& on_exit) {
+  CmarkPtr<cmark_node> node(cmark_node_new(CMARK_NODE_CUSTOM_INLINE));
+  cmark_node* literal = cmark_node_new(CMARK_NODE_TEXT);
+  cmark_node_set_literal(literal, text.c_str());
+  cmark_node_append_child(node.get(), literal);
+  cmark_node_set_on_enter(node.get(), on_enter.c_str());
+  cmark_node_set_on_exit(node.get(), on_exit.c_str());
+  return node;
 }
 
-bool IsRuleRow(std::string_view row) {
-  return row.find_first_not_of("|-: ") == std::string_view::npos &&
-         row.find('-') != std::string_view::npos;
+// The text of a node's inlines ("Fig. 4 — success"), without markup.
+std::string PlainText(cmark_node* node) {
+  const CmarkPtr<char> text(cmark_render_plaintext(node, CMARK_OPT_DEFAULT, 0));
+  std::string out = text.get();
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
 }
 
-std::string Table(const std::vector<std::string_view>& rows, const InlineRenderer& inline_html) {
-  std::vector<std::string> align;
-  if (rows.size() > 1 && IsRuleRow(rows[1])) {
-    for (const std::string& rule : Cells(rows[1])) {
-      align.push_back(!rule.empty() && rule.back() == ':' ? " class=\"num\"" : "");
-    }
-  }
-  std::string out = "<table>\n";
-  for (size_t r = 0; r < rows.size(); ++r) {
-    if (r == 1 && !align.empty()) continue;
-    const bool head = r == 0 && !align.empty();
-    const std::vector<std::string> cells = Cells(rows[r]);
-    out += head ? "<thead><tr>" : "<tr>";
-    for (size_t c = 0; c < cells.size(); ++c) {
-      const std::string attributes = !head && c < align.size() ? align[c] : "";
-      out += std::string(head ? "<th>" : "<td" + attributes + ">") + inline_html.Render(cells[c]) +
-             (head ? "</th>" : "</td>");
-    }
-    out += head ? "</tr></thead>\n" : "</tr>\n";
-  }
-  return out + "</table>\n";
+// `text` escaped for HTML, by the renderer that escapes the rest of the page.
+std::string HtmlText(const std::string& text) {
+  const CmarkPtr<cmark_node> node(cmark_node_new(CMARK_NODE_TEXT));
+  cmark_node_set_literal(node.get(), text.c_str());
+  const CmarkPtr<char> html(cmark_render_html(node.get(), CMARK_OPT_DEFAULT, nullptr));
+  return html.get();
 }
 
-// "Fig. 4 — success per object" → "fig-4-success-per-object", for links within the page.
-std::string Anchor(std::string_view heading) {
-  std::string anchor;
-  for (char c : heading) {
-    const bool alnum = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
-    if (alnum) {
-      anchor += static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-    } else if (!anchor.empty() && anchor.back() != '-') {
-      anchor += '-';
+// Every image of the document in the order of the text; collected first, since replacing a
+// node under an iterator would leave the iterator on a freed node.
+std::vector<cmark_node*> Images(cmark_node* root) {
+  std::vector<cmark_node*> images;
+  const CmarkPtr<cmark_iter> iter(cmark_iter_new(root));
+  for (cmark_event_type event; (event = cmark_iter_next(iter.get())) != CMARK_EVENT_DONE;) {
+    cmark_node* node = cmark_iter_get_node(iter.get());
+    if (event == CMARK_EVENT_ENTER && cmark_node_get_type(node) == CMARK_NODE_IMAGE) {
+      images.push_back(node);
     }
   }
-  while (!anchor.empty() && anchor.back() == '-') anchor.pop_back();
-  return anchor;
+  return images;
+}
+
+// Replaces each image by an <img> with its file as a data: URI, or by a note that says why
+// the file cannot be shown.
+void InlineImages(cmark_node* root, const fs::path& image_dir) {
+  for (cmark_node* image : Images(root)) {
+    const char* url = cmark_node_get_url(image);
+    const std::string file = url != nullptr ? url : "";
+    const std::string alt = PlainText(image);
+    std::string why;
+    const std::string uri = DataUri(image_dir, file, &why);
+    // The URI is base64 of a fixed MIME type, so needs no escaping; the alt text is escaped.
+    CmarkPtr<cmark_node> replacement =
+        uri.empty() ? CustomInline("<span class=\"missing\">",
+                                   "[" + alt + ": " + file + " " + why + "]", "</span>")
+                    : CustomInline("<img src=\"" + uri + "\" alt=\"", alt, "\" />");
+    cmark_node_replace(image, replacement.release());
+    cmark_node_free(image);
+  }
+}
+
+// The text of the first level-1 heading, or `fallback`.
+std::string Title(cmark_node* root, std::string fallback) {
+  for (cmark_node* node = cmark_node_first_child(root); node; node = cmark_node_next(node)) {
+    if (cmark_node_get_type(node) == CMARK_NODE_HEADING &&
+        cmark_node_get_heading_level(node) == 1) {
+      return PlainText(node);
+    }
+  }
+  return fallback;
+}
+
+// The table extension registered once per process, whichever thread renders first.
+cmark_syntax_extension* TableExtension() {
+  static cmark_syntax_extension* const table = [] {
+    cmark_gfm_core_extensions_ensure_registered();
+    return cmark_find_syntax_extension("table");
+  }();
+  if (table == nullptr) TACTEX_THROW("the cmark-gfm found at run time has no table extension");
+  return table;
 }
 
 constexpr std::string_view kStyle = R"(
@@ -230,7 +158,7 @@ body { font: 15px/1.45 system-ui, sans-serif; max-width: 1100px; margin: 2em aut
 h1 { font-size: 1.6em; } h2 { font-size: 1.3em; margin-top: 2em; border-bottom: 1px solid #ccc; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.92em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; vertical-align: top; }
-th { background: #f2f2f2; text-align: left; } td.num { text-align: right; }
+th { background: #f2f2f2; text-align: left; } td[align="right"] { text-align: right; }
 tr:nth-child(even) td { background: #fafafa; }
 code { background: #f4f4f4; padding: 0 0.2em; font-size: 0.9em; }
 img { max-width: 100%; display: block; margin: 1em 0; }
@@ -241,57 +169,18 @@ a { color: #0645ad; }
 }  // namespace
 
 std::string RenderHtml(std::string_view markdown, const std::filesystem::path& image_dir) {
-  const InlineRenderer inline_html(image_dir);
-  std::vector<std::string_view> lines;
-  for (size_t start = 0; start <= markdown.size();) {
-    const size_t end = markdown.find('\n', start);
-    lines.push_back(
-        markdown.substr(start, (end == std::string_view::npos ? markdown.size() : end) - start));
-    if (end == std::string_view::npos) break;
-    start = end + 1;
-  }
-
-  std::string title = "tactex report";
-  std::ostringstream body;
-  for (size_t i = 0; i < lines.size();) {
-    const std::string_view line = lines[i];
-    if (line.find_first_not_of(' ') == std::string_view::npos) {
-      ++i;
-    } else if (line.starts_with("#")) {
-      const size_t level = std::min<size_t>(line.find_first_not_of('#'), 6);
-      const std::string_view text = line.substr(std::min(line.size(), level + 1));
-      if (level == 1) title = std::string(text);
-      body << "<h" << level << " id=\"" << Anchor(text) << "\">" << inline_html.Render(text)
-           << "</h" << level << ">\n";
-      ++i;
-    } else if (line.starts_with("|")) {
-      std::vector<std::string_view> rows;
-      for (; i < lines.size() && lines[i].starts_with("|"); ++i) rows.push_back(lines[i]);
-      body << Table(rows, inline_html);
-    } else if (line.starts_with("- ")) {
-      body << "<ul>\n";
-      for (; i < lines.size() && lines[i].starts_with("- "); ++i) {
-        body << "<li>" << inline_html.Render(lines[i].substr(2)) << "</li>\n";
-      }
-      body << "</ul>\n";
-    } else {
-      // A paragraph: the lines up to a blank line or the start of another block.
-      std::string text;
-      for (; i < lines.size(); ++i) {
-        const std::string_view next = lines[i];
-        if (next.find_first_not_of(' ') == std::string_view::npos) break;
-        if (!text.empty() &&
-            (next.starts_with("#") || next.starts_with("|") || next.starts_with("- "))) {
-          break;
-        }
-        text += (text.empty() ? "" : "\n") + std::string(next);
-      }
-      body << "<p>" << inline_html.Render(text) << "</p>\n";
-    }
-  }
+  const CmarkPtr<cmark_parser> parser(cmark_parser_new(CMARK_OPT_DEFAULT));
+  cmark_parser_attach_syntax_extension(parser.get(), TableExtension());
+  cmark_parser_feed(parser.get(), markdown.data(), markdown.size());
+  const CmarkPtr<cmark_node> root(cmark_parser_finish(parser.get()));
+  InlineImages(root.get(), image_dir);
+  // Raw HTML in report.md is not rendered (CMARK_OPT_DEFAULT is cmark's safe mode): object
+  // names and paths in the tables are text, whatever they contain.
+  const CmarkPtr<char> body(cmark_render_html(root.get(), CMARK_OPT_DEFAULT,
+                                              cmark_parser_get_syntax_extensions(parser.get())));
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
-         Escape(title) + "</title>\n<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n" +
-         body.str() + "</body>\n</html>\n";
+         HtmlText(Title(root.get(), "tactex report")) + "</title>\n<style>" + std::string(kStyle) +
+         "</style>\n</head>\n<body>\n" + body.get() + "</body>\n</html>\n";
 }
 
 }  // namespace tactex::experiment::report
