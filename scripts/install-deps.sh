@@ -22,6 +22,7 @@ cli_packages=(
   libcli11-dev
   nlohmann-json3-dev
   libboost-dev libboost-math-dev
+  libcmark-gfm-dev libcmark-gfm-extensions-dev   # tactex report renders report.md as HTML
   libjs-three   # three.js r111, which `tactex view` embeds in its pages
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
 )
