@@ -369,6 +369,12 @@ bool ParseBeliefKind(const std::string& text) {
   TACTEX_THROW("unknown belief '" << text << "'; valid: adaptive, fixed");
 }
 
+estimation::ContactMotion ParseContactMotion(const std::string& text) {
+  if (text == "bump") return estimation::ContactMotion::kBump;
+  if (text == "push") return estimation::ContactMotion::kPush;
+  TACTEX_THROW("unknown contact motion '" << text << "'; valid: bump, push");
+}
+
 int RunEpisode(const EpisodeOptions& options) {
   experiment::EpisodeConfig config;
   config.strategy = planning::ParseStrategy(options.strategy);
@@ -379,6 +385,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.world_kind = world::ParseWorldKind(options.world);
   config.filter.adaptive_grid.enabled = ParseBeliefKind(options.belief);
   config.aim = ParseAimRule(options.aim);
+  config.filter.transition.contact_motion = ParseContactMotion(options.contact_motion);
   config.SetWristSensing(ParseWristSensing(options.wrist));
   ApplyWorldOptionFlags(options.world_options, &config);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);

@@ -69,6 +69,7 @@ struct EpisodeOptions {
   std::string world = "mujoco";  ///< --world mujoco|geometric
   std::string belief = "fixed";  ///< --belief fixed|adaptive
   std::string aim = "map";       ///< --aim map|goal-mass
+  std::string contact_motion = "bump";  ///< --contact-motion bump|push
   std::string wrist = "on";      ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
   std::optional<std::string> json_path;
@@ -100,6 +101,7 @@ struct ExperimentOptions {
   std::string world = "mujoco";   ///< --world mujoco|geometric
   std::string belief = "fixed";   ///< --belief fixed|adaptive
   std::string aim = "map";        ///< --aim map|goal-mass
+  std::string contact_motion = "bump";  ///< --contact-motion bump|push
   std::string wrist = "on";       ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
 };
@@ -126,6 +128,10 @@ int RunCalibrate(const CalibrateOptions& options);
 
 /// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
 using planning::ParseAimRule;
+
+/// --contact-motion: "bump" or "push" (estimation::ContactMotion).
+/// @throws tactex::Error for anything else.
+estimation::ContactMotion ParseContactMotion(const std::string& text);
 
 /// --belief: true for "adaptive" (FilterConfig::adaptive_grid on), false for "fixed".
 /// @throws tactex::Error for anything else.

@@ -313,7 +313,8 @@ int RunExperiment(const ExperimentOptions& options) {
                              .adaptive_belief = ParseBeliefKind(options.belief),
                              .wrist_sensing = ParseWristSensing(options.wrist),
                              .world_options = ParseWorldOptions(options.world_options),
-                             .aim = ParseAimRule(options.aim)},
+                             .aim = ParseAimRule(options.aim),
+                             .contact_motion = ParseContactMotion(options.contact_motion)},
                             library.names());
   // A world option that names no field, or gives one a bad value, is refused before any
   // file is created.

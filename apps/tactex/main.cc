@@ -87,6 +87,15 @@ const CLI::Validator kWrist = ParsedBy(
 const CLI::Validator kAim = ParsedBy(
     [](const std::string& text) { tactex::cli::ParseAimRule(text); }, "map|goal-mass", "aim");
 
+const CLI::Validator kContactMotion =
+    ParsedBy([](const std::string& text) { tactex::cli::ParseContactMotion(text); }, "bump|push",
+             "contact motion");
+
+constexpr const char* kContactMotionHelp =
+    "What the estimator predicts of a contact: bump (the default: the fitted stay/bump "
+    "mixture) or push (quasi-static pushing along the hand's recorded path after first contact "
+    "at each pose, the mixture where it does not push; docs/estimation.md)";
+
 constexpr const char* kAimHelp =
     "Where the final grasp is aimed: map (the default, the paper's) or goal-mass (the pose "
     "that puts the most belief mass in the goal region)";
@@ -189,6 +198,8 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   episode_cmd->add_option("--world-option", episode.world_options, kWorldOptionHelp);
   episode_cmd->add_option("--belief", episode.belief, kBeliefHelp)->check(kBelief);
   episode_cmd->add_option("--aim", episode.aim, kAimHelp)->check(kAim);
+  episode_cmd->add_option("--contact-motion", episode.contact_motion, kContactMotionHelp)
+      ->check(kContactMotion);
   CLI::Option* json_option = episode_cmd->add_option("--json", episode.json_path,
                                                      "Write the episode as JSON to FILE, or -");
   episode_cmd
@@ -281,6 +292,8 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
   experiment_cmd->add_option("--world-option", experiment.world_options, kWorldOptionHelp);
   experiment_cmd->add_option("--belief", experiment.belief, kBeliefHelp)->check(kBelief);
   experiment_cmd->add_option("--aim", experiment.aim, kAimHelp)->check(kAim);
+  experiment_cmd->add_option("--contact-motion", experiment.contact_motion, kContactMotionHelp)
+      ->check(kContactMotion);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

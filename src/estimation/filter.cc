@@ -77,7 +77,7 @@ Filter::Filter(const model::HandModel& hand, const model::ObjectModel& object,
                FilterConfig config)
     : config_(Validated(std::move(config))),
       observation_model_(hand, object, sdf, context, config_.observation),
-      transition_model_(object, config_.transition) {}
+      transition_model_(object, config_.transition, &hand, &sdf) {}
 
 belief::Belief Filter::Observe(const belief::Belief& prior, const Observation& observation,
                                UpdateResult* result) const {
@@ -247,8 +247,25 @@ UpdateResult Filter::UpdateLattice(const belief::Belief& belief, const model::Wr
   TransitionResult transition = transition_model_.Apply(adapted, wrt, at, observation);
   result.transition_ms = MillisecondsSince(start);
   result.transition_dropped_mass = transition.dropped_mass;
+  result.transition_pushed_mass = transition.pushed_mass;
   result.grid_changed = result.grid_changed || transition.grid_changed;
   result.belief = Observe(transition.belief, observation, &result);
+  const TransitionModelConfig& motion = config_.transition;
+  if (!result.explained && transition.moved && motion.contact_motion == ContactMotion::kPush &&
+      motion.sigma_unexplained_m > 0.0) {
+    // No pose explains what the hand read after it touched: the object moved otherwise than
+    // predicted. Weigh the reading again on a wider prediction rather than stay confident.
+    const double observed_ms = result.observation_ms;
+    UpdateResult widened = result;
+    widened.dropped_terms.clear();
+    widened.belief =
+        Observe(transition_model_.Spread(transition.belief, motion.sigma_unexplained_m),
+                observation, &widened);
+    widened.widened = true;
+    widened.observation_ms += observed_ms;
+    widened.unexplained_before_widening_sigmas = result.best_residual_sigmas;
+    return widened;
+  }
   return result;
 }
 

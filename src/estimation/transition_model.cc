@@ -1,5 +1,6 @@
 #include "tactex/estimation/transition_model.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <numeric>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "tactex/common/config_check.h"
@@ -269,6 +271,174 @@ TablePose ApplyBump(const TablePose& pose, const NetPush& push,
                    config);
 }
 
+// Adds `mass` at `pose` to `out`, shared trilinearly between the cells of `grid` around it;
+// false (nothing added) when the pose is off the grid.
+bool AddTrilinear(const PoseGrid& grid, const TablePose& pose, double mass,
+                  std::vector<double>* out) {
+  const std::array<int, kNumAxes> counts = grid.counts();
+  std::array<std::array<int, 2>, kNumAxes> corner;
+  std::array<std::array<double, 2>, kNumAxes> weight;
+  if (!Bracket(grid.Coordinate(Axis::kX, pose.x_m), counts[0], false, &corner[0], &weight[0]) ||
+      !Bracket(grid.Coordinate(Axis::kY, pose.y_m), counts[1], false, &corner[1], &weight[1]) ||
+      !Bracket(grid.Coordinate(Axis::kTheta, pose.theta_rad), counts[2], grid.theta_wraps(),
+               &corner[2], &weight[2])) {
+    return false;
+  }
+  for (int ck = 0; ck < 2; ++ck) {
+    for (int cj = 0; cj < 2; ++cj) {
+      const int row = (corner[2][ck] * counts[1] + corner[1][cj]) * counts[0];
+      for (int ci = 0; ci < 2; ++ci) {
+        const double w = weight[0][ci] * weight[1][cj] * weight[2][ck];
+        if (w != 0.0) (*out)[row + corner[0][ci]] += mass * w;
+      }
+    }
+  }
+  return true;
+}
+
+// Φ⁻¹(u), the standard normal quantile, by bisection on erfc (a few values, once).
+double NormalQuantile(double u) {
+  double low = -10.0, high = 10.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (low + high);
+    (0.5 * std::erfc(-mid * 0.70710678118654752440) < u ? low : high) = mid;
+  }
+  return 0.5 * (low + high);
+}
+
+// The (friction, c) samples: log-normal about their nominal values, the two quantiles of each
+// sample stratified on one axis and spread by the golden ratio on the other, so that a few
+// samples cover both distributions without a generator.
+std::vector<std::pair<double, double>> PushParameters(double friction, double c_m,
+                                                      const TransitionModelConfig& config) {
+  std::vector<std::pair<double, double>> samples;
+  const int n = config.push_samples;
+  for (int k = 0; k < n; ++k) {
+    const double u_friction = (k + 0.5) / n;
+    const double golden = (k + 0.5) * 0.61803398874989484820;
+    const double u_pressure = golden - std::floor(golden);
+    const double z_friction = n == 1 ? 0.0 : NormalQuantile(u_friction);
+    const double z_pressure = n == 1 ? 0.0 : NormalQuantile(u_pressure);
+    samples.emplace_back(friction * std::exp(config.push_friction_log_sigma * z_friction),
+                         c_m * std::exp(config.push_pressure_log_sigma * z_pressure));
+  }
+  return samples;
+}
+
+// c = m_max / f_max of a uniform pressure over the object's footprint (the convex hull of the
+// mesh's vertices within 3 mm of its lowest point): the mean distance of the footprint's area
+// from the centre of mass's vertical (Goyal et al.'s limit surface, as Lynch et al. fit it with
+// an ellipsoid). Falls back on 0.6 of the horizontal radius when the footprint is degenerate.
+double FootprintLimitSurfaceC(const model::ObjectModel& object) {
+  const std::vector<Eigen::Vector3d>& vertices = object.mesh.vertices;
+  double radius = 0.0;
+  for (const Eigen::Vector3d& v : vertices) radius = std::max(radius, v.head<2>().norm());
+  if (vertices.empty()) return 0.05;
+  const double min_z = object.mesh.min_corner().z();
+  std::vector<Eigen::Vector2d> points;
+  for (const Eigen::Vector3d& v : vertices) {
+    if (v.z() <= min_z + 0.003) points.push_back(v.head<2>());
+  }
+  // Andrew's monotone chain.
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  size_t k = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (size_t i = points.size(), t = k + 1; i-- > 1;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0) --k;
+    hull[k++] = points[i - 1];
+  }
+  hull.resize(k > 0 ? k - 1 : 0);
+  const double fallback = std::max(0.005, 0.6 * radius);
+  if (hull.size() < 3) return fallback;
+  Eigen::Vector2d low = hull[0], high = hull[0];
+  for (const Eigen::Vector2d& h : hull) {
+    low = low.cwiseMin(h);
+    high = high.cwiseMax(h);
+  }
+  // The hull's area sampled on a 100 × 100 raster.
+  const Eigen::Vector2d com = object.center_of_mass.head<2>();
+  const Eigen::Vector2d step = (high - low) / 100.0;
+  double sum = 0.0;
+  int inside = 0;
+  for (int i = 0; i < 100; ++i) {
+    for (int j = 0; j < 100; ++j) {
+      const Eigen::Vector2d p = low + Eigen::Vector2d((i + 0.5) * step.x(), (j + 0.5) * step.y());
+      bool in = true;
+      for (size_t h = 0; h < hull.size() && in; ++h) {
+        in = cross(hull[h], hull[(h + 1) % hull.size()], p) >= 0.0;
+      }
+      if (!in) continue;
+      sum += (p - com).norm();
+      ++inside;
+    }
+  }
+  return inside < 10 ? fallback : std::max(0.005, sum / inside);
+}
+
+// How far the hand's farthest point (about `kReach` from the palm) travels between two
+// configurations, metres.
+double Travel(const model::HandConfiguration& a, const model::HandConfiguration& b) {
+  constexpr double kReach = 0.2;
+  double flex = std::abs(a.spread_rad - b.spread_rad);
+  for (int f = 0; f < model::kNumFingers; ++f) {
+    flex = std::max(flex, std::abs(a.flex_rad[f] - b.flex_rad[f]));
+  }
+  const Eigen::AngleAxisd turn(a.hand_in_world.linear().transpose() * b.hand_in_world.linear());
+  return (a.hand_in_world.translation() - b.hand_in_world.translation()).norm() +
+         kReach * (std::abs(turn.angle()) + flex);
+}
+
+model::HandConfiguration Interpolate(const model::HandConfiguration& a,
+                                     const model::HandConfiguration& b, double t) {
+  model::HandConfiguration c = a;
+  const Eigen::Quaterniond qa(a.hand_in_world.linear());
+  const Eigen::Quaterniond qb(b.hand_in_world.linear());
+  c.hand_in_world.linear() = qa.slerp(t, qb).toRotationMatrix();
+  c.hand_in_world.translation() =
+      (1.0 - t) * a.hand_in_world.translation() + t * b.hand_in_world.translation();
+  c.spread_rad = (1.0 - t) * a.spread_rad + t * b.spread_rad;
+  for (int f = 0; f < model::kNumFingers; ++f) {
+    c.flex_rad[f] = (1.0 - t) * a.flex_rad[f] + t * b.flex_rad[f];
+  }
+  return c;
+}
+
+// The part of one motion's recorded path that may push: the swept path's samples within
+// `slack_m` of travel before its guard fired, then its path after contact. Empty when the
+// guard never fired.
+std::vector<model::HandConfiguration> PushWindow(const MotionObservation& motion, double slack_m) {
+  if (motion.path_after_contact.empty()) return {};
+  std::vector<model::HandConfiguration> before;
+  const model::HandConfiguration& fired = motion.path_after_contact.front();
+  // The swept path ends at the stop, which path_after_contact holds.
+  const int last = static_cast<int>(motion.swept_path.size()) - 2;
+  for (int i = last; i >= 0; --i) {
+    if (Travel(motion.swept_path[i], fired) > slack_m) {
+      // The configuration at exactly `slack_m` before the guard fired.
+      const model::HandConfiguration& next = before.empty() ? fired : before.back();
+      const double span = Travel(motion.swept_path[i], next);
+      const double done = before.empty() ? 0.0 : Travel(next, fired);
+      const double t = span > 0.0 ? std::clamp((slack_m - done) / span, 0.0, 1.0) : 0.0;
+      before.push_back(Interpolate(next, motion.swept_path[i], t));
+      break;
+    }
+    before.push_back(motion.swept_path[i]);
+  }
+  std::vector<model::HandConfiguration> window(before.rbegin(), before.rend());
+  window.insert(window.end(), motion.path_after_contact.begin(), motion.path_after_contact.end());
+  return window;
+}
+
 }  // namespace
 
 bool TransitionModelConfig::IsValid(std::string* error) const {
@@ -293,15 +463,301 @@ bool TransitionModelConfig::IsValid(std::string* error) const {
          finite(reorient_partial_fraction, "reorient_partial_fraction") &&
          CheckNonNegative(sigma_reorient_failed_m, "sigma_reorient_failed_m", error) &&
          CheckNonNegative(sigma_reorient_exact_m, "sigma_reorient_exact_m", error) &&
-         CheckNonNegative(sigma_reorient_partial_m, "sigma_reorient_partial_m", error);
+         CheckNonNegative(sigma_reorient_partial_m, "sigma_reorient_partial_m", error) &&
+         Require(push_samples >= 1 && push_samples <= 64, "push_samples", "in 1..64", push_samples,
+                 error) &&
+         CheckNonNegative(push_friction_log_sigma, "push_friction_log_sigma", error) &&
+         CheckNonNegative(push_pressure_log_sigma, "push_pressure_log_sigma", error) &&
+         CheckNonNegative(push_min_depth_m, "push_min_depth_m", error) &&
+         CheckNonNegative(push_slack_m, "push_slack_m", error) &&
+         CheckPositive(push_step_m, "push_step_m", error) &&
+         CheckNonNegative(sigma_push_m, "sigma_push_m", error) &&
+         CheckNonNegative(sigma_unexplained_m, "sigma_unexplained_m", error);
 }
 
 TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionModelConfig config)
-    : center_of_mass_(object.center_of_mass), config_(config) {
+    : TransitionModel(object, config, nullptr, nullptr) {}
+
+TransitionModel::TransitionModel(const model::ObjectModel& object, TransitionModelConfig config,
+                                 const model::HandModel* hand,
+                                 const geometry::SignedDistanceField* sdf)
+    : center_of_mass_(object.center_of_mass),
+      config_(config),
+      hand_(hand),
+      sdf_(sdf),
+      friction_(object.friction) {
   ThrowIfInvalid(config_, "TransitionModelConfig");
   if (!center_of_mass_.allFinite()) {
     TACTEX_THROW("TransitionModel: object '" << object.name << "' has a non-finite centre of mass");
   }
+  if (config_.contact_motion == ContactMotion::kPush && (hand_ == nullptr || sdf_ == nullptr)) {
+    TACTEX_THROW("TransitionModel: contact_motion push needs the hand and the object's SDF");
+  }
+  box_low_ = object.mesh.min_corner();
+  box_high_ = object.mesh.max_corner();
+  for (const Eigen::Vector3d& v : object.mesh.vertices) {
+    bound_radius_m_ = std::max(bound_radius_m_, v.head<2>().norm());
+    height_m_ = std::max(height_m_, v.z());
+  }
+  limit_surface_c_m_ = FootprintLimitSurfaceC(object);
+  push_parameters_ = PushParameters(friction_, limit_surface_c_m_, config_);
+}
+
+struct TransitionModel::PushPath {
+  // points[k][i]: hand surface sample i in the world at step k.
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  // spheres[k][l]: centre (xyz) and radius (w) bounding link l's samples at step k.
+  std::vector<std::vector<Eigen::Vector4d>> spheres;
+  // The first step of each phase (the arm's window, the fingers' closing): a penetration
+  // there came before the window, not from it.
+  std::vector<bool> phase_start;
+  std::vector<std::vector<int>> link_samples;
+  bool empty() const { return points.empty(); }
+};
+
+TransitionModel::PushPath TransitionModel::MakePushPath(const Observation& observation) const {
+  PushPath path;
+  // The configurations of each phase, already cut into steps of at most push_step_m.
+  std::vector<std::vector<model::HandConfiguration>> phases;
+  const auto stepped = [this](const std::vector<model::HandConfiguration>& window) {
+    std::vector<model::HandConfiguration> steps;
+    for (size_t i = 0; i < window.size(); ++i) {
+      if (i == 0) {
+        steps.push_back(window[0]);
+        continue;
+      }
+      const int n = std::max(
+          1, static_cast<int>(std::ceil(Travel(window[i - 1], window[i]) / config_.push_step_m)));
+      for (int j = 1; j <= n; ++j) {
+        steps.push_back(Interpolate(window[i - 1], window[i], static_cast<double>(j) / n));
+      }
+    }
+    return steps;
+  };
+  const MotionObservation& arm = observation.motions[static_cast<int>(Motion::kArm)];
+  std::vector<model::HandConfiguration> arm_window = PushWindow(arm, config_.push_slack_m);
+  if (!arm_window.empty()) phases.push_back(stepped(arm_window));
+  // The fingers close together: each follows its own window at the same fraction of it.
+  std::array<std::vector<model::HandConfiguration>, model::kNumFingers> finger_windows;
+  std::array<std::vector<double>, model::kNumFingers> finger_travel;
+  double longest = 0.0;
+  for (int f = 0; f < model::kNumFingers; ++f) {
+    finger_windows[f] = PushWindow(observation.motions[f + 1], config_.push_slack_m);
+    finger_travel[f] = {0.0};
+    for (size_t i = 1; i < finger_windows[f].size(); ++i) {
+      finger_travel[f].push_back(finger_travel[f].back() +
+                                 Travel(finger_windows[f][i - 1], finger_windows[f][i]));
+    }
+    if (!finger_windows[f].empty()) longest = std::max(longest, finger_travel[f].back());
+  }
+  if (longest > 0.0) {
+    model::HandConfiguration base = arm.stop;
+    for (int f = 0; f < model::kNumFingers; ++f) {
+      base.flex_rad[f] = observation.motions[f + 1].stop.flex_rad[f];
+    }
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / config_.push_step_m)));
+    std::vector<model::HandConfiguration> closing;
+    for (int j = 0; j <= n; ++j) {
+      model::HandConfiguration c = base;
+      const double u = static_cast<double>(j) / n;
+      for (int f = 0; f < model::kNumFingers; ++f) {
+        const std::vector<double>& travel = finger_travel[f];
+        if (finger_windows[f].empty()) continue;
+        const double at = u * travel.back();
+        size_t i = 1;
+        while (i + 1 < travel.size() && travel[i] < at) ++i;
+        if (travel.size() == 1) {
+          c.flex_rad[f] = finger_windows[f][0].flex_rad[f];
+          continue;
+        }
+        const double span = travel[i] - travel[i - 1];
+        const double t = span > 0.0 ? std::clamp((at - travel[i - 1]) / span, 0.0, 1.0) : 1.0;
+        c.flex_rad[f] =
+            (1.0 - t) * finger_windows[f][i - 1].flex_rad[f] + t * finger_windows[f][i].flex_rad[f];
+      }
+      closing.push_back(c);
+    }
+    phases.push_back(std::move(closing));
+  }
+  if (phases.empty()) return path;
+
+  const int num_links = static_cast<int>(hand_->links().size());
+  path.link_samples.resize(num_links);
+  const std::vector<model::SurfaceSample>& samples = hand_->surface_samples();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    path.link_samples[samples[i].link].push_back(static_cast<int>(i));
+  }
+  for (const std::vector<model::HandConfiguration>& phase : phases) {
+    for (size_t k = 0; k < phase.size(); ++k) {
+      const std::vector<Eigen::Isometry3d> links = hand_->LinkPoses(phase[k]);
+      std::vector<Eigen::Vector3d> points(samples.size());
+      for (size_t i = 0; i < samples.size(); ++i) {
+        points[i] = links[samples[i].link] * samples[i].point_in_link;
+      }
+      std::vector<Eigen::Vector4d> spheres(num_links, Eigen::Vector4d(0, 0, 0, -1));
+      for (int l = 0; l < num_links; ++l) {
+        if (path.link_samples[l].empty()) continue;
+        Eigen::Vector3d low = points[path.link_samples[l][0]], high = low;
+        for (int i : path.link_samples[l]) {
+          low = low.cwiseMin(points[i]);
+          high = high.cwiseMax(points[i]);
+        }
+        const Eigen::Vector3d centre = 0.5 * (low + high);
+        double radius = 0.0;
+        for (int i : path.link_samples[l]) radius = std::max(radius, (points[i] - centre).norm());
+        spheres[l] << centre, radius;
+      }
+      path.points.push_back(std::move(points));
+      path.spheres.push_back(std::move(spheres));
+      path.phase_start.push_back(k == 0);
+    }
+  }
+  return path;
+}
+
+namespace {
+
+// The deepest hand sample inside the object at `pose` at one step of a push path.
+struct Deepest {
+  double depth_m = 0.0;  // > 0 inside
+  int sample = -1;
+};
+
+}  // namespace
+
+PushOutcome TransitionModel::PushAlong(const TablePose& start, const PushPath& path) const {
+  const double bound = bound_radius_m_;
+  const auto deepest = [&](const TablePose& pose, int k) {
+    Deepest best;
+    const double c = std::cos(pose.theta_rad), s = std::sin(pose.theta_rad);
+    const std::vector<Eigen::Vector4d>& spheres = path.spheres[k];
+    const std::vector<Eigen::Vector3d>& points = path.points[k];
+    for (size_t l = 0; l < spheres.size(); ++l) {
+      const Eigen::Vector4d& sphere = spheres[l];
+      if (sphere.w() < 0.0) continue;
+      const double dx = sphere.x() - pose.x_m, dy = sphere.y() - pose.y_m;
+      const double reach = bound + sphere.w();
+      if (dx * dx + dy * dy > reach * reach || sphere.z() - sphere.w() > height_m_ ||
+          sphere.z() + sphere.w() < 0.0) {
+        continue;
+      }
+      for (int i : path.link_samples[l]) {
+        const Eigen::Vector3d& p = points[i];
+        const double px = p.x() - pose.x_m, py = p.y() - pose.y_m;
+        const Eigen::Vector3d local(c * px + s * py, -s * px + c * py, p.z());
+        // Outside the mesh's box the distance is positive: no field lookup.
+        if ((local.array() < box_low_.array()).any() || (local.array() > box_high_.array()).any()) {
+          continue;
+        }
+        const double d = -sdf_->Distance(local);
+        if (d > best.depth_m) best = {d, i};
+      }
+    }
+    return best;
+  };
+  PushOutcome outcome;
+  const int last = static_cast<int>(path.points.size()) - 1;
+  if (deepest(start, last).depth_m <= config_.push_min_depth_m) return outcome;
+  // The first step at which the hand meets the object at `start` (none when it already does
+  // at the window's start: that contact came before the window).
+  if (deepest(start, 0).depth_m > 0.0) return outcome;
+  int first = -1;
+  for (int k = 1; k <= last; ++k) {
+    if (deepest(start, k).depth_m > 0.0) {
+      first = k;
+      break;
+    }
+  }
+  if (first < 0 || path.phase_start[first]) return outcome;
+
+  const Eigen::Vector3d& com_in_object = center_of_mass_;
+  for (const auto& [friction, c_m] : push_parameters_) {
+    TablePose pose = start;
+    bool failed = false;
+    for (int k = first; k <= last && !failed; ++k) {
+      // A few resolutions per step: turning can bring another sample in.
+      for (int iteration = 0; iteration < 4; ++iteration) {
+        const Deepest hit = deepest(pose, k);
+        if (hit.depth_m <= 1e-5) break;
+        const double cs = std::cos(pose.theta_rad), sn = std::sin(pose.theta_rad);
+        const Eigen::Vector3d& p = path.points[k][hit.sample];
+        const double px = p.x() - pose.x_m, py = p.y() - pose.y_m;
+        Eigen::Vector3d gradient;
+        sdf_->DistanceAndGradient(Eigen::Vector3d(cs * px + sn * py, -sn * px + cs * py, p.z()),
+                                  &gradient);
+        // The inward normal in the world's horizontal plane.
+        Eigen::Vector2d inward(-(cs * gradient.x() - sn * gradient.y()),
+                               -(sn * gradient.x() + cs * gradient.y()));
+        const double horizontal = inward.norm();
+        // A contact on a top face presses the object into the table: no planar push.
+        if (!(horizontal > 0.3 * gradient.norm()) || !(horizontal > 0.0)) break;
+        inward /= horizontal;
+        Eigen::Vector2d pusher = Eigen::Vector2d::Zero();
+        if (!path.phase_start[k]) pusher = (p - path.points[k - 1][hit.sample]).head<2>();
+        if (!(pusher.dot(inward) > 0.0)) pusher = inward * hit.depth_m;
+        // The lever from the centre of mass to the contact.
+        const Eigen::Vector2d com(pose.x_m + cs * com_in_object.x() - sn * com_in_object.y(),
+                                  pose.y_m + sn * com_in_object.x() + cs * com_in_object.y());
+        const Eigen::Vector2d r = p.head<2>() - com;
+        const double c2 = c_m * c_m;
+        // Sticking: the contact moves with the pusher (Lynch et al. 1992).
+        const double denominator = c2 + r.squaredNorm();
+        Eigen::Vector2d force((c2 + r.x() * r.x()) * pusher.x() + r.x() * r.y() * pusher.y(),
+                              r.x() * r.y() * pusher.x() + (c2 + r.y() * r.y()) * pusher.y());
+        force /= denominator;
+        // Outside the friction cone: the force lies on its edge, and the contact slides.
+        const Eigen::Vector2d tangent(-inward.y(), inward.x());
+        const double normal_part = force.dot(inward);
+        const double tangent_part = force.dot(tangent);
+        if (!(normal_part > 0.0) || std::abs(tangent_part) > friction * normal_part) {
+          const double side = tangent_part != 0.0 ? std::copysign(1.0, tangent_part)
+                                                  : std::copysign(1.0, pusher.dot(tangent));
+          force = inward + side * friction * tangent;
+        }
+        // The twist the force gives on the ellipsoidal limit surface, scaled so that the
+        // contact point leaves the hand sample by its depth along the normal.
+        const double omega_per = (r.x() * force.y() - r.y() * force.x()) / c2;
+        const Eigen::Vector2d contact_velocity(force.x() - omega_per * r.y(),
+                                               force.y() + omega_per * r.x());
+        const double along = contact_velocity.dot(inward);
+        if (!(along > 1e-12)) {
+          failed = true;
+          break;
+        }
+        const double scale = (hit.depth_m + 1e-4) / along;
+        const double turn = omega_per * scale;
+        const Eigen::Vector2d shift = force * scale;
+        if (!(shift.norm() < 0.02) || !(std::abs(turn) < 0.3)) {
+          failed = true;
+          break;
+        }
+        const double ct = std::cos(turn), st = std::sin(turn);
+        const Eigen::Vector2d arm(pose.x_m - com.x(), pose.y_m - com.y());
+        pose = {com.x() + shift.x() + ct * arm.x() - st * arm.y(),
+                com.y() + shift.y() + st * arm.x() + ct * arm.y(),
+                geometry::WrapAngle(pose.theta_rad + turn)};
+      }
+    }
+    if (failed) return PushOutcome{};
+    outcome.poses.push_back(pose);
+  }
+  outcome.pushed = true;
+  return outcome;
+}
+
+PushOutcome TransitionModel::Push(const TablePose& pose, const Observation& observation) const {
+  if (hand_ == nullptr || sdf_ == nullptr) {
+    TACTEX_THROW("TransitionModel::Push needs the hand and the object's SDF");
+  }
+  const PushPath path = MakePushPath(observation);
+  if (path.empty()) return {};
+  return PushAlong(pose, path);
+}
+
+Belief TransitionModel::Spread(const Belief& belief, double sigma_m) const {
+  std::vector<double> values(belief.probabilities().begin(), belief.probabilities().end());
+  values = Convolve(std::move(values), belief.grid(), sigma_m, config_);
+  return Belief(belief.grid(), std::move(values));
 }
 
 TablePose TransitionModel::Bump(const TablePose& pose, const Observation& observation) const {
@@ -362,6 +818,55 @@ void TransitionModel::Reach(const Belief& belief, const model::Wrt& wrt,
 
 TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& wrt,
                                         const TablePose& at, const Observation& observation) const {
+  if (!observation.feasible || !Touched(observation) || wrt.kind == model::WrtKind::kReorient ||
+      config_.contact_motion != ContactMotion::kPush) {
+    return ApplyMixture(belief, wrt, at, observation);
+  }
+  const PushPath path = MakePushPath(observation);
+  if (path.empty()) return ApplyMixture(belief, wrt, at, observation);
+  // Cells the recorded path pushes, and where; the rest keeps the mixture.
+  const PoseGrid& grid = belief.grid();
+  std::vector<double> rest(belief.probabilities().begin(), belief.probabilities().end());
+  std::vector<double> pushed(grid.num_cells(), 0.0);
+  double pushed_mass = 0.0, pushed_kept = 0.0;
+  int pushed_cells = 0;
+  for (int s : belief.Support(0.0)) {
+    const PushOutcome outcome = PushAlong(grid.CanonicalPose(s), path);
+    if (!outcome.pushed) continue;
+    const double p = rest[s];
+    rest[s] = 0.0;
+    pushed_mass += p;
+    ++pushed_cells;
+    const double share = p / static_cast<double>(outcome.poses.size());
+    for (const TablePose& pose : outcome.poses) {
+      if (AddTrilinear(grid, pose, share, &pushed)) pushed_kept += share;
+    }
+  }
+  if (pushed_cells == 0) return ApplyMixture(belief, wrt, at, observation);
+  pushed = Convolve(std::move(pushed), grid, config_.sigma_push_m, config_);
+  std::vector<double> total = std::move(pushed);
+  const double rest_mass = 1.0 - pushed_mass;
+  double rest_kept = 0.0;
+  if (rest_mass > 1e-15) {
+    const TransitionResult mixture = ApplyMixture(Belief(grid, rest), wrt, at, observation);
+    rest_kept = rest_mass * (1.0 - mixture.dropped_mass);
+    const std::span<const double> moved = mixture.belief.probabilities();
+    for (size_t s = 0; s < total.size(); ++s) total[s] += rest_kept * moved[s];
+  }
+  const double kept = std::accumulate(total.begin(), total.end(), 0.0);
+  if (!(kept > 0.0)) {
+    TACTEX_THROW("TransitionModel: WRT '" << wrt.name << "' pushes all of the belief's mass off "
+                                          << grid.ToString());
+  }
+  TransitionResult result{Belief(grid, std::move(total)), true, false, std::max(0.0, 1.0 - kept)};
+  result.pushed_mass = pushed_mass;
+  result.pushed_cells = pushed_cells;
+  return result;
+}
+
+TransitionResult TransitionModel::ApplyMixture(const Belief& belief, const model::Wrt& wrt,
+                                               const TablePose& at,
+                                               const Observation& observation) const {
   if (!observation.feasible || !Touched(observation)) {
     return {belief, false, false, 0.0};
   }

@@ -276,6 +276,8 @@ void EpisodeRunner::RunPolicyLoop(const belief::Belief& prior, const planning::P
     state = std::move(update.belief);
     step.explained = update.coarse.explained;
     step.recovery = std::string(estimation::RecoveryName(update.coarse.recovery));
+    step.widened = update.coarse.widened;
+    step.pushed_mass = update.coarse.transition_pushed_mass;
     const belief::Belief& posterior = state.best();
     step.map = posterior.Map();
     step.risk = risk(posterior);
@@ -425,34 +427,37 @@ nlohmann::json ToJson(const EpisodeResult& result) {
     for (const planning::PredictedOutcome& outcome : step.predicted_outcomes) {
       outcomes.push_back({{"probability", outcome.probability}, {"risk", outcome.risk}});
     }
-    steps.push_back({{"wrt", step.wrt},
-                     {"at", io::ToJson(step.at)},
-                     {"final_grasp", step.final_grasp},
-                     {"feasible", step.feasible},
-                     {"num_contacts", step.num_contacts},
-                     {"felt", step.felt},
-                     {"contact_sensors", step.contact_sensors},
-                     {"object_after", io::ToJson(step.object_after)},
-                     {"map", io::ToJson(step.map)},
-                     {"risk", step.risk},
-                     {"predicted_risk", step.predicted_risk ? nlohmann::json(*step.predicted_risk)
-                                                            : nlohmann::json(nullptr)},
-                     {"predicted_outcomes", outcomes},
-                     {"entropy", step.entropy},
-                     {"grid",
-                      {{"counts", step.grid_counts},
-                       {"cells", {step.grid_cells[0], step.grid_cells[1],
-                                  geometry::RadToDeg(step.grid_cells[2])}},
-                       {"excluded_mass", step.excluded_mass}}},
-                     {"explained", step.explained},
-                     {"recovery", step.recovery},
-                     {"reason", step.reason},
-                     {"reason_kind", std::string(planning::DecisionReasonName(step.reason_kind))},
-                     {"candidates", io::ToJson(step.candidates)},
-                     {"nodes_expanded", step.nodes_expanded},
-                     {"select_ms", step.select_ms},
-                     {"update_ms", step.update_ms},
-                     {"simulate_ms", step.simulate_ms}});
+    steps.push_back(
+        {{"wrt", step.wrt},
+         {"at", io::ToJson(step.at)},
+         {"final_grasp", step.final_grasp},
+         {"feasible", step.feasible},
+         {"num_contacts", step.num_contacts},
+         {"felt", step.felt},
+         {"contact_sensors", step.contact_sensors},
+         {"object_after", io::ToJson(step.object_after)},
+         {"map", io::ToJson(step.map)},
+         {"risk", step.risk},
+         {"predicted_risk",
+          step.predicted_risk ? nlohmann::json(*step.predicted_risk) : nlohmann::json(nullptr)},
+         {"predicted_outcomes", outcomes},
+         {"entropy", step.entropy},
+         {"grid",
+          {{"counts", step.grid_counts},
+           {"cells",
+            {step.grid_cells[0], step.grid_cells[1], geometry::RadToDeg(step.grid_cells[2])}},
+           {"excluded_mass", step.excluded_mass}}},
+         {"explained", step.explained},
+         {"recovery", step.recovery},
+         {"widened", step.widened},
+         {"pushed_mass", step.pushed_mass},
+         {"reason", step.reason},
+         {"reason_kind", std::string(planning::DecisionReasonName(step.reason_kind))},
+         {"candidates", io::ToJson(step.candidates)},
+         {"nodes_expanded", step.nodes_expanded},
+         {"select_ms", step.select_ms},
+         {"update_ms", step.update_ms},
+         {"simulate_ms", step.simulate_ms}});
   }
   const Uncertainty& u = config.uncertainty;
   const std::optional<int> depth = SearchDepth(config);

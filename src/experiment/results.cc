@@ -81,6 +81,7 @@ std::string Describe(const Manifest& m) {
   if (!m.only.empty()) out << ", only " << Join(m.only);
   out << ", world " << m.world << ", belief " << m.belief << ", aim " << m.aim << ", wrist "
       << m.wrist;
+  if (m.contact_motion != "bump") out << ", contact motion " << m.contact_motion;
   if (!m.world_options.empty()) out << ", world options " << m.world_options.dump();
   out << ", tactex "
       << m.version << " format " << m.results_format;
@@ -148,6 +149,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.world = std::string(world::WorldKindName(suite.world));
   manifest.belief = suite.adaptive_belief ? "adaptive" : "fixed";
   manifest.aim = std::string(EnumName(suite.aim));
+  manifest.contact_motion = std::string(EnumName(suite.contact_motion));
   manifest.wrist = suite.wrist_sensing ? "on" : "off";
   manifest.world_options = suite.world_options;
   manifest.suite_trials = static_cast<int>(suite.trials.size());
@@ -168,6 +170,7 @@ nlohmann::json Manifest::ToJson() const {
           {"world", world},
           {"belief", belief},
           {"aim", aim},
+          {"contact_motion", contact_motion},
           {"wrist", wrist},
           {"world_options", world_options},
           {"suite_trials", suite_trials},
@@ -193,6 +196,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.belief = json.value("belief", std::string("fixed"));
     // And aimed at the MAP.
     m.aim = json.value("aim", std::string("map"));
+    // And predicted contacts with the bump mixture.
+    m.contact_motion = json.value("contact_motion", std::string("bump"));
     // And had no wrist sensor.
     m.wrist = json.value("wrist", std::string("off"));
     // And the worlds' default options.

@@ -102,6 +102,7 @@ ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrar
       wrist_sensing_(suite.wrist_sensing),
       world_options_(suite.world_options),
       aim_(suite.aim),
+      contact_motion_(suite.contact_motion),
       context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
@@ -218,6 +219,7 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
   config.SetWristSensing(wrist_sensing_);
   ApplyWorldOptions(world_options_, &config);
   config.aim = aim_;
+  config.filter.transition.contact_motion = contact_motion_;
   return config;
 }
 

@@ -282,7 +282,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
               .adaptive_belief = options.adaptive_belief,
               .wrist_sensing = options.wrist_sensing,
               .world_options = options.world_options,
-              .aim = options.aim};
+              .aim = options.aim,
+              .contact_motion = options.contact_motion};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

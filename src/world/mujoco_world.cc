@@ -619,11 +619,13 @@ class MujocoWorld::Impl {
         }
         if (AnyFires(-1)) {
           arm->contacts = ReadFiring(-1);
+          arm->path_after_contact.push_back(now);
           stopped = true;
           break;
         }
         if (wrist.Feels(WristForce())) {
           arm->felt = true;
+          arm->path_after_contact.push_back(now);
           stopped = true;
           break;
         }
@@ -636,6 +638,7 @@ class MujocoWorld::Impl {
     phases_->stop = ObjectPose();
     arm->stop = MeasuredConfiguration();
     arm->swept_path.push_back(arm->stop);
+    if (stopped) arm->path_after_contact.push_back(arm->stop);
   }
 
   // Closes each finger until its own sensors fire, it is fully closed, or it stalls.
@@ -678,7 +681,10 @@ class MujocoWorld::Impl {
         const bool closed = flex >= max_flex - 0.02;
         const bool stalled = data_->time - last_progress_time[f] > 0.3;
         if (fired || closed || stalled) {
-          if (fired) motion.contacts = ReadFiring(f);
+          if (fired) {
+            motion.contacts = ReadFiring(f);
+            motion.path_after_contact.push_back(MeasuredConfiguration());
+          }
           flex_target_[f] = flex;
           active[f] = false;
         }
@@ -688,6 +694,7 @@ class MujocoWorld::Impl {
       MotionObservation& motion = observation->motions[f + 1];
       motion.stop = MeasuredConfiguration();
       motion.swept_path.push_back(motion.stop);
+      if (!motion.path_after_contact.empty()) motion.path_after_contact.push_back(motion.stop);
     }
   }
 

@@ -243,5 +243,153 @@ TEST(TransitionModelTest, RejectsParametersOutOfRange) {
                         "reorient_partial_weight must be > 0, got 0");
 }
 
+// --- ContactMotion::kPush -------------------------------------------------------------------
+
+// A box 12 × 12 × 20 cm (faces at x, y = ±0.06, top at z = 0.2), tall enough that the
+// straight fingers meet its +x face side by side.
+const testing::ObjectScene& PushBox() { return testing::BoxScene({0.06, 0.06, 0.10}, "push_box"); }
+
+TransitionModelConfig PushConfig() {
+  TransitionModelConfig config;
+  config.contact_motion = ContactMotion::kPush;
+  return config;
+}
+
+// The hand approaching along −x at height 0.1, `lateral_y_m` off the box's middle, its
+// foremost point at x = `front_m`.
+model::HandConfiguration HandFrontAt(double front_m, double lateral_y_m) {
+  model::HandConfiguration config = testing::HandAt(
+      {0.3, lateral_y_m, 0.10}, -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+  const std::vector<Eigen::Isometry3d> links = testing::Hand().LinkPoses(config);
+  double front = 1e9;
+  for (const model::SurfaceSample& sample : testing::Hand().surface_samples()) {
+    front = std::min(front, (links[sample.link] * sample.point_in_link).x());
+  }
+  config.hand_in_world.translation().x() += front_m - front;
+  return config;
+}
+
+// The guarded move fires as the hand's front reaches the box's +x face (x = 0.06 at the
+// origin) and the arm coasts `after_m` further along −x before it stops.
+Observation PushAlongMinusX(double after_m, double lateral_y_m = 0.0) {
+  const model::HandConfiguration start = HandFrontAt(0.20, lateral_y_m);
+  const model::HandConfiguration fired = HandFrontAt(0.06, lateral_y_m);
+  const model::HandConfiguration stop = HandFrontAt(0.06 - after_m, lateral_y_m);
+  std::vector<model::HandConfiguration> path =
+      testing::StraightPath(start, fired.hand_in_world.translation());
+  path.back() = stop;  // Proprioception samples every 5 mm, then the stop.
+  Observation observation = testing::ArmObservation(
+      path,
+      {TipReading(model::Finger::kFinger3, {0.06, lateral_y_m, 0.1}, Eigen::Vector3d::UnitX())});
+  observation.motions[0].path_after_contact = {fired, stop};
+  return observation;
+}
+
+TransitionModel PushModel(TransitionModelConfig config = PushConfig()) {
+  return TransitionModel(PushBox().object, config, &testing::Hand(), &PushBox().sdf);
+}
+
+TEST(TransitionModelTest, PushAlongAStraightPathMovesThePoseByThePathAfterContact) {
+  const TransitionModel model = PushModel();
+  const PushOutcome outcome = model.Push({0, 0, 0}, PushAlongMinusX(0.02));
+  ASSERT_TRUE(outcome.pushed);
+  ASSERT_EQ(outcome.poses.size(), static_cast<size_t>(model.config().push_samples));
+  for (const TablePose& pose : outcome.poses) {
+    // The face ends where the hand's front stopped: 2 cm along the push, within the 2.5 mm
+    // voxels and the resolution margins; the centred push barely turns it.
+    EXPECT_NEAR(pose.x_m, -0.02, 0.004) << pose.ToString();
+    EXPECT_NEAR(pose.y_m, 0.0, 0.004) << pose.ToString();
+    EXPECT_LT(std::abs(pose.theta_rad), DegToRad(4.0)) << pose.ToString();
+  }
+}
+
+TEST(TransitionModelTest, PushMovesTheBeliefAlongThePushAndLeavesItsSpread) {
+  const TransitionModel model = PushModel();
+  const PoseGrid grid = PoseGrid::ForPrior({0, 0, 0}, 0.01, 0.01, DegToRad(3.0));
+  const Belief prior = PointMass(grid);
+  const TransitionResult result = model.Apply(prior, InfoWrt(), prior.Map(), PushAlongMinusX(0.02));
+  EXPECT_TRUE(result.moved);
+  EXPECT_EQ(result.pushed_cells, 1);
+  EXPECT_NEAR(result.pushed_mass, 1.0, 1e-12);
+  const TablePose mean = result.belief.Mean();
+  EXPECT_NEAR(mean.x_m, -0.02, 0.004);
+  EXPECT_NEAR(mean.y_m, 0.0, 0.004);
+}
+
+TEST(TransitionModelTest, PathThatStopsAtFirstContactKeepsTheFittedMixture) {
+  const PoseGrid grid = PoseGrid::ForPrior({0, 0, 0}, 0.01, 0.01, DegToRad(3.0));
+  const Belief prior = Belief::FromGaussian({0, 0, 0}, 0.003, 0.003, DegToRad(1.0), grid);
+  // The arm stops where its guard fired, the hand's front on the face at the origin: cells
+  // farther than push_min_depth_m into the hand are the likelihood's to rule out, not pushed.
+  Observation observation = PushAlongMinusX(0.0);
+  const TransitionResult push = PushModel().Apply(prior, InfoWrt(), prior.Map(), observation);
+  const TransitionResult bump =
+      PushModel(TransitionModelConfig{}).Apply(prior, InfoWrt(), prior.Map(), observation);
+  ASSERT_TRUE(push.moved);
+  ASSERT_EQ(push.belief.num_cells(), bump.belief.num_cells());
+  double pushed_mass = push.pushed_mass;
+  // Only cells whose face lies behind the stop by more than push_min_depth_m are pushed, and
+  // only by that much: the rest is the mixture, cell for cell.
+  EXPECT_LT(pushed_mass, 0.5);
+  double difference = 0.0;
+  for (int s = 0; s < push.belief.num_cells(); ++s) {
+    difference += std::abs(push.belief.probability(s) - bump.belief.probability(s));
+  }
+  EXPECT_LE(difference, 2.0 * pushed_mass + 1e-12);
+  // Without a recorded path after contact (the geometric world's and the planner's nominal
+  // observations) nothing is pushed: exactly the mixture.
+  observation.motions[0].path_after_contact.clear();
+  const TransitionResult unrecorded = PushModel().Apply(prior, InfoWrt(), prior.Map(), observation);
+  EXPECT_EQ(unrecorded.pushed_cells, 0);
+  for (int s = 0; s < bump.belief.num_cells(); ++s) {
+    ASSERT_EQ(unrecorded.belief.probability(s), bump.belief.probability(s)) << s;
+  }
+}
+
+TEST(TransitionModelTest, OffCentrePushTurnsThePoseTowardTheFreeSide) {
+  const TransitionModel model = PushModel();
+  // The hand 6 cm toward +y: only its −y edge meets the face, at y ≈ +0.035, pushing along
+  // −x: the torque about the centre of mass is +z, and the box turns counter-clockwise.
+  const PushOutcome outcome = model.Push({0, 0, 0}, PushAlongMinusX(0.02, 0.06));
+  ASSERT_TRUE(outcome.pushed);
+  for (const TablePose& pose : outcome.poses) {
+    EXPECT_GT(pose.theta_rad, DegToRad(2.0)) << pose.ToString();
+    EXPECT_LT(pose.x_m, -0.002) << pose.ToString();
+  }
+  // Mirrored, the box turns the other way.
+  const PushOutcome mirrored = model.Push({0, 0, 0}, PushAlongMinusX(0.02, -0.06));
+  ASSERT_TRUE(mirrored.pushed);
+  for (const TablePose& pose : mirrored.poses) EXPECT_LT(pose.theta_rad, -DegToRad(2.0));
+}
+
+TEST(TransitionModelTest, LimitSurfaceOfAUniformSquareFootprintIsItsMeanRadius) {
+  // The mean distance from the centre of a square of side a is 0.3826 a.
+  const TransitionModel model = PushModel();
+  EXPECT_NEAR(model.limit_surface_c_m(), 0.3826 * 0.12, 0.001);
+  // The samples spread both parameters about their nominal values.
+  const std::vector<std::pair<double, double>>& samples = model.push_parameters();
+  double low = 1e9, high = 0;
+  for (const auto& [friction, c] : samples) {
+    low = std::min(low, friction);
+    high = std::max(high, friction);
+  }
+  EXPECT_LT(low, PushBox().object.friction);
+  EXPECT_GT(high, PushBox().object.friction);
+}
+
+TEST(TransitionModelTest, RejectsPushParametersOutOfRangeAndAPushWithoutGeometry) {
+  TransitionModelConfig config = PushConfig();
+  config.push_samples = 0;
+  EXPECT_THROWS_MESSAGE(PushModel(config), Error, "push_samples must be in 1..64, got 0");
+  config = PushConfig();
+  config.push_step_m = 0.0;
+  EXPECT_THROWS_MESSAGE(PushModel(config), Error, "push_step_m must be finite and > 0, got 0");
+  config = PushConfig();
+  config.sigma_unexplained_m = -0.01;
+  EXPECT_THROWS_MESSAGE(PushModel(config), Error, "sigma_unexplained_m must be finite and >= 0");
+  EXPECT_THROWS_MESSAGE(TransitionModel(PushBox().object, PushConfig()), Error,
+                        "contact_motion push needs the hand and the object's SDF");
+}
+
 }  // namespace
 }  // namespace tactex::estimation

@@ -86,6 +86,13 @@ struct UpdateResult {
   int num_terms = 0;
   /// Mass the transition pushed off the grid (dropped before renormalizing).
   double transition_dropped_mass = 0.0;
+  /// The share of the mass the push model moved (TransitionResult::pushed_mass).
+  double transition_pushed_mass = 0.0;
+  /// ContactMotion::kPush: no cell explained the observation after the transition, so it was
+  /// weighed again on the prediction spread by sigma_unexplained_m (the fields above are that
+  /// second weighing's); unexplained_before_widening_sigmas is the first one's best residual.
+  bool widened = false;
+  double unexplained_before_widening_sigmas = 0.0;
   /// Whether the belief moved to another grid: a lattice grown over where the mass lies and
   /// the transition can send it (FilterConfig::adaptive_grid), or a widened re-orientation grid.
   bool grid_changed = false;
@@ -120,6 +127,10 @@ struct AdaptiveUpdateResult {
 ///   (factors each explainable, but by no single cell) it is tempered, multiplied by
 ///   β = (k²/2) / min_s Σ_t z_t(s)²/2 so that the best cell's misfit is that of a single
 ///   k-σ residual. Never NaN, never an empty belief; UpdateResult says what happened.
+///   With TransitionModelConfig::contact_motion push (and sigma_unexplained_m > 0), an
+///   unexplained observation of a goal or information WRT that touched is first weighed again
+///   on the predicted belief spread by sigma_unexplained_m (UpdateResult::widened): the
+///   object moved otherwise than predicted, and the belief widens rather than stay wrong.
 ///
 /// Holds references to the hand, object, SDF and execution context (which must outlive it).
 /// Immutable; Update may be called from several threads.

@@ -41,6 +41,14 @@ struct MotionObservation {
   Motion motion = Motion::kArm;
   model::HandConfiguration stop;
   std::vector<model::HandConfiguration> swept_path;
+  /// The configurations proprioception recorded from the moment the motion's guard fired
+  /// (its first sensed contact, or the wrist's) to `stop`: the hand's path after the first
+  /// contact it noticed, which can push the object (the arm coasts and holds, a finger's
+  /// position loop settles). What a real arm records: its trajectory and when the guard
+  /// fired; never the object's motion. Empty when the guard never fired (a finger that
+  /// closed fully or stalled, a guarded move that reached its end) or the world does not
+  /// record it.
+  std::vector<model::HandConfiguration> path_after_contact;
   std::vector<ContactReading> contacts;
   /// The arm only: its guarded move stopped because the wrist force/torque sensor felt a
   /// contact that no tactile sensor located (`contacts` is then empty). Some surface of the

@@ -3,12 +3,16 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tactex/belief/adaptive_grid.h"
 #include "tactex/belief/belief.h"
 #include "tactex/common/serialize.h"
 #include "tactex/estimation/observation.h"
+#include "tactex/geometry/signed_distance_field.h"
 #include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
 #include "tactex/model/wrt.h"
 
@@ -23,7 +27,24 @@ enum class ReorientPivot {
   kCellCenterOfMass,
 };
 
+/// What the transition model predicts of a goal or information WRT's contact.
+enum class ContactMotion {
+  /// The paper's stay/bump mixture, fitted to the objects' measured motion.
+  kBump,
+  /// Quasi-static planar pushing along the hand's recorded path after its first contact at
+  /// each pose (TransitionModel::Push), the mixture where that path does not push.
+  kPush,
+};
+
 }  // namespace tactex::estimation
+
+template <>
+struct tactex::EnumNames<tactex::estimation::ContactMotion> {
+  static constexpr std::array<EnumEntry<estimation::ContactMotion>, 2> kEntries = {{
+      {estimation::ContactMotion::kBump, "bump"},
+      {estimation::ContactMotion::kPush, "push"},
+  }};
+};
 
 template <>
 struct tactex::EnumNames<tactex::estimation::ReorientPivot> {
@@ -74,6 +95,35 @@ struct TransitionModelConfig {
   /// turn larger than the grid's θ span does not push the mass off the grid.
   bool reorient_widens_grid = true;
 
+  /// Goal and information WRTs: the bump mixture, or pushing where the recorded path pushes
+  /// (docs/estimation.md, "Where each contact model is used").
+  ContactMotion contact_motion = ContactMotion::kBump;
+  /// Push: how many (friction, pressure) parameter samples each pushed cell is integrated
+  /// with; the outcomes share its mass equally.
+  int push_samples = 6;
+  /// Push: the fingertip–object friction is log-normal about model::ObjectModel::friction
+  /// with this σ of its logarithm.
+  double push_friction_log_sigma = 0.4;
+  /// Push: the limit surface's c = m_max / f_max is log-normal about the uniform pressure
+  /// over the object's footprint with this σ of its logarithm (pressure near the rim or the
+  /// middle).
+  double push_pressure_log_sigma = 0.3;
+  /// Push: a cell is pushed when the hand at the end of its recorded path penetrates the
+  /// object there deeper than this (shallower: touched as measured, the mixture).
+  double push_min_depth_m = 0.002;
+  /// Push: how much of each motion's path before its guard fired (or before its stop) may
+  /// push, as travel of the hand's farthest point, metres; a cell whose first contact comes
+  /// earlier would have been noticed, and is left to the mixture (and the likelihood).
+  double push_slack_m = 0.01;
+  /// Push: the path is integrated in steps of at most this much travel, metres.
+  double push_step_m = 0.001;
+  /// Push: the spread splatted around each pushed outcome.
+  double sigma_push_m = 0.002;
+  /// Push: an observation that no cell explains after the transition is weighed again on
+  /// the predicted belief spread by this much more (0: never), so that it widens the belief
+  /// rather than leave it confident and wrong (Filter).
+  double sigma_unexplained_m = 0.01;
+
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit(TACTEX_NVP(p_bump));
@@ -92,10 +142,20 @@ struct TransitionModelConfig {
     a->Visit(TACTEX_NVP(sigma_reorient_partial_m));
     a->Visit(TACTEX_NVP(reorient_pivot));
     a->Visit(TACTEX_NVP(reorient_widens_grid));
+    a->Visit(TACTEX_NVP(contact_motion));
+    a->Visit(TACTEX_NVP(push_samples));
+    a->Visit(TACTEX_NVP(push_friction_log_sigma));
+    a->Visit(TACTEX_NVP(push_pressure_log_sigma));
+    a->Visit(TACTEX_NVP(push_min_depth_m));
+    a->Visit(TACTEX_NVP(push_slack_m));
+    a->Visit(TACTEX_NVP(push_step_m));
+    a->Visit(TACTEX_NVP(sigma_push_m));
+    a->Visit(TACTEX_NVP(sigma_unexplained_m));
   }
   /// Whether every field is in range (probabilities in [0, 1] and not all re-orientation
   /// weights zero, spreads finite and >= 0, metres_per_radian and truncate_sigmas finite
-  /// and > 0, gains finite); otherwise false, with the first field that is not in `error`.
+  /// and > 0, gains finite, push_samples in 1..64, push spreads finite and >= 0, push_step_m
+  /// finite and > 0); otherwise false, with the first field that is not in `error`.
   bool IsValid(std::string* error) const;
 };
 
@@ -109,6 +169,20 @@ struct TransitionResult {
   bool grid_changed = false;
   /// Mass that left the grid (and was dropped before renormalizing), 0..1.
   double dropped_mass = 0.0;
+  /// ContactMotion::kPush: the share of the mass the recorded path pushed, 0..1, and from
+  /// how many cells.
+  double pushed_mass = 0.0;
+  int pushed_cells = 0;
+};
+
+/// One cell's pushed outcomes (TransitionModel::Push).
+struct PushOutcome {
+  /// Whether the path pushes the object at that pose: the hand at its end penetrates it
+  /// deeper than push_min_depth_m and first meets it within the part of the path that may
+  /// push.
+  bool pushed = false;
+  /// One pose per parameter sample (empty when not pushed).
+  std::vector<geometry::TablePose> poses;
 };
 
 /// The transition model of section IV-B applied to a whole belief:
@@ -132,6 +206,11 @@ class TransitionModel {
   /// [0, 1] or all re-orientation weights zero, a sigma or gain negative or not finite,
   /// metres_per_radian or truncate_sigmas not > 0).
   explicit TransitionModel(const model::ObjectModel& object, TransitionModelConfig config = {});
+  /// As above; ContactMotion::kPush needs the hand (its surface samples and kinematics) and
+  /// the object's SDF, which must outlive the model.
+  /// @throws tactex::Error also when contact_motion is kPush and `hand` or `sdf` is null.
+  TransitionModel(const model::ObjectModel& object, TransitionModelConfig config,
+                  const model::HandModel* hand, const geometry::SignedDistanceField* sdf);
 
   /// b' = Σ_s Pr(s' | s, a) b(s) for the action τ = `wrt` at `at` that observed `observation`.
   TransitionResult Apply(const belief::Belief& belief, const model::Wrt& wrt,
@@ -155,11 +234,47 @@ class TransitionModel {
   geometry::TablePose Reorient(const geometry::TablePose& pose, const model::Wrt& wrt,
                                const geometry::TablePose& at, double fraction) const;
 
+  /// Quasi-static planar pushing of the object at `pose` by the hand along the observation's
+  /// recorded paths (each motion's last push_slack_m before its guard fired and
+  /// path_after_contact; the arm first, then the fingers closing together), for each of the
+  /// push_samples (friction, pressure) samples: from the hand's first contact at that pose,
+  /// each step moves the object so that no hand sample penetrates it, the deepest sample
+  /// pushing as a point pusher with friction against an ellipsoidal limit surface (Lynch,
+  /// Maekawa and Tanie 1992; as Koval, Pollard and Srinivasa's manifold particle filter,
+  /// IJRR 2015, the noise is on the parameters, not on the outcome). Needs the hand and SDF.
+  PushOutcome Push(const geometry::TablePose& pose, const Observation& observation) const;
+
+  /// The belief convolved with d_p's Gaussian of `sigma_m` (cut at truncate_sigmas).
+  belief::Belief Spread(const belief::Belief& belief, double sigma_m) const;
+
+  /// c = m_max / f_max of the uniform pressure over the object's footprint, metres.
+  double limit_surface_c_m() const { return limit_surface_c_m_; }
+  /// The (friction, c) samples each pushed cell is integrated with.
+  const std::vector<std::pair<double, double>>& push_parameters() const { return push_parameters_; }
+
   const TransitionModelConfig& config() const { return config_; }
 
  private:
+  // The hand samples' world positions at each step of the path that may push.
+  struct PushPath;
+  PushPath MakePushPath(const Observation& observation) const;
+  PushOutcome PushAlong(const geometry::TablePose& pose, const PushPath& path) const;
+  // The paper's mixtures (bump, re-orientation), Apply without pushing.
+  TransitionResult ApplyMixture(const belief::Belief& belief, const model::Wrt& wrt,
+                                const geometry::TablePose& at,
+                                const Observation& observation) const;
+
   Eigen::Vector3d center_of_mass_ = Eigen::Vector3d::Zero();
   TransitionModelConfig config_;
+  const model::HandModel* hand_ = nullptr;
+  const geometry::SignedDistanceField* sdf_ = nullptr;
+  double friction_ = 0.8;
+  double limit_surface_c_m_ = 0.0;
+  double bound_radius_m_ = 0.0;  // of the mesh about the object frame's z axis
+  double height_m_ = 0.0;
+  Eigen::Vector3d box_low_ = Eigen::Vector3d::Zero();  // the mesh's bounds, object frame
+  Eigen::Vector3d box_high_ = Eigen::Vector3d::Zero();
+  std::vector<std::pair<double, double>> push_parameters_;
 };
 
 }  // namespace tactex::estimation

@@ -156,6 +156,11 @@ struct EpisodeStep {
   double excluded_mass = 0.0;
   bool explained = true;
   std::string recovery;  ///< How an unexplained observation was handled ("none", ...).
+  /// Whether the update widened the belief for an observation no pose explained after the
+  /// push model's prediction (estimation::UpdateResult::widened).
+  bool widened = false;
+  /// The share of the belief the push model moved (0 with the bump model).
+  double pushed_mass = 0.0;
   std::string reason;    ///< Why the policy chose this action (Decision::message).
   planning::DecisionReason reason_kind = planning::DecisionReason::kFirstTouch;
   std::vector<planning::CandidateScore> candidates;  ///< The search's values (RRG-Info).

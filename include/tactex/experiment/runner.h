@@ -145,6 +145,7 @@ class ExperimentRunner {
   bool wrist_sensing_ = true;
   nlohmann::json world_options_;
   planning::AimRule aim_ = planning::AimRule::kMap;
+  estimation::ContactMotion contact_motion_ = estimation::ContactMotion::kBump;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };

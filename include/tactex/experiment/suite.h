@@ -100,6 +100,9 @@ struct SuiteOptions {
   /// Where every episode aims its final grasp (EpisodeConfig::aim; not part of a trial's id
   /// or seed).
   planning::AimRule aim = planning::AimRule::kMap;
+  /// What every filter's transition model predicts of a contact
+  /// (estimation::TransitionModelConfig::contact_motion; not part of a trial's id or seed).
+  estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -117,6 +120,8 @@ struct Suite {
   bool wrist_sensing = true;     ///< As asked (SuiteOptions::wrist_sensing).
   nlohmann::json world_options = nlohmann::json::object();  ///< SuiteOptions::world_options.
   planning::AimRule aim = planning::AimRule::kMap;  ///< As asked (SuiteOptions::aim).
+  /// As asked (SuiteOptions::contact_motion).
+  estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump;
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
