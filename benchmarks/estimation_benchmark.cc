@@ -152,9 +152,11 @@ belief::Belief HighUncertaintyPrior() {
 }
 
 // Arg T: the observation model on T threads (the default FilterConfig's is 2).
-void RunUpdate(benchmark::State& state, const Observation& observation) {
+void RunUpdate(benchmark::State& state, const Observation& observation,
+               estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump) {
   const DrillScene& scene = Scene();
   FilterConfig config;
+  config.transition.contact_motion = contact_motion;
   config.observation.num_threads = static_cast<int>(state.range(0));
   const Filter filter(scene.hand, scene.drill, scene.sdf, tactex::testing::SharedContext(), config);
   const belief::Belief prior = HighUncertaintyPrior();
@@ -170,6 +172,8 @@ void RunUpdate(benchmark::State& state, const Observation& observation) {
     benchmark::DoNotOptimize(last);
   }
   state.counters["transition_ms"] = transition_ms / runs;
+  state.counters["pushed_mass"] = last.transition_pushed_mass;
+  state.counters["widened"] = last.widened;
   state.counters["observation_ms"] = observation_ms / runs;
   state.counters["cells"] = last.num_cells_evaluated;
   state.counters["terms"] = last.num_terms;
@@ -192,6 +196,19 @@ BENCHMARK(BM_FilterUpdateDrillContact)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The contact observation with the arm's guard firing 5 mm above its stop (the arm coasted
+// on, as MujocoWorld records it), updated with ContactMotion::kPush: the push model's cost on
+// the high prior (transition_ms), against BM_FilterUpdateDrillContact's bump mixture.
+void BM_FilterUpdateDrillPush(benchmark::State& state) {
+  Observation observation = ContactObservation(Scene().hand);
+  MotionObservation& arm = observation.motions[0];
+  HandConfiguration fired = arm.stop;
+  fired.hand_in_world.translation().z() += 0.005;
+  arm.path_after_contact = {fired, arm.stop};
+  RunUpdate(state, observation, estimation::ContactMotion::kPush);
+}
+BENCHMARK(BM_FilterUpdateDrillPush)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FilterUpdateDrillNoContact(benchmark::State& state) {
   RunUpdate(state, NoContactObservation(Scene().hand));

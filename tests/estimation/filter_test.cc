@@ -244,6 +244,33 @@ TEST(FilterTest, ReadingsNoSingleCellExplainsTogetherAreTempered) {
   EXPECT_NEAR(result.belief.Mean().x_m, 0.0, 0.003);
 }
 
+TEST(FilterTest, AReadingNoPoseExplainsAfterAPushWidensTheBeliefInsteadOfStayingConfident) {
+  const Scene& scene = BoxScene();
+  FilterConfig push;
+  push.transition.contact_motion = ContactMotion::kPush;
+  const Filter pushing(Hand(), scene.object, scene.sdf, testing::SharedContext(), push);
+  const Filter bumping(Hand(), scene.object, scene.sdf, testing::SharedContext());
+  // Confident (3 mm, 2 deg) about the origin on a grid wide enough for the truth, and a
+  // reading on the +x face 5 cm beyond where that belief puts it (its support, above the
+  // threshold, reaches ~2 cm): the box moved unseen.
+  const Belief prior = Belief::FromGaussian({0, 0, 0}, 0.003, 0.003, DegToRad(2.0),
+                                            PoseGrid::ForPrior({0, 0, 0}, 0.03, 0.03, 0.2));
+  const Observation o = ArmObservation(
+      {}, {TipReading(model::Finger::kFinger3, {0.11, 0.0, 0.05}, Eigen::Vector3d::UnitX())});
+  const UpdateResult bumped = bumping.Update(prior, InfoWrt(), prior.Map(), o);
+  const UpdateResult widened = pushing.Update(prior, InfoWrt(), prior.Map(), o);
+  EXPECT_FALSE(bumped.explained);
+  EXPECT_FALSE(bumped.widened);
+  ASSERT_TRUE(widened.widened);
+  EXPECT_GT(widened.unexplained_before_widening_sigmas, bumped.best_residual_sigmas - 1e-9);
+  // The bump model drops the reading and stays where it was; the widened belief moves toward
+  // the reading and is less sure of x.
+  EXPECT_NEAR(bumped.belief.Mean().x_m, 0.0, 0.002);
+  EXPECT_GT(widened.belief.Mean().x_m, 0.03);
+  EXPECT_LT(widened.best_residual_sigmas, bumped.best_residual_sigmas);
+  ExpectNormalizedAndFinite(widened.belief);
+}
+
 TEST(FilterTest, BeliefStaysNormalizedAndFiniteThroughTenUpdates) {
   const Scene& scene = BoxScene();
   const Filter filter(Hand(), scene.object, scene.sdf, testing::SharedContext());
