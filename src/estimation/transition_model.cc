@@ -471,6 +471,7 @@ bool TransitionModelConfig::IsValid(std::string* error) const {
          CheckNonNegative(push_min_depth_m, "push_min_depth_m", error) &&
          CheckNonNegative(push_slack_m, "push_slack_m", error) &&
          CheckPositive(push_step_m, "push_step_m", error) &&
+         Require(push_max_cells >= 1, "push_max_cells", ">= 1", push_max_cells, error) &&
          CheckNonNegative(sigma_push_m, "sigma_push_m", error) &&
          CheckNonNegative(sigma_unexplained_m, "sigma_unexplained_m", error);
 }
@@ -625,7 +626,8 @@ struct Deepest {
 
 }  // namespace
 
-PushOutcome TransitionModel::PushAlong(const TablePose& start, const PushPath& path) const {
+PushOutcome TransitionModel::PushAlong(const TablePose& start, const PushPath& path,
+                                       bool integrate) const {
   const double bound = bound_radius_m_;
   const auto deepest = [&](const TablePose& pose, int k) {
     Deepest best;
@@ -669,6 +671,10 @@ PushOutcome TransitionModel::PushAlong(const TablePose& start, const PushPath& p
     }
   }
   if (first < 0 || path.phase_start[first]) return outcome;
+  if (!integrate) {
+    outcome.pushed = true;
+    return outcome;
+  }
 
   const Eigen::Vector3d& com_in_object = center_of_mass_;
   for (const auto& [friction, c_m] : push_parameters_) {
@@ -751,7 +757,7 @@ PushOutcome TransitionModel::Push(const TablePose& pose, const Observation& obse
   }
   const PushPath path = MakePushPath(observation);
   if (path.empty()) return {};
-  return PushAlong(pose, path);
+  return PushAlong(pose, path, /*integrate=*/true);
 }
 
 Belief TransitionModel::Spread(const Belief& belief, double sigma_m) const {
@@ -830,8 +836,19 @@ TransitionResult TransitionModel::Apply(const Belief& belief, const model::Wrt& 
   std::vector<double> pushed(grid.num_cells(), 0.0);
   double pushed_mass = 0.0, pushed_kept = 0.0;
   int pushed_cells = 0;
+  // The cells the path pushes; the push_max_cells of them with the most mass are integrated,
+  // the rest keep the mixture (the cost stays bounded on a wide belief).
+  std::vector<int> qualified;
   for (int s : belief.Support(0.0)) {
-    const PushOutcome outcome = PushAlong(grid.CanonicalPose(s), path);
+    if (PushAlong(grid.CanonicalPose(s), path, /*integrate=*/false).pushed) qualified.push_back(s);
+  }
+  if (static_cast<int>(qualified.size()) > config_.push_max_cells) {
+    std::stable_sort(qualified.begin(), qualified.end(),
+                     [&](int a, int b) { return rest[a] > rest[b]; });
+    qualified.resize(config_.push_max_cells);
+  }
+  for (int s : qualified) {
+    const PushOutcome outcome = PushAlong(grid.CanonicalPose(s), path, /*integrate=*/true);
     if (!outcome.pushed) continue;
     const double p = rest[s];
     rest[s] = 0.0;

@@ -336,6 +336,13 @@ TEST(TransitionModelTest, PathThatStopsAtFirstContactKeepsTheFittedMixture) {
     difference += std::abs(push.belief.probability(s) - bump.belief.probability(s));
   }
   EXPECT_LE(difference, 2.0 * pushed_mass + 1e-12);
+  // At most push_max_cells cells are integrated, those with the most mass.
+  TransitionModelConfig capped = PushConfig();
+  capped.push_max_cells = 3;
+  const TransitionResult few = PushModel(capped).Apply(prior, InfoWrt(), prior.Map(), observation);
+  ASSERT_GT(push.pushed_cells, 3);
+  EXPECT_EQ(few.pushed_cells, 3);
+  EXPECT_LT(few.pushed_mass, pushed_mass);
   // Without a recorded path after contact (the geometric world's and the planner's nominal
   // observations) nothing is pushed: exactly the mixture.
   observation.motions[0].path_after_contact.clear();
@@ -384,6 +391,9 @@ TEST(TransitionModelTest, RejectsPushParametersOutOfRangeAndAPushWithoutGeometry
   config = PushConfig();
   config.push_step_m = 0.0;
   EXPECT_THROWS_MESSAGE(PushModel(config), Error, "push_step_m must be finite and > 0, got 0");
+  config = PushConfig();
+  config.push_max_cells = 0;
+  EXPECT_THROWS_MESSAGE(PushModel(config), Error, "push_max_cells must be >= 1, got 0");
   config = PushConfig();
   config.sigma_unexplained_m = -0.01;
   EXPECT_THROWS_MESSAGE(PushModel(config), Error, "sigma_unexplained_m must be finite and >= 0");

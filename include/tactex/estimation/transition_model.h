@@ -114,9 +114,12 @@ struct TransitionModelConfig {
   /// Push: how much of each motion's path before its guard fired (or before its stop) may
   /// push, as travel of the hand's farthest point, metres; a cell whose first contact comes
   /// earlier would have been noticed, and is left to the mixture (and the likelihood).
-  double push_slack_m = 0.01;
+  double push_slack_m = 0.003;
   /// Push: the path is integrated in steps of at most this much travel, metres.
   double push_step_m = 0.001;
+  /// Push: at most this many pushed cells (those with the most mass) are integrated; the
+  /// others keep the mixture, so that a wide belief's update stays bounded.
+  int push_max_cells = 1000;
   /// Push: the spread splatted around each pushed outcome.
   double sigma_push_m = 0.002;
   /// Push: an observation that no cell explains after the transition is weighed again on
@@ -149,13 +152,15 @@ struct TransitionModelConfig {
     a->Visit(TACTEX_NVP(push_min_depth_m));
     a->Visit(TACTEX_NVP(push_slack_m));
     a->Visit(TACTEX_NVP(push_step_m));
+    a->Visit(TACTEX_NVP(push_max_cells));
     a->Visit(TACTEX_NVP(sigma_push_m));
     a->Visit(TACTEX_NVP(sigma_unexplained_m));
   }
   /// Whether every field is in range (probabilities in [0, 1] and not all re-orientation
   /// weights zero, spreads finite and >= 0, metres_per_radian and truncate_sigmas finite
   /// and > 0, gains finite, push_samples in 1..64, push spreads finite and >= 0, push_step_m
-  /// finite and > 0); otherwise false, with the first field that is not in `error`.
+  /// finite and > 0, push_max_cells >= 1); otherwise false, with the first field that is not in
+  /// `error`.
   bool IsValid(std::string* error) const;
 };
 
@@ -192,7 +197,14 @@ struct PushOutcome {
 ///   Pr(s' | s) = (1 − p_b) G(d_p(s, s'); 0, σs²) + p_b G(d_p(bump(s, φ, c), s'); 0, σb²);
 ///   a stop the wrist felt (MotionObservation::felt) counts as a contact whose push has no
 ///   known direction: its bump(s) is s, so its bumped component only spreads by σb;
-/// - contacts, for re-orientation WRTs: the three-mode mixture of TransitionModelConfig.
+/// - contacts, for re-orientation WRTs: the three-mode mixture of TransitionModelConfig;
+/// - with ContactMotion::kPush, for goal and information WRTs whose observation recorded a
+///   path after contact (MotionObservation::path_after_contact): each cell with mass that
+///   Push() says the path pushed sends its mass to its push_samples outcomes, spread by
+///   sigma_push_m; the other cells take the mixture above (so a path that stops at first
+///   contact, or an observation without a recorded path after contact, is the mixture
+///   exactly). TransitionResult::pushed_mass says how much was pushed. Reach() does not
+///   yet cover the pushed outcomes (the adaptive grid may drop mass pushed off it).
 /// Implementation: each component moves each source cell's mass to its target pose (the
 /// identity, bump(s) or the re-orientation) by trilinear splatting onto the neighbouring
 /// cells, then convolves with the separable, cell-integrated Gaussian kernel of d_p
@@ -258,7 +270,9 @@ class TransitionModel {
   // The hand samples' world positions at each step of the path that may push.
   struct PushPath;
   PushPath MakePushPath(const Observation& observation) const;
-  PushOutcome PushAlong(const geometry::TablePose& pose, const PushPath& path) const;
+  // Whether the path pushes the object at `pose`, and with `integrate`, where to.
+  PushOutcome PushAlong(const geometry::TablePose& pose, const PushPath& path,
+                        bool integrate) const;
   // The paper's mixtures (bump, re-orientation), Apply without pushing.
   TransitionResult ApplyMixture(const belief::Belief& belief, const model::Wrt& wrt,
                                 const geometry::TablePose& at,
