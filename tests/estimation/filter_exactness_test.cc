@@ -77,10 +77,17 @@ TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservati
   const Belief prior = Belief::FromGaussian(mean, sigma_xy, sigma_xy, sigma_theta, grid);
   const Filter filter(scene.hand, scene.object, scene.sdf, testing::SharedContext());
   // Today's update with the library's parameters (the reference's own defaults are those of
-  // the day it was copied): the two configs share every field's name.
+  // the day it was copied): the two configs share every field's name but the push model's,
+  // which the default (contact_motion bump) does not use.
+  nlohmann::json library = io::ConfigToJson(FilterConfig{});
+  ASSERT_EQ(library["transition"]["contact_motion"], "bump");
+  for (const char* key : {"contact_motion", "push_samples", "push_friction_log_sigma",
+                          "push_pressure_log_sigma", "push_min_depth_m", "push_slack_m",
+                          "push_step_m", "push_max_cells", "sigma_push_m", "sigma_unexplained_m"}) {
+    library["transition"].erase(key);
+  }
   const reference::Filter today(scene.hand, scene.object, scene.sdf, testing::SharedContext(),
-                                io::ConfigFromJson<reference::FilterConfig>(
-                                    io::ConfigToJson(FilterConfig{})));
+                                io::ConfigFromJson<reference::FilterConfig>(library));
 
   const std::vector<Recorded> recorded = RecordObservations(scene, mean, sigma_xy, sigma_theta);
   double worst = 0.0, sum = 0.0;

@@ -53,6 +53,30 @@ TEST(MujocoWorldTest, GuardedMoveStopsAtFirstContactOnTheFaceItTouched) {
   EXPECT_NEAR(world.TruePose().x_m, 0.1, 0.002);
 }
 
+TEST(MujocoWorldTest, TheArmRecordsItsPathFromTheGuardFiringToItsStop) {
+  const model::ObjectModel box = FixedBox();
+  const model::Wrt wrt =
+      testing::StraightWrt("push_x", {-0.30, 0, 0.10}, {0.0, 0, 0.10}, {1, 0, 0}, {0, 0, 1});
+  MujocoWorld world(box, Hand(), TablePose{0.1, 0.05, 0.0}, 7);
+  const estimation::Observation observation = world.Execute(wrt, TablePose{0.1, 0.05, 0.0});
+  ASSERT_TRUE(observation.feasible) << observation.infeasible_reason;
+  const auto& arm = observation.motions[static_cast<int>(Motion::kArm)];
+  ASSERT_FALSE(arm.contacts.empty());
+  // Proprioception from the moment the guard fired to the stop after the hold: the stop
+  // last, the firing no farther back than a few millimetres of coasting along +x.
+  ASSERT_EQ(arm.path_after_contact.size(), 2u);
+  const Eigen::Vector3d fired = arm.path_after_contact.front().hand_in_world.translation();
+  const Eigen::Vector3d stop = arm.path_after_contact.back().hand_in_world.translation();
+  EXPECT_TRUE(arm.path_after_contact.back().hand_in_world.isApprox(arm.stop.hand_in_world));
+  EXPECT_GE(stop.x() - fired.x(), -1e-4);
+  EXPECT_LT((stop - fired).norm(), 0.01);
+  // A finger that closes without its own guard firing records none.
+  for (int f = 1; f < estimation::kNumMotions; ++f) {
+    const auto& finger = observation.motions[f];
+    EXPECT_EQ(finger.path_after_contact.empty(), finger.contacts.empty()) << f;
+  }
+}
+
 TEST(MujocoWorldTest, TheTruthRecordsWhereEachPhaseLeftTheObject) {
   const model::ObjectModel box = FixedBox();
   const model::Wrt wrt = testing::StraightWrt("push_x", {-0.30, 0, 0.10}, {0.0, 0, 0.10},
