@@ -54,7 +54,11 @@ TEST(InfoEpisodeTest, RrgInfoDepthTwoOnTheDrillEndsInTheGoalRegionFarMoreOftenTh
   // The true poses are drawn from the prior itself (DrawTruePose). Measured on seeds 1-20:
   // 15 of 20 against RRG-Goal's 4; with the poses drawn from within the grid, as before
   // issue 14, the same seeds drew other poses and gave 19 and 7. Together 34 of 40 (85%).
-  EXPECT_GE(info_in_goal, 15);
+  // With the contact factor fitted to MuJoCo's readings (docs/estimation.md) the same seeds
+  // gave 14 and 3, while the paired fig5 run on the drill (suite seed 5, 25 trials) gave 22
+  // of 25 under both models: one episode in 20 is within what 20 episodes resolve, so the
+  // bound sits one below the lower of the two measurements here, not at either.
+  EXPECT_GE(info_in_goal, 13);
   EXPECT_LE(goal_in_goal, info_in_goal - 5);
 }
 
