@@ -39,7 +39,8 @@ std::string ResidualsText(const estimation::ObservationModel* model,
   if (model == nullptr) return "";
   const estimation::ContactResiduals r = model->ContactResidualsAt(truth, reading);
   char text[96];
-  std::snprintf(text, sizeof text, "; at the true pose %.1f mm off the surface", 1000 * r.distance_m);
+  std::snprintf(text, sizeof text, "; at the true pose %.1f mm off the surface",
+                1000 * r.distance_m);
   std::string result = text;
   if (reading.normal_measured) {
     std::snprintf(text, sizeof text, ", normal %.0f deg off", RadToDeg(r.angle_rad));
@@ -206,22 +207,23 @@ int RunSimulate(const SimulateOptions& options) {
   const double wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
-  nlohmann::json result = {{"object", object.name},
-                           {"wrt", wrt.name},
-                           {"seed", options.seed},
-                           {"world", options.world},
-                           {"wrist", options.wrist},
-                           {"true_pose", io::ToJson(options.true_pose)},
-                           {"at", io::ToJson(at)},
-                           {"feasible", observation.feasible},
-                           {"motions", io::MotionsToJson(observation, hand)},
-                           {"contact_residuals", ResidualsJson(model, truth.object_after, observation)},
-                           {"object_moved", io::ToJson(moved)},
-                           {"object_after", io::ToJson(truth.object_after)},
-                           {"object_toppled", truth.object_toppled},
-                           {"unsensed_contact_steps", truth.unsensed_contacts},
-                           {"sim_seconds", truth.sim_seconds},
-                           {"wall_ms", wall_ms}};
+  nlohmann::json result = {
+      {"object", object.name},
+      {"wrt", wrt.name},
+      {"seed", options.seed},
+      {"world", options.world},
+      {"wrist", options.wrist},
+      {"true_pose", io::ToJson(options.true_pose)},
+      {"at", io::ToJson(at)},
+      {"feasible", observation.feasible},
+      {"motions", io::MotionsToJson(observation, hand)},
+      {"contact_residuals", ResidualsJson(model, truth.object_after, observation)},
+      {"object_moved", io::ToJson(moved)},
+      {"object_after", io::ToJson(truth.object_after)},
+      {"object_toppled", truth.object_toppled},
+      {"unsensed_contact_steps", truth.unsensed_contacts},
+      {"sim_seconds", truth.sim_seconds},
+      {"wall_ms", wall_ms}};
   if (!observation.feasible) result["infeasible_reason"] = observation.infeasible_reason;
   if (options.lift) {
     result["outcome"] = {{"in_goal", in_goal}, {"lifted", outcome.lifted}};
