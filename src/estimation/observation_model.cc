@@ -974,8 +974,9 @@ ContactResiduals ResidualsInObjectFrame(const Eigen::Vector3d& location,
   return {distance, angle};
 }
 
-// One contact reading's factor G(d_l; 0, σl²) · G(d_n; 0, σn²) at one pose, σl² inflated by
-// the cell's spread at the reading's radius: its log and its standardized residual.
+// One contact reading's factor G(d_l; 0, σl²) · N(d_n) at one pose (N the normal's Gaussian,
+// mixed with a uniform angle when the reading's outlier weight is > 0), σl² inflated by the
+// cell's spread at the reading's radius: its log and its standardized residual.
 struct ContactFactor {
   double log_likelihood = 0.0;
   double residual_sigmas = 0.0;
