@@ -51,12 +51,14 @@ TEST(ReportHtmlTest, ImagesAreInlinedSoThePageFetchesNothing) {
   TempFolder tmp;
   WriteText(tmp.path() / "fig4.png", "PNG!");  // Base64 "UE5HIQ=="
   WriteText(tmp.path() / "fig5.svg", "<svg/>");
+  WriteText(tmp.path() / "fig7.png", "PNG!!");  // Base64 "UE5HISE=": one '=' of padding
   const std::string html = RenderHtml(
       "![fig4](fig4.png)\n\n![fig5](fig5.svg)\n\n![fig6](fig6.png)\n\n"
-      "![\"a\" & b](fig4.png)\n",
+      "![\"a\" & b](fig4.png)\n\n![fig7](fig7.png)\n",
       tmp.path());
   EXPECT_TRUE(Contains(html, "<img src=\"data:image/png;base64,UE5HIQ==\" alt=\"fig4\"")) << html;
   EXPECT_TRUE(Contains(html, "src=\"data:image/svg+xml;base64,PHN2Zy8+\"")) << html;
+  EXPECT_TRUE(Contains(html, "src=\"data:image/png;base64,UE5HISE=\"")) << html;
   EXPECT_TRUE(Contains(html, "[fig6: fig6.png cannot be read]")) << html;
   EXPECT_TRUE(Contains(html, "alt=\"&quot;a&quot; &amp; b\"")) << html;
   // No src or href that a browser would fetch from the network, and no script.
