@@ -27,6 +27,10 @@ constexpr double kFingertipsAboveTableM = 0.01;
 // object in at most this share of its aims (issue 13's bound).
 constexpr double kGoalReachShare = 0.95;
 constexpr double kPushShare = 0.05;
+// The footprint is the mesh within this height of the table; its centre should be within
+// kFootprintOffsetM of the origin (docs/objects.md, "Frames and units").
+constexpr double kFootprintHeightM = 0.01;
+constexpr double kFootprintOffsetM = 0.005;
 
 std::string Millimetres(double m) {
   char buffer[32];
@@ -157,6 +161,27 @@ void CheckPushes(const model::ObjectModel& object, const model::HandModel& hand,
   }
 }
 
+void CheckFootprint(const model::ObjectModel& object, std::vector<ObjectWarning>* warnings) {
+  const std::vector<Eigen::Vector3d>& vertices = object.mesh.vertices;
+  if (vertices.empty()) return;
+  double bottom = vertices.front().z();
+  for (const Eigen::Vector3d& v : vertices) bottom = std::min(bottom, v.z());
+  Eigen::AlignedBox2d footprint;
+  for (const Eigen::Vector3d& v : vertices) {
+    if (v.z() <= bottom + kFootprintHeightM) footprint.extend(v.head<2>());
+  }
+  const Eigen::Vector2d centre = footprint.center();
+  if (centre.norm() <= kFootprintOffsetM) return;
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer),
+                "the footprint's centre is at (%.1f, %.1f) mm, %s from the origin, from which "
+                "pose errors and goal regions are measured: mesh_offset_m: [%.4f, %.4f, 0] "
+                "moves it there (then move the waypoints and center_of_mass by as much)",
+                1000.0 * centre.x(), 1000.0 * centre.y(), Millimetres(centre.norm()).c_str(),
+                0.0 - centre.x(), 0.0 - centre.y());
+  warnings->push_back({ObjectWarningKind::kFootprint, "", buffer});
+}
+
 }  // namespace
 
 std::string_view ObjectWarningKindName(ObjectWarningKind kind) {
@@ -171,6 +196,8 @@ std::string_view ObjectWarningKindName(ObjectWarningKind kind) {
       return "cell";
     case ObjectWarningKind::kPushes:
       return "pushes";
+    case ObjectWarningKind::kFootprint:
+      return "footprint";
   }
   return "unknown";
 }
@@ -188,6 +215,7 @@ std::vector<ObjectWarning> CheckObject(const model::ObjectModel& object,
   CheckClearanceAndTable(object, &warnings);
   CheckReach(object, options, &warnings);
   CheckCells(object, options, &warnings);
+  CheckFootprint(object, &warnings);
   if (options.push_aims > 0) CheckPushes(object, hand, options, &warnings);
   return warnings;
 }

@@ -79,6 +79,29 @@ TEST(ObjectCheckTest, AToleranceOfACellOrMoreIsNotWarned) {
   EXPECT_TRUE(Of(CheckObject(can, Hand(), {}), ObjectWarningKind::kCell).empty());
 }
 
+TEST(ObjectCheckTest, AFootprintOffTheOriginIsAFootprintWarningThatSaysHowToMoveIt) {
+  model::ObjectModel can = Can();
+  // The can's mesh 2 cm along x and 1 cm along −y, as a scan in its own frame would be. Its
+  // top (0.12 m up) moved 4 cm more: only the part within 1 cm of the table counts.
+  for (Eigen::Vector3d& v : can.mesh.vertices) {
+    v += Eigen::Vector3d(0.02, -0.01, 0.0);
+    if (v.z() > 0.05) v.x() += 0.04;
+  }
+  const std::vector<ObjectWarning> footprint =
+      Of(CheckObject(can, Hand(), {}), ObjectWarningKind::kFootprint);
+  ASSERT_EQ(footprint.size(), 1u);
+  EXPECT_EQ(footprint[0].wrt, "");
+  EXPECT_NE(footprint[0].message.find("at (20.0, -10.0) mm, 22.4 mm from the origin"),
+            std::string::npos)
+      << footprint[0].message;
+  EXPECT_NE(footprint[0].message.find("mesh_offset_m: [-0.0200, 0.0100, 0]"), std::string::npos)
+      << footprint[0].message;
+  // 4 mm off is within the check's 5 mm.
+  model::ObjectModel near = Can();
+  for (Eigen::Vector3d& v : near.mesh.vertices) v.x() += 0.004;
+  EXPECT_TRUE(Of(CheckObject(near, Hand(), {}), ObjectWarningKind::kFootprint).empty());
+}
+
 TEST(ObjectCheckTest, BadOptionsAreRefused) {
   ObjectCheckOptions options;
   options.push_aims = -1;

@@ -19,8 +19,9 @@ enum class ObjectWarningKind {
   kReach,      ///< A WRT is out of the arm's reach at the prior's mean, or often near it.
   kCell,       ///< A goal tolerance is narrower than a cell of the prior's belief grid.
   kPushes,     ///< A WRT pushes the object in more than 5% of aims at prior-sized errors.
+  kFootprint,  ///< The footprint's centre is far from the object frame's origin.
 };
-/// "clearance", "table", "reach", "cell", "pushes".
+/// "clearance", "table", "reach", "cell", "pushes", "footprint".
 std::string_view ObjectWarningKindName(ObjectWarningKind kind);
 
 struct ObjectWarning {
@@ -51,7 +52,10 @@ struct ObjectCheckOptions {
 ///   re-orientation;
 /// - cell: each goal tolerance is at least the prior's belief cell along its axis;
 /// - pushes: with push_aims > 0, each WRT pushes the object (more than 5 mm or 3°) in at
-///   most 5% of its feasible aims.
+///   most 5% of its feasible aims;
+/// - footprint: the middle of the box around the mesh's vertices within 1 cm of the table,
+///   seen from above (docs/objects.md, "Frames and units"), is within 5 mm of the origin,
+///   from which pose errors and goal regions are measured.
 /// @throws tactex::Error for invalid options, or as SurveyPushes.
 std::vector<ObjectWarning> CheckObject(const model::ObjectModel& object,
                                        const model::HandModel& hand,
