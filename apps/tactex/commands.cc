@@ -413,8 +413,8 @@ bool ParseBeliefKind(const std::string& text) {
 }
 
 estimation::ContactMotion ParseContactMotion(const std::string& text) {
-  if (text == "bump") return estimation::ContactMotion::kBump;
-  if (text == "push") return estimation::ContactMotion::kPush;
+  // The names TransitionModelConfig's contact_motion is written with (EnumNames).
+  if (const auto motion = EnumFromName<estimation::ContactMotion>(text)) return *motion;
   TACTEX_THROW("unknown contact motion '" << text << "'; valid: bump, push");
 }
 

@@ -142,7 +142,7 @@ TEST(ObservationModelTest, TheNormalsOutlierComponentBoundsWhatAWrongNormalCosts
               mixture(0.0) - mixture(sigma), 1e-3);
   EXPECT_NEAR(at_zero - model.LogLikelihood({0, 0, 0}, reading(180.0)),
               mixture(0.0) - mixture(geometry::kPi), 1e-3);
-  // A normal turned right round costs about 3.1 nats, not the (π/σ)²/2 = 88 of a Gaussian;
+  // A normal turned right round costs about 3.1 nats, not the (π/σ)²/2 = 90 of a Gaussian;
   // and it is no residual (the filter does not call it unexplained).
   EXPECT_LT(at_zero - model.LogLikelihood({0, 0, 0}, reading(180.0)), 3.5);
   const ObservationLikelihood turned =
