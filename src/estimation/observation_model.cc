@@ -803,25 +803,47 @@ class PenetrationSearch {
   double Deepest(const PreparedPath& path, const PoseFrame& frame, Scratch& scratch) const {
     if (path.nodes.empty()) return 0.0;
     const SearchNode* nodes = path.search_nodes.data();
+    const auto bound = [&](uint32_t index) { return Bound(nodes[index], frame, scratch); };
+
     std::vector<QueueEntry>& queue = scratch.queue;
     queue.clear();
     double best = 0.0;
     double threshold = tolerance_;  // what a node's bound must exceed to be worth opening
-    if (!Bound(nodes, 0, frame, threshold, scratch)) return cap_;
-    while (!queue.empty()) {
-      const QueueEntry entry = queue.front();
-      if (!(entry.upper_bound > threshold)) break;
-      std::pop_heap(queue.begin(), queue.end());
-      queue.pop_back();
-      const uint32_t children = nodes[entry.node].children & ~kSeveralConfigurations;
+    // Best-first: the node with the highest bound is opened next. A child that is at least
+    // as high as every queued node would be popped next, so it is opened at once.
+    int current = 0;
+    const double root = bound(0);
+    if (root == kCapped) return cap_;
+    if (!(root > threshold)) return best;
+    while (true) {
+      if (current < 0) {
+        if (queue.empty() || !(queue.front().upper_bound > threshold)) break;
+        current = queue.front().node;
+        std::pop_heap(queue.begin(), queue.end());
+        queue.pop_back();
+      }
+      const uint32_t children = nodes[current].children & ~kSeveralConfigurations;
       if (children != 0) {
-        if (!Bound(nodes, children, frame, threshold, scratch) ||
-            !Bound(nodes, children + 1, frame, threshold, scratch)) {
-          return cap_;
+        double high = bound(children), low = bound(children + 1);
+        if (high == kCapped || low == kCapped) return cap_;
+        uint32_t high_index = children, low_index = children + 1;
+        if (low > high) {
+          std::swap(high, low);
+          std::swap(high_index, low_index);
+        }
+        current = -1;
+        if (high > threshold) {
+          if (queue.empty() || high >= queue.front().upper_bound) {
+            current = static_cast<int>(high_index);
+          } else {
+            Push(high, high_index, queue);
+          }
+          if (low > threshold) Push(low, low_index, queue);
         }
         continue;
       }
-      const SweptNode& leaf = path.nodes[entry.node];
+      const SweptNode& leaf = path.nodes[current];
+      current = -1;
       scratch.sample_queries += leaf.end - leaf.begin;
       for (int i = leaf.begin; i < leaf.end; ++i) {
         const Eigen::Vector3d p = frame.Point(path.points_world[i]);
@@ -844,12 +866,19 @@ class PenetrationSearch {
  private:
   // The tangent-plane bound's allowance for curved level sets: r² / (2 R), R = 2 cm.
   static constexpr double kInverseTwiceCurvatureRadius = 1.0 / (2.0 * 0.02);
+  // Bound's values for a node that holds no penetrating point, and for one that holds only
+  // points cap_ deep.
+  static constexpr double kClear = -std::numeric_limits<double>::infinity();
+  static constexpr double kCapped = std::numeric_limits<double>::infinity();
 
-  // Bounds node `index` and queues it (in scratch.queue) if its bound exceeds `threshold`;
-  // false when it holds only points `cap_` deep.
-  bool Bound(const SearchNode* nodes, uint32_t index, const PoseFrame& frame, double threshold,
-             Scratch& scratch) const {
-    const SearchNode& node = nodes[index];
+  static void Push(double upper, uint32_t index, std::vector<QueueEntry>& queue) {
+    queue.push_back({upper, static_cast<int>(index)});
+    std::push_heap(queue.begin(), queue.end());
+  }
+
+  // An upper bound on the depth of the node's points at the pose `frame`: kClear when no
+  // point penetrates, kCapped when every point is cap_ deep.
+  double Bound(const SearchNode& node, const PoseFrame& frame, Scratch& scratch) const {
     const double wx = node.centre[0] - frame.tx, wy = node.centre[1] - frame.ty;
     const double x = frame.c * wx + frame.s * wy;
     const double y = -frame.s * wx + frame.c * wy;
@@ -858,19 +887,20 @@ class PenetrationSearch {
     // A node whose box (axis-aligned around its rotated box) or sphere is clear of the
     // interior box holds no penetrating point.
     const double hx = node.half_extents_m[0], hy = node.half_extents_m[1];
+    const double hz = node.half_extents_m[2];
     const double ac = std::abs(frame.c), as = std::abs(frame.s);
-    const double bx = ac * hx + as * hy, by = as * hx + ac * hy, bz = node.half_extents_m[2];
+    const double bx = ac * hx + as * hy, by = as * hx + ac * hy, bz = hz;
     const double ex = std::max({low_x_ - x, x - high_x_, 0.0});
     const double ey = std::max({low_y_ - y, y - high_y_, 0.0});
     const double ez = std::max({low_z_ - z, z - high_z_, 0.0});
-    if (ex > bx || ey > by || ez > bz || ex * ex + ey * ey + ez * ez > r * r) return true;
+    if (ex > bx || ey > by || ez > bz || ex * ex + ey * ey + ez * ez > r * r) return kClear;
     // ... or separated along the world's x or y axis (the node box's own sides).
     const double dx = x - interior_centre_x_, dy = y - interior_centre_y_;
     if (std::abs(frame.c * dx - frame.s * dy) >
             hx + ac * interior_half_x_ + as * interior_half_y_ ||
         std::abs(frame.s * dx + frame.c * dy) >
             hy + as * interior_half_x_ + ac * interior_half_y_) {
-      return true;
+      return kClear;
     }
     double gx, gy, gz;
     const double d = field_.Value<true>(x, y, z, &gx, &gy, &gz);
@@ -879,21 +909,16 @@ class PenetrationSearch {
     } else {
       ++scratch.node_queries;
     }
-    if (-d - r - slack_ >= cap_) return false;
+    if (-d - r - slack_ >= cap_) return kCapped;
     double upper = -d + r + slack_;
     if (oriented_) {
       // Depth rises along −∇SDF (object frame); the box (world) reaches this far along it.
       const double rise_x = frame.c * gx - frame.s * gy;
       const double rise_y = frame.s * gx + frame.c * gy;
-      const double reach = std::abs(rise_x) * node.half_extents_m[0] +
-                           std::abs(rise_y) * node.half_extents_m[1] +
-                           std::abs(gz) * node.half_extents_m[2];
+      const double reach = std::abs(rise_x) * hx + std::abs(rise_y) * hy + std::abs(gz) * hz;
       upper = std::min(upper, -d + reach + slack_ + r * r * kInverseTwiceCurvatureRadius);
     }
-    if (!(upper > threshold)) return true;
-    scratch.queue.push_back({upper, static_cast<int>(index)});
-    std::push_heap(scratch.queue.begin(), scratch.queue.end());
-    return true;
+    return upper;
   }
 
   const FieldLookup field_;
