@@ -848,8 +848,9 @@ class PenetrationSearch {
       for (int i = leaf.begin; i < leaf.end; ++i) {
         const Eigen::Vector3d p = frame.Point(path.points_world[i]);
         // Outside the interior box the field is not negative.
-        if (p.x() < low_x_ || p.x() > high_x_ || p.y() < low_y_ || p.y() > high_y_ ||
-            p.z() < low_z_ || p.z() > high_z_) {
+        // (One branch for the six tests: which one fails is unpredictable.)
+        if ((p.x() < low_x_) | (p.x() > high_x_) | (p.y() < low_y_) | (p.y() > high_y_) |
+            (p.z() < low_z_) | (p.z() > high_z_)) {
           continue;
         }
         const double depth = -field_.Value<false>(p.x(), p.y(), p.z());
@@ -893,13 +894,14 @@ class PenetrationSearch {
     const double ex = std::max({low_x_ - x, x - high_x_, 0.0});
     const double ey = std::max({low_y_ - y, y - high_y_, 0.0});
     const double ez = std::max({low_z_ - z, z - high_z_, 0.0});
-    if (ex > bx || ey > by || ez > bz || ex * ex + ey * ey + ez * ez > r * r) return kClear;
-    // ... or separated along the world's x or y axis (the node box's own sides).
+    // ... or separated along the world's x or y axis (the node box's own sides). (One
+    // branch for all the tests.)
     const double dx = x - interior_centre_x_, dy = y - interior_centre_y_;
-    if (std::abs(frame.c * dx - frame.s * dy) >
-            hx + ac * interior_half_x_ + as * interior_half_y_ ||
-        std::abs(frame.s * dx + frame.c * dy) >
-            hy + as * interior_half_x_ + ac * interior_half_y_) {
+    if ((ex > bx) | (ey > by) | (ez > bz) | (ex * ex + ey * ey + ez * ez > r * r) |
+        (std::abs(frame.c * dx - frame.s * dy) >
+         hx + ac * interior_half_x_ + as * interior_half_y_) |
+        (std::abs(frame.s * dx + frame.c * dy) >
+         hy + as * interior_half_x_ + ac * interior_half_y_)) {
       return kClear;
     }
     double gx, gy, gz;
