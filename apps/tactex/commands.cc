@@ -429,6 +429,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.filter.adaptive_grid.enabled = ParseBeliefKind(options.belief);
   config.aim = ParseAimRule(options.aim);
   config.filter.transition.contact_motion = ParseContactMotion(options.contact_motion);
+  config.lookahead.nominal_noise_ratio = options.nominal_noise;
   config.SetWristSensing(ParseWristSensing(options.wrist));
   ApplyWorldOptionFlags(options.world_options, &config);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);

@@ -70,6 +70,8 @@ struct EpisodeOptions {
   std::string belief = "fixed";  ///< --belief fixed|adaptive
   std::string aim = "map";       ///< --aim map|goal-mass
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
+  /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
+  double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
   std::string wrist = "on";      ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
   std::optional<std::string> json_path;
@@ -102,6 +104,8 @@ struct ExperimentOptions {
   std::string belief = "fixed";   ///< --belief fixed|adaptive
   std::string aim = "map";        ///< --aim map|goal-mass
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
+  /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
+  double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
   std::string wrist = "on";       ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
 };

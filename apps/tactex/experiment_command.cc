@@ -314,7 +314,8 @@ int RunExperiment(const ExperimentOptions& options) {
                              .wrist_sensing = ParseWristSensing(options.wrist),
                              .world_options = ParseWorldOptions(options.world_options),
                              .aim = ParseAimRule(options.aim),
-                             .contact_motion = ParseContactMotion(options.contact_motion)},
+                             .contact_motion = ParseContactMotion(options.contact_motion),
+                             .nominal_noise_ratio = options.nominal_noise},
                             library.names());
   // A world option that names no field, or gives one a bad value, is refused before any
   // file is created.

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <iostream>
@@ -90,6 +91,19 @@ const CLI::Validator kAim = ParsedBy(
 const CLI::Validator kContactMotion =
     ParsedBy([](const std::string& text) { tactex::cli::ParseContactMotion(text); }, "bump|push",
              "contact motion");
+
+const CLI::Validator kNominalNoise(
+    [](std::string& text) -> std::string {
+      double value = 0.0;
+      if (ReadNumber(text, &value) && value >= 0.0 && std::isfinite(value)) return "";
+      return "nominal noise must be finite and >= 0, got '" + text + "'";
+    },
+    "RATIO", "nominal noise");
+
+constexpr const char* kNominalNoiseHelp =
+    "The noise the search expects of an action's readings, as a ratio of its likelihood's own "
+    "variance: the predicted likelihood is tempered by 1 / (1 + RATIO). 0, the default, is the "
+    "paper's noise-free nominal observations (docs/planning.md, \"Calibration\")";
 
 constexpr const char* kContactMotionHelp =
     "What the estimator predicts of a contact: bump (the default: the fitted stay/bump "
@@ -200,6 +214,8 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
   episode_cmd->add_option("--aim", episode.aim, kAimHelp)->check(kAim);
   episode_cmd->add_option("--contact-motion", episode.contact_motion, kContactMotionHelp)
       ->check(kContactMotion);
+  episode_cmd->add_option("--nominal-noise", episode.nominal_noise, kNominalNoiseHelp)
+      ->check(kNominalNoise);
   CLI::Option* json_option = episode_cmd->add_option("--json", episode.json_path,
                                                      "Write the episode as JSON to FILE, or -");
   episode_cmd
@@ -294,6 +310,8 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
   experiment_cmd->add_option("--aim", experiment.aim, kAimHelp)->check(kAim);
   experiment_cmd->add_option("--contact-motion", experiment.contact_motion, kContactMotionHelp)
       ->check(kContactMotion);
+  experiment_cmd->add_option("--nominal-noise", experiment.nominal_noise, kNominalNoiseHelp)
+      ->check(kNominalNoise);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

@@ -83,7 +83,9 @@ experiment::Suite SuiteOf(const experiment::Manifest& m, const report::TrialReco
                                 .adaptive_belief = ParseBeliefKind(m.belief),
                                 .wrist_sensing = ParseWristSensing(m.wrist),
                                 .world_options = m.world_options,
-                                .aim = ParseAimRule(m.aim)},
+                                .aim = ParseAimRule(m.aim),
+                                .contact_motion = ParseContactMotion(m.contact_motion),
+                                .nominal_noise_ratio = m.nominal_noise_ratio},
                                library.names());
 }
 

@@ -82,6 +82,9 @@ std::string Describe(const Manifest& m) {
   out << ", world " << m.world << ", belief " << m.belief << ", aim " << m.aim << ", wrist "
       << m.wrist;
   if (m.contact_motion != "bump") out << ", contact motion " << m.contact_motion;
+  if (m.nominal_noise_ratio != planning::LookaheadConfig{}.nominal_noise_ratio) {
+    out << ", nominal noise " << m.nominal_noise_ratio;
+  }
   if (!m.world_options.empty()) out << ", world options " << m.world_options.dump();
   out << ", tactex "
       << m.version << " format " << m.results_format;
@@ -150,6 +153,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.belief = suite.adaptive_belief ? "adaptive" : "fixed";
   manifest.aim = std::string(EnumName(suite.aim));
   manifest.contact_motion = std::string(EnumName(suite.contact_motion));
+  manifest.nominal_noise_ratio = suite.nominal_noise_ratio;
   manifest.wrist = suite.wrist_sensing ? "on" : "off";
   manifest.world_options = suite.world_options;
   manifest.suite_trials = static_cast<int>(suite.trials.size());
@@ -171,6 +175,7 @@ nlohmann::json Manifest::ToJson() const {
           {"belief", belief},
           {"aim", aim},
           {"contact_motion", contact_motion},
+          {"nominal_noise_ratio", nominal_noise_ratio},
           {"wrist", wrist},
           {"world_options", world_options},
           {"suite_trials", suite_trials},
@@ -198,6 +203,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.aim = json.value("aim", std::string("map"));
     // And predicted contacts with the bump mixture.
     m.contact_motion = json.value("contact_motion", std::string("bump"));
+    // And searched with noise-free nominal observations.
+    m.nominal_noise_ratio = json.value("nominal_noise_ratio", 0.0);
     // And had no wrist sensor.
     m.wrist = json.value("wrist", std::string("off"));
     // And the worlds' default options.

@@ -103,6 +103,7 @@ ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrar
       world_options_(suite.world_options),
       aim_(suite.aim),
       contact_motion_(suite.contact_motion),
+      nominal_noise_ratio_(suite.nominal_noise_ratio),
       context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
@@ -220,6 +221,7 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
   ApplyWorldOptions(world_options_, &config);
   config.aim = aim_;
   config.filter.transition.contact_motion = contact_motion_;
+  config.lookahead.nominal_noise_ratio = nominal_noise_ratio_;
   return config;
 }
 

@@ -283,7 +283,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
               .wrist_sensing = options.wrist_sensing,
               .world_options = options.world_options,
               .aim = options.aim,
-              .contact_motion = options.contact_motion};
+              .contact_motion = options.contact_motion,
+              .nominal_noise_ratio = options.nominal_noise_ratio};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

@@ -110,6 +110,7 @@ bool LookaheadConfig::IsValid(std::string* error) const {
          Require(root_branch_mass > 0.0 && root_branch_mass <= 1.0, "root_branch_mass", "in (0, 1]",
                  root_branch_mass, error) &&
          CheckAtLeast(root_max_branches, 1, "root_max_branches", error) &&
+         CheckNonNegative(nominal_noise_ratio, "nominal_noise_ratio", error) &&
          CheckAtLeast(num_threads, 1, "num_threads", error) &&
          CheckNested(reduction, "reduction", error);
 }
@@ -137,8 +138,10 @@ LookaheadSearch::LookaheadSearch(const model::ObjectModel& object, const estimat
     if ((a == goal_) != (b == goal_)) return a == goal_;
     return object.wrts[a].cost < object.wrts[b].cost;
   });
+  const double nats_per_step =
+      compiled.config.likelihood_step_nats / (1.0 + config_.nominal_noise_ratio);
   for (int k = 0; k < CompiledCluster::kRuledOut; ++k) {
-    step_weight_.push_back(std::exp(-compiled.config.likelihood_step_nats * k));
+    step_weight_.push_back(std::exp(-nats_per_step * k));
   }
 }
 

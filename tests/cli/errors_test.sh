@@ -323,6 +323,12 @@ case_target_success_out_of_range() {
   run episode --object can --target-success nan
   run episode --object can --strategy rrg-info --target-success high
 }
+case_nominal_noise_out_of_range() {
+  run episode --object can --strategy rrg-info --nominal-noise -1
+  run episode --object can --nominal-noise nan
+  run "${tiny[@]}" --nominal-noise inf --out "$work/$id"
+  run "${tiny[@]}" --nominal-noise much --out "$work/$id"
+}
 case_world_unknown() {
   run episode --object can --world moon
   run simulate --object can --wrt grasp --true-pose 0,0,0 --world ""

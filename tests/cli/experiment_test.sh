@@ -63,7 +63,7 @@ expect_refused() {
 out="$work/run"
 if "$TACTEX" "${tiny[@]}" --jobs 2 --out "$out" >"$work/stdout" 2>"$work/err" &&
    check_lines "$out/results.jsonl" 2 &&
-   python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["suite"]=="fig5" and m["seed"]==1 and m["objects"]==["can"] and m["shard"]=={"index":0,"count":1} and m["shard_trials"]==2 and m["version"]["tactex"], m' "$out/manifest.json" &&
+   python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["suite"]=="fig5" and m["seed"]==1 and m["objects"]==["can"] and m["shard"]=={"index":0,"count":1} and m["shard_trials"]==2 and m["nominal_noise_ratio"]==0 and m["version"]["tactex"], m' "$out/manifest.json" &&
    grep -q "fig5/can/open-loop/t0.90  *success [0-2]/2" "$work/stdout"; then
   pass
 else
@@ -108,6 +108,19 @@ if "$TACTEX" experiment --suite fig5 --objects can --strategies open-loop --tria
   pass
 else
   fail "resume after SIGKILL $delay s after the first 0.5: $(cat "$work/err" "$work/stdout")"
+fi
+
+# --nominal-noise reaches every trial's search config and the manifest.
+if "$TACTEX" "${tiny[@]}" --nominal-noise 0.5 --out "$work/noise" >/dev/null 2>"$work/err" &&
+   python3 -c '
+import json, sys
+assert json.load(open(sys.argv[1]))["nominal_noise_ratio"] == 0.5
+lines = [json.loads(l) for l in open(sys.argv[2])]
+assert len(lines) == 2 and all(l["config"]["lookahead"]["nominal_noise_ratio"] == 0.5 for l in lines)' \
+     "$work/noise/manifest.json" "$work/noise/results.jsonl"; then
+  pass
+else
+  fail "--nominal-noise 0.5: $(cat "$work/err")"
 fi
 
 # Calibration lines carry inside, in_goal and lifted.
@@ -165,6 +178,7 @@ expect_refused "another seed" "seed 2" "$out" -- "${tiny[@]}" --out "$out" --res
 expect_refused "another suite" "suite fig4" "$out" -- experiment --suite fig4 --objects can --strategies open-loop --trials 2 --out "$out" --resume
 expect_refused "another shard" "shard 1/2" "$out" -- "${tiny[@]}" --out "$out" --resume --shard 1/2
 expect_refused "more trials" "trials 3" "$out" -- experiment --suite fig5 --objects can --strategies open-loop --trials 3 --out "$out" --resume
+expect_refused "another nominal noise" "nominal noise 1," "$out" -- "${tiny[@]}" --out "$out" --resume --nominal-noise 1
 sed -i 's/"tactex": "[^"]*"/"tactex": "0.0.1"/' "$out/manifest.json"
 expect_refused "another version" "tactex 0.0.1" "$out" -- "${tiny[@]}" --out "$out" --resume
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <optional>
+
 #include "tactex/common/error.h"
 #include "tactex/planning/risk.h"
 #include "testing/compiled_shipped.h"
@@ -114,6 +117,7 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
   const Belief wide = BoxBelief(0.05);
   LookaheadConfig compiled_config;
   compiled_config.transition = true;  // the filter always applies the transition model
+  compiled_config.nominal_noise_ratio = 0.0;  // the filter's own likelihood, not averaged
   LookaheadConfig filter_config;
   filter_config.update = BeliefUpdate::kFilter;
   const LookaheadSearch compiled = BoxSearch({}, compiled_config);
@@ -136,6 +140,50 @@ TEST(LookaheadTest, CompiledUpdatesAgreeWithTheFilter) {
             0.25 * std::sqrt(vb[axis]) + 0.5 * box.grid.cell_size(static_cast<belief::Axis>(axis)))
             << name << " cluster " << c << " axis " << axis;
       }
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 3);
+}
+
+// LookaheadConfig::nominal_noise_ratio: a predicted posterior weighs the compiled −log L
+// divided by 1 + ratio, so its log-odds against the prior are those of the noise-free
+// posterior divided by 1 + ratio, cell for cell, and it is wider.
+TEST(LookaheadTest, TheNominalObservationsNoiseTempersThePredictedLikelihood) {
+  const Box& box = LongBox();
+  const Belief wide = BoxBelief(0.05);
+  LookaheadConfig noise_free;
+  noise_free.nominal_noise_ratio = 0.0;
+  LookaheadConfig noisy;
+  noisy.nominal_noise_ratio = 1.0;
+  const LookaheadSearch sharp = BoxSearch({}, noise_free);
+  const LookaheadSearch tempered = BoxSearch({}, noisy);
+  int compared = 0;
+  for (const model::Wrt& wrt : XBox().wrts) {
+    const std::vector<double> p = sharp.ClusterProbabilities(wide, wrt);
+    EXPECT_EQ(p, tempered.ClusterProbabilities(wide, wrt)) << "outcome probabilities keep";
+    const CompiledWrt& table = box.compiled.Find(wrt.name);
+    for (int c : SelectMostLikely(p, 0.9, 4)) {
+      if (!table.clusters[c].stats.kept) continue;
+      const Belief a = sharp.Posterior(wide, wrt, c);
+      const Belief b = tempered.Posterior(wide, wrt, c);
+      // log(a/prior) = 2 log(b/prior) + a constant, over the cells both keep.
+      std::optional<double> offset;
+      int cells = 0;
+      for (int s = 0; s < wide.num_cells(); ++s) {
+        if (!(a.probability(s) > 1e-9 && b.probability(s) > 1e-9)) continue;
+        const double prior = std::log(wide.probability(s));
+        const double d =
+            (std::log(a.probability(s)) - prior) - 2.0 * (std::log(b.probability(s)) - prior);
+        if (!offset) offset = d;
+        EXPECT_NEAR(d, *offset, 1e-6) << wrt.name << " cluster " << c << " cell " << s;
+        ++cells;
+      }
+      if (cells < 2) continue;
+      const auto va = a.Variance();
+      const auto vb = b.Variance();
+      EXPECT_GE(vb[0] + vb[1] + vb[2] * 1e-2, va[0] + va[1] + va[2] * 1e-2)
+          << wrt.name << " cluster " << c;
       ++compared;
     }
   }
@@ -343,6 +391,10 @@ TEST(LookaheadTest, BadConfigsAreRejected) {
   config.root_max_branches = 0;
   EXPECT_FALSE(config.IsValid(&error));
   EXPECT_EQ(error, "root_max_branches must be >= 1, got 0");
+  config = {};
+  config.nominal_noise_ratio = -0.5;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_EQ(error, "nominal_noise_ratio must be finite and >= 0, got -0.5");
   config = {};
   config.num_threads = 0;
   EXPECT_THROWS_MESSAGE(SearchBox(BoxBelief(0.05), {}, config), Error,

@@ -149,6 +149,7 @@ class ExperimentRunner {
   nlohmann::json world_options_;
   planning::AimRule aim_ = planning::AimRule::kMap;
   estimation::ContactMotion contact_motion_ = estimation::ContactMotion::kBump;
+  double nominal_noise_ratio_ = planning::LookaheadConfig{}.nominal_noise_ratio;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };

@@ -103,6 +103,9 @@ struct SuiteOptions {
   /// What every filter's transition model predicts of a contact
   /// (estimation::TransitionModelConfig::contact_motion; not part of a trial's id or seed).
   estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump;
+  /// The noise the search expects of an action's readings
+  /// (planning::LookaheadConfig::nominal_noise_ratio; not part of a trial's id or seed).
+  double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -122,6 +125,8 @@ struct Suite {
   planning::AimRule aim = planning::AimRule::kMap;  ///< As asked (SuiteOptions::aim).
   /// As asked (SuiteOptions::contact_motion).
   estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump;
+  /// As asked (SuiteOptions::nominal_noise_ratio).
+  double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;

@@ -96,6 +96,17 @@ struct LookaheadConfig {
   /// more of b at the cost of a subtree per extra branch (docs/planning.md, "Known limits").
   double root_branch_mass = 0.5;
   int root_max_branches = 12;
+  /// kCompiled only: the search's nominal observations are noise-free and taken at cell
+  /// centres, but an executed action's are not: the object lies anywhere in its cell, and
+  /// the readings carry the sensors' noise. Each predicted posterior therefore uses the
+  /// likelihood averaged over that noise, taken as this ratio times the variance of the
+  /// likelihood's own factors (σl and σn with the cell's spread): for a Gaussian factor that
+  /// is the factor at 1 + ratio times its variance, so the search weighs each compiled
+  /// −log L divided by 1 + ratio (a tempered likelihood). 0 (the default) is the paper's
+  /// noise-free search; 1 takes the realized observation's spread as large as the
+  /// likelihood's own. Measured: it calibrates the low predictions a little and loses
+  /// success, so it stays off (docs/planning.md, "Calibration").
+  double nominal_noise_ratio = 0.0;
   /// Threads over the root's branches (each branch's subtree runs on one thread).
   int num_threads = 2;
   /// Only the belief-dependent fields are used here (branch_mass, max_branches and the
@@ -115,6 +126,7 @@ struct LookaheadConfig {
     a->Visit(TACTEX_NVP(exact_root_values));
     a->Visit(TACTEX_NVP(root_branch_mass));
     a->Visit(TACTEX_NVP(root_max_branches));
+    a->Visit(TACTEX_NVP(nominal_noise_ratio));
     a->Visit(TACTEX_NVP_PERFORMANCE(num_threads));
     a->Visit(TACTEX_NVP(reduction));
   }
@@ -253,7 +265,8 @@ class LookaheadSearch {
   std::vector<const CompiledWrt*> compiled_wrts_;  ///< Parallel to object_.wrts.
   int goal_ = 0;                                   ///< Index of the goal WRT in object_.wrts.
   std::vector<int> action_order_;                  ///< The goal, then the others by cost.
-  std::vector<double> step_weight_;  ///< exp(−k · step) for each likelihood step k.
+  /// exp(−k · step / (1 + nominal_noise_ratio)) for each likelihood step k.
+  std::vector<double> step_weight_;
 };
 
 }  // namespace tactex::planning
