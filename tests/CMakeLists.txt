@@ -150,6 +150,12 @@ set_tests_properties(viewer_browser_tests PROPERTIES TIMEOUT 120)
 add_test(NAME contact_residuals_tests
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contact_residuals_test.py)
 
+# scripts/sensor_agreement.py, which compares the nominal world's readings with MuJoCo's
+# (docs/planning.md, "Calibration").
+add_test(NAME sensor_agreement_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/sensor_agreement_test.py)
+
 # Long tests first under `ctest -j` (tests/test_costs.cmake). Keep this last: it sets COST on
 # the tests added above.
 include(test_costs.cmake)
