@@ -96,6 +96,13 @@ tactex_add_test_binary(tactex_world_tests
   io/config_json_test.cc
 )
 
+# Every shipped object's actions, printed bit for bit: two builds that print the same simulate
+# the same (tests/world/simulate_identity.sh). A tool, not a test.
+add_executable(tactex_simulate_fingerprint world/simulate_fingerprint.cc)
+target_link_libraries(tactex_simulate_fingerprint PRIVATE tactex::tactex tactex_warnings)
+target_compile_definitions(tactex_simulate_fingerprint PRIVATE
+  TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
 # `tactex report` on synthetic results folders: tables, figures, and bad results.
 add_test(NAME cli_report_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
