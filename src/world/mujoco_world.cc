@@ -137,8 +137,12 @@ class MujocoWorld::Impl {
         wrist_rng_(seed ^ kWristNoiseStream) {
     action_ = "the scene settling with the object at " + pose.ToString();
     const std::string xml = BuildSceneXml(ReadFile(hand.mjcf_path()), object, pose, options);
-    model_ = CompileXml(xml, "scene for object '" + object.name + "'");
+    model_ = CompileXmlWithExplicitPairs(xml, "scene for object '" + object.name + "'");
     model_->opt.timestep = options.timestep_s;
+    // No sensor stage: the pads' touch is read when a guard asks (PadTouch), and the hand
+    // MJCF's force and torque sensors, which nothing reads, would make MuJoCo compute every
+    // body's constraint forces each step (mj_rnePostConstraint).
+    model_->opt.disableflags |= mjDSBL_SENSOR;
     // Elliptic friction cones: with the default pyramid, a fingertip pinch on a flat face
     // (one contact point that jumps between pad corners) slips under loads it should hold.
     model_->opt.cone = mjCONE_ELLIPTIC;
@@ -238,7 +242,12 @@ class MujocoWorld::Impl {
       sensor.site = RequireId(m, mjOBJ_SITE, info.name);
       if (info.kind == SensorKind::kPad) {
         const int id = RequireId(m, mjOBJ_SENSOR, info.name);
-        sensor.sensor_adr = m->sensor_adr[id];
+        if (m->sensor_type[id] != mjSENS_TOUCH || m->sensor_objid[id] != sensor.site) {
+          TACTEX_THROW("hand MJCF: sensor '" << info.name << "' must be a touch sensor on site '"
+                                             << info.name << "'");
+        }
+        sensor.body = m->site_bodyid[sensor.site];
+        sensor.cutoff = m->sensor_cutoff[id];
       } else {
         sensor.tip_geom = RequireId(m, mjOBJ_GEOM, "f" + std::to_string(info.finger + 1) +
                                                        "_tip_geom");
@@ -492,11 +501,37 @@ class MujocoWorld::Impl {
     return total;
   }
 
+  // What pad s's touch sensor reads: MuJoCo 2.2's mjSENS_TOUCH (mj_sensorAcc,
+  // engine_sensor.c) with its own functions in its order, so equal bit for bit to the
+  // sensordata MuJoCo's sensor stage would have left from the same forward pass: the normal
+  // forces of the contacts on the pad's body whose force ray meets the pad's site.
+  mjtNum PadTouch(size_t s) const {
+    const SimSensor& pad = sensors_[s];
+    mjtNum touch = 0;
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const int body1 = model_->geom_bodyid[c.geom1];
+      const int body2 = model_->geom_bodyid[c.geom2];
+      if (c.efc_address < 0 || (pad.body != body1 && pad.body != body2)) continue;
+      mjtNum force[6];
+      mj_contactForce(model_.get(), data_.get(), i, force);
+      if (force[0] <= 0) continue;
+      mjtNum ray[3];
+      mju_scl3(ray, c.frame, force[0]);
+      mju_normalize3(ray);
+      if (pad.body == body2) mju_scl3(ray, ray, -1);
+      if (mju_rayGeom(data_->site_xpos + 3 * pad.site, data_->site_xmat + 9 * pad.site,
+                      model_->site_size + 3 * pad.site, c.pos, ray,
+                      model_->site_type[pad.site]) >= 0) {
+        touch += force[0];
+      }
+    }
+    return pad.cutoff > 0 ? std::min(pad.cutoff, touch) : touch;
+  }
+
   bool Fires(size_t s) const {
     const model::SensorInfo& info = hand_.sensors()[s];
-    if (info.kind == SensorKind::kPad) {
-      return data_->sensordata[sensors_[s].sensor_adr] > options_.pad_threshold_n;
-    }
+    if (info.kind == SensorKind::kPad) return PadTouch(s) > options_.pad_threshold_n;
     return TipContact(sensors_[s].tip_geom, nullptr, nullptr) > options_.fingertip_threshold_n;
   }
 
@@ -776,7 +811,8 @@ class MujocoWorld::Impl {
 
   struct SimSensor {
     int site = -1;
-    int sensor_adr = -1;  // pads: the touch sensor's value in sensordata
+    int body = -1;        // pads: the site's body, whose contacts the touch sensor reads
+    mjtNum cutoff = 0;    // pads: the touch sensor's cutoff (none when 0)
     int tip_geom = -1;    // fingertips
   };
 

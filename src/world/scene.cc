@@ -1,8 +1,11 @@
 #include "world/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "tactex/common/error.h"
 
@@ -28,6 +31,140 @@ void AppendVertices(std::ostringstream& out, const geometry::TriangleMesh& part)
     const Eigen::Vector3d& v = part.vertices[i];
     out << (i == 0 ? "" : " ") << v.x() << ' ' << v.y() << ' ' << v.z();
   }
+}
+
+// One explicit pair of CompileXmlWithExplicitPairs: a geom pair of the dynamic detection, or
+// one of the MJCF's own pairs (its index in the dynamic model).
+struct ExplicitPair {
+  int geom1 = -1;
+  int geom2 = -1;
+  int mjcf_pair = -1;
+};
+
+// MuJoCo 2.2's filter of a dynamic geom pair (mj_contactFilter, engine_collision_driver.c),
+// applied as mj_collideGeoms applies it: whether the pair is collided at all.
+bool DynamicPairCollides(const mjModel& m, int g1, int g2) {
+  if (m.geom_type[g1] > m.geom_type[g2]) std::swap(g1, g2);
+  const int weld1 = m.body_weldid[m.geom_bodyid[g1]];
+  const int weld2 = m.body_weldid[m.geom_bodyid[g2]];
+  const int parent1 = m.body_weldid[m.body_parentid[weld1]];
+  const int parent2 = m.body_weldid[m.body_parentid[weld2]];
+  if (!(m.geom_contype[g1] & m.geom_conaffinity[g2]) &&
+      !(m.geom_contype[g2] & m.geom_conaffinity[g1])) {
+    return false;
+  }
+  if (weld1 == weld2) return false;
+  const bool filter_parent = !(m.opt.disableflags & mjDSBL_FILTERPARENT) && weld1 && weld2;
+  return !(filter_parent && (weld1 == parent2 || weld2 == parent1));
+}
+
+bool Excluded(const mjModel& m, int signature) {
+  for (int e = 0; e < m.nexclude; ++e) {
+    if (m.exclude_signature[e] == signature) return true;
+  }
+  return false;
+}
+
+// The pairs of mj_collision's dynamic mode (mjCOL_ALL) in the order it collides them: body
+// pairs by increasing signature, each after the MJCF pairs whose signature is not larger,
+// then its geom pairs (outer loop over the first body's geoms) that no MJCF pair of the same
+// signature covers; the MJCF pairs left over last. Every body pair is listed, not only those
+// the broadphase passes: a pair it rejects has bounding boxes apart, so it makes no contact.
+std::vector<ExplicitPair> DynamicCollisionOrder(const mjModel& m) {
+  std::vector<ExplicitPair> pairs;
+  int next_mjcf = 0;
+  for (int b1 = 0; b1 < m.nbody; ++b1) {
+    for (int b2 = b1 + 1; b2 < m.nbody; ++b2) {
+      const int signature = ((b1 + 1) << 16) + (b2 + 1);
+      const int first_mjcf = next_mjcf;
+      bool merged = false;
+      for (; next_mjcf < m.npair && m.pair_signature[next_mjcf] <= signature; ++next_mjcf) {
+        merged = merged || m.pair_signature[next_mjcf] == signature;
+        pairs.push_back({m.pair_geom1[next_mjcf], m.pair_geom2[next_mjcf], next_mjcf});
+      }
+      if (Excluded(m, signature)) continue;
+      for (int g1 = m.body_geomadr[b1]; g1 < m.body_geomadr[b1] + m.body_geomnum[b1]; ++g1) {
+        for (int g2 = m.body_geomadr[b2]; g2 < m.body_geomadr[b2] + m.body_geomnum[b2]; ++g2) {
+          bool covered = false;
+          for (int p = first_mjcf; merged && p < next_mjcf && !covered; ++p) {
+            covered = (m.pair_geom1[p] == g1 && m.pair_geom2[p] == g2) ||
+                      (m.pair_geom1[p] == g2 && m.pair_geom2[p] == g1);
+          }
+          if (!covered && DynamicPairCollides(m, g1, g2)) pairs.push_back({g1, g2, -1});
+        }
+      }
+    }
+  }
+  for (; next_mjcf < m.npair; ++next_mjcf) {
+    pairs.push_back({m.pair_geom1[next_mjcf], m.pair_geom2[next_mjcf], next_mjcf});
+  }
+  return pairs;
+}
+
+// Pair p of `out` becomes the dynamic geom pair (g1, g2) with what mj_collideGeoms (MuJoCo
+// 2.2) gives such a pair: condim, friction, solref and solimp of the geom of higher priority,
+// or else the largest condim and friction and solref and solimp mixed by solmix; the largest
+// margin and gap. The mixing's arithmetic is MuJoCo's, in its order, so the values are equal
+// bit for bit; the friction is clamped to mjMINMU at run time in either mode.
+void SetDynamicPair(const mjModel& m, int g1, int g2, int p, mjModel* out) {
+  out->pair_geom1[p] = g1;
+  out->pair_geom2[p] = g2;
+  out->pair_signature[p] = ((m.geom_bodyid[g1] + 1) << 16) + m.geom_bodyid[g2] + 1;
+  if (m.geom_type[g1] > m.geom_type[g2]) std::swap(g1, g2);
+  out->pair_margin[p] = std::max(m.geom_margin[g1], m.geom_margin[g2]);
+  out->pair_gap[p] = std::max(m.geom_gap[g1], m.geom_gap[g2]);
+  mjtNum friction[3];
+  mjtNum* solref = out->pair_solref + mjNREF * p;
+  mjtNum* solimp = out->pair_solimp + mjNIMP * p;
+  if (m.geom_priority[g1] != m.geom_priority[g2]) {
+    const int g = m.geom_priority[g1] > m.geom_priority[g2] ? g1 : g2;
+    out->pair_dim[p] = m.geom_condim[g];
+    for (int i = 0; i < 3; ++i) friction[i] = m.geom_friction[3 * g + i];
+    for (int i = 0; i < mjNREF; ++i) solref[i] = m.geom_solref[mjNREF * g + i];
+    for (int i = 0; i < mjNIMP; ++i) solimp[i] = m.geom_solimp[mjNIMP * g + i];
+  } else {
+    out->pair_dim[p] = std::max(m.geom_condim[g1], m.geom_condim[g2]);
+    for (int i = 0; i < 3; ++i) {
+      friction[i] = std::max(m.geom_friction[3 * g1 + i], m.geom_friction[3 * g2 + i]);
+    }
+    const mjtNum mix1 = m.geom_solmix[g1];
+    const mjtNum mix2 = m.geom_solmix[g2];
+    mjtNum mix = 0.5;
+    if (mix1 >= mjMINVAL && mix2 >= mjMINVAL) {
+      mix = mix1 / (mix1 + mix2);
+    } else if (mix1 < mjMINVAL && mix2 >= mjMINVAL) {
+      mix = 0.0;
+    } else if (mix1 >= mjMINVAL && mix2 < mjMINVAL) {
+      mix = 1.0;
+    }
+    const mjtNum* ref1 = m.geom_solref + mjNREF * g1;
+    const mjtNum* ref2 = m.geom_solref + mjNREF * g2;
+    for (int i = 0; i < mjNREF; ++i) {
+      solref[i] = ref1[0] > 0 && ref2[0] > 0 ? mix * ref1[i] + (1 - mix) * ref2[i]
+                                             : std::min(ref1[i], ref2[i]);
+    }
+    // mju_scl, then mju_addToScl.
+    for (int i = 0; i < mjNIMP; ++i) {
+      solimp[i] = m.geom_solimp[mjNIMP * g1 + i] * mix;
+      solimp[i] = solimp[i] + m.geom_solimp[mjNIMP * g2 + i] * (1 - mix);
+    }
+  }
+  mjtNum* five = out->pair_friction + 5 * p;
+  five[0] = five[1] = friction[0];
+  five[2] = friction[1];
+  five[3] = five[4] = friction[2];
+}
+
+void CopyMjcfPair(const mjModel& m, int from, int p, mjModel* out) {
+  out->pair_geom1[p] = m.pair_geom1[from];
+  out->pair_geom2[p] = m.pair_geom2[from];
+  out->pair_signature[p] = m.pair_signature[from];
+  out->pair_dim[p] = m.pair_dim[from];
+  out->pair_margin[p] = m.pair_margin[from];
+  out->pair_gap[p] = m.pair_gap[from];
+  std::copy_n(m.pair_friction + 5 * from, 5, out->pair_friction + 5 * p);
+  std::copy_n(m.pair_solref + mjNREF * from, mjNREF, out->pair_solref + mjNREF * p);
+  std::copy_n(m.pair_solimp + mjNIMP * from, mjNIMP, out->pair_solimp + mjNIMP * p);
 }
 
 }  // namespace
@@ -116,6 +253,40 @@ MjModelPtr CompileXml(const std::string& xml, const std::string& what) {
     TACTEX_THROW(what << ": MuJoCo could not compile the scene: " << message);
   }
   return MjModelPtr(model);
+}
+
+MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what) {
+  MjModelPtr dynamic = CompileXml(xml, what);
+  const std::vector<ExplicitPair> pairs = DynamicCollisionOrder(*dynamic);
+  // The compiler needs the pairs by name; it sorts them by signature with an unstable sort,
+  // so their order and parameters are set once it has compiled them.
+  std::ostringstream contact;
+  contact << "\n  <contact>\n";
+  for (const ExplicitPair& pair : pairs) {
+    if (pair.mjcf_pair >= 0) continue;
+    const char* name1 = mj_id2name(dynamic.get(), mjOBJ_GEOM, pair.geom1);
+    const char* name2 = mj_id2name(dynamic.get(), mjOBJ_GEOM, pair.geom2);
+    if (name1 == nullptr || name2 == nullptr || *name1 == '\0' || *name2 == '\0') return dynamic;
+    contact << "    <pair geom1=\"" << name1 << "\" geom2=\"" << name2 << "\"/>\n";
+  }
+  contact << "  </contact>\n";
+  const size_t close = xml.rfind("</mujoco>");
+  if (close == std::string::npos) TACTEX_THROW(what << ": the MJCF has no closing </mujoco> tag");
+  std::string paired = xml;
+  paired.insert(close, contact.str());
+  MjModelPtr model = CompileXml(paired, what);
+  TACTEX_CHECK(model->npair == static_cast<int>(pairs.size()) && model->ngeom == dynamic->ngeom &&
+               model->nbody == dynamic->nbody);
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const int index = static_cast<int>(p);
+    if (pairs[p].mjcf_pair >= 0) {
+      CopyMjcfPair(*dynamic, pairs[p].mjcf_pair, index, model.get());
+    } else {
+      SetDynamicPair(*dynamic, pairs[p].geom1, pairs[p].geom2, index, model.get());
+    }
+  }
+  model->opt.collision = mjCOL_PAIR;
+  return model;
 }
 
 }  // namespace tactex::world

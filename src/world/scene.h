@@ -52,4 +52,17 @@ std::string BuildSceneXml(const std::string& hand_mjcf, const model::ObjectModel
 /// @throws tactex::Error with MuJoCo's message when it does not compile.
 MjModelPtr CompileXml(const std::string& xml, const std::string& what);
 
+/// Compiles MJCF text as CompileXml does, into a model that MuJoCo collides through explicit
+/// pairs alone (mjCOL_PAIR) and that simulates bit for bit as CompileXml's does: one pair
+/// for every geom pair MuJoCo's dynamic detection would collide (those its contype,
+/// conaffinity, weld and parent filters pass), with the condim, margin, gap, friction, solref
+/// and solimp that MuJoCo 2.2's mj_collideGeoms mixes for such a pair at run time, and the
+/// MJCF's own pairs, all in the order in which the dynamic detection produces their contacts
+/// (body pairs by signature, a body pair's MJCF pairs first, then its geoms in order). What
+/// it saves is the broadphase (a covariance frame, body boxes and two sorts every step) and
+/// the filtering of geom pairs that can never touch (the hand's own). A scene whose geoms
+/// are not all named keeps dynamic detection: it is CompileXml's model.
+/// @throws tactex::Error as CompileXml.
+MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what);
+
 }  // namespace tactex::world

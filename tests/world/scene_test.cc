@@ -145,6 +145,67 @@ TEST(SceneTest, WorldOptionsScaleTheScenesObjectPhysicsAndNotTheObjectModel) {
   EXPECT_EQ(object.table_friction, 0.4);
 }
 
+// An object of `parts` box parts in a row along x: more parts than std::sort keeps in order
+// (16) gives the MJCF's table pairs, of one signature, an order of the compiler's own.
+model::ObjectModel RowOfBoxes(int parts) {
+  model::ObjectModel object = testing::BoxObject("row", Eigen::Vector3d(0.004, 0.03, 0.03), 0.6);
+  for (int i = 1; i < parts; ++i) {
+    geometry::TriangleMesh part = testing::BoxMesh(Eigen::Vector3d(0.004, 0.03, 0.03));
+    for (Eigen::Vector3d& v : part.vertices) v.x() += 0.008 * i;
+    object.convex_parts.push_back(part);
+  }
+  return object;
+}
+
+TEST(SceneTest, ExplicitPairsSimulateBitForBitAsMujocosDynamicCollisions) {
+  const std::string xml = BuildSceneXml(HandXml(), RowOfBoxes(20), {-0.08, 0.0, 0.2});
+  const MjModelPtr dynamic = CompileXml(xml, "test scene");
+  const MjModelPtr paired = CompileXmlWithExplicitPairs(xml, "test scene");
+  EXPECT_EQ(dynamic->opt.collision, mjCOL_ALL);
+  ASSERT_EQ(paired->opt.collision, mjCOL_PAIR);
+  EXPECT_GT(paired->npair, dynamic->npair);
+  const MjDataPtr a(mj_makeData(dynamic.get()));
+  const MjDataPtr b(mj_makeData(paired.get()));
+  // The hand, palm down and fingers spread, dropped from 30 cm onto the row and the table.
+  const int hand = mj_name2id(dynamic.get(), mjOBJ_JOINT, kHandJoint);
+  const int spread = mj_name2id(dynamic.get(), mjOBJ_ACTUATOR, "spread_act");
+  for (mjData* d : {a.get(), b.get()}) {
+    mjtNum* qpos = d->qpos + dynamic->jnt_qposadr[hand];
+    qpos[2] = 0.3;
+    qpos[3] = 0.0;
+    qpos[4] = 1.0;
+    d->ctrl[spread] = 1.0;
+  }
+  const int hand_body = dynamic->jnt_bodyid[hand];
+  const std::vector<int> parts = ObjectGeoms(*dynamic);
+  int hand_object = 0, hand_table = 0;
+  for (int step = 0; step < 600; ++step) {
+    mj_step(dynamic.get(), a.get());
+    mj_step(paired.get(), b.get());
+    ASSERT_EQ(a->ncon, b->ncon) << "step " << step;
+    for (int c = 0; c < a->ncon; ++c) {
+      const mjContact& x = a->contact[c];
+      const mjContact& y = b->contact[c];
+      ASSERT_EQ(x.geom1, y.geom1) << "step " << step << ", contact " << c;
+      ASSERT_EQ(x.geom2, y.geom2) << "step " << step << ", contact " << c;
+      EXPECT_EQ(x.dim, y.dim);
+      EXPECT_EQ(x.includemargin, y.includemargin);
+      for (int i = 0; i < 5; ++i) EXPECT_EQ(x.friction[i], y.friction[i]);
+      for (int i = 0; i < mjNREF; ++i) EXPECT_EQ(x.solref[i], y.solref[i]);
+      for (int i = 0; i < mjNIMP; ++i) EXPECT_EQ(x.solimp[i], y.solimp[i]);
+      const bool on_hand = dynamic->body_rootid[dynamic->geom_bodyid[x.geom2]] == hand_body;
+      const bool on_object = std::count(parts.begin(), parts.end(), x.geom2) > 0;
+      hand_table += on_hand && dynamic->geom_bodyid[x.geom1] == 0;
+      hand_object += on_object && dynamic->body_rootid[dynamic->geom_bodyid[x.geom1]] == hand_body;
+    }
+    for (int i = 0; i < dynamic->nq; ++i) ASSERT_EQ(a->qpos[i], b->qpos[i]) << "step " << step;
+    for (int i = 0; i < dynamic->nv; ++i) ASSERT_EQ(a->qvel[i], b->qvel[i]) << "step " << step;
+  }
+  // The test means something only if the hand met both.
+  EXPECT_GT(hand_object, 0);
+  EXPECT_GT(hand_table, 0);
+}
+
 TEST(SceneTest, BrokenXmlGivesAnErrorWithMujocosMessage) {
   EXPECT_THROWS_MESSAGE(CompileXml("<mujoco><worldbody><body></mujoco>", "broken scene"), Error,
                         testing::StartsWith("broken scene: MuJoCo could not compile the scene: "),
