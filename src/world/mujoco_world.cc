@@ -147,6 +147,7 @@ class MujocoWorld::Impl {
     // (one contact point that jumps between pad corners) slips under loads it should hold.
     model_->opt.cone = mjCONE_ELLIPTIC;
     data_.reset(mj_makeData(model_.get()));
+    stepper_ = std::make_unique<SceneStepper>(model_.get());
     FindElements();
     ResetHandToStart();
     CheckServoDampingIsStable();
@@ -342,7 +343,7 @@ class MujocoWorld::Impl {
   }
 
   void ResetHandToStart() {
-    mj_forward(model_.get(), data_.get());
+    stepper_->Forward(data_.get());
     SetHandPose(model::StartPose(options_.motion));
     // Open fingers, the distal joints already on their coupling.
     for (int f = 0; f < model::kNumFingers; ++f) {
@@ -352,7 +353,7 @@ class MujocoWorld::Impl {
     for (int dof : hand_dofs_) data_->qvel[dof] = 0.0;
     spread_target_ = data_->qpos[spread_qpos_];
     flex_target_.fill(0.0);
-    mj_forward(model_.get(), data_.get());
+    stepper_->Forward(data_.get());
     arm_target_ = ArmTarget{};
     arm_target_.pose = BodyPose(palm_body_);
   }
@@ -392,7 +393,7 @@ class MujocoWorld::Impl {
     data_->ctrl[spread_act_] = spread_target_;
     for (int f = 0; f < model::kNumFingers; ++f) data_->ctrl[flex_act_[f]] = flex_target_[f];
     const double time_s = data_->time + model_->opt.timestep;  // A reset sets data_->time to 0.
-    mj_step(model_.get(), data_.get());
+    stepper_->Step(data_.get());
     CheckStillPhysics(time_s);
     CountUnsensedContact();
   }
@@ -827,6 +828,7 @@ class MujocoWorld::Impl {
   int wrist_site_ = -1;  // the wrist sensor's site, when options_.wrist.enabled
   MjModelPtr model_;
   MjDataPtr data_;
+  std::unique_ptr<SceneStepper> stepper_;  // steps model_, whose pair list it owns
   int hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
   int object_body_ = -1;
   int spread_act_ = -1, spread_qpos_ = -1;

@@ -289,4 +289,194 @@ MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string
   return model;
 }
 
+SceneStepper::SceneStepper(mjModel* model) : model_(model) {
+  const mjModel& m = *model;
+  const int kUnsupportedFlags = mjENBL_ENERGY | mjENBL_FWDINV | mjENBL_OVERRIDE;
+  culling_ = mj_version() == 222 && m.opt.collision == mjCOL_PAIR &&
+             m.opt.integrator == mjINT_EULER && (m.opt.enableflags & kUnsupportedFlags) == 0;
+  if (!culling_) return;
+  boxes_.resize(m.ngeom);
+  for (int g = 0; g < m.ngeom; ++g) {
+    GeomBox& box = boxes_[g];
+    const mjtNum* size = m.geom_size + 3 * g;
+    box.has_box = true;
+    switch (m.geom_type[g]) {
+      case mjGEOM_SPHERE:
+        box.half[0] = box.half[1] = box.half[2] = size[0];
+        break;
+      case mjGEOM_CAPSULE:
+        box.half[0] = box.half[1] = size[0];
+        box.half[2] = size[1] + size[0];
+        break;
+      case mjGEOM_CYLINDER:
+        box.half[0] = box.half[1] = size[0];
+        box.half[2] = size[1];
+        break;
+      case mjGEOM_ELLIPSOID:
+      case mjGEOM_BOX:
+        for (int i = 0; i < 3; ++i) box.half[i] = size[i];
+        break;
+      case mjGEOM_MESH: {
+        // The vertices MuJoCo's convex detection supports the mesh by, in the geom's frame.
+        const int mesh = m.geom_dataid[g];
+        const float* vertices = m.mesh_vert + 3 * m.mesh_vertadr[mesh];
+        for (int i = 0; i < 3; ++i) {
+          mjtNum low = vertices[i], high = vertices[i];
+          for (int v = 1; v < m.mesh_vertnum[mesh]; ++v) {
+            low = std::min<mjtNum>(low, vertices[3 * v + i]);
+            high = std::max<mjtNum>(high, vertices[3 * v + i]);
+          }
+          box.centre[i] = 0.5 * (low + high);
+          box.half[i] = 0.5 * (high - low);
+        }
+        break;
+      }
+      default:
+        box.has_box = false;
+    }
+  }
+  pairs_.resize(m.npair);
+  for (int p = 0; p < m.npair; ++p) {
+    Pair& pair = pairs_[p];
+    pair.geom1 = m.pair_geom1[p];
+    pair.geom2 = m.pair_geom2[p];
+    pair.signature = m.pair_signature[p];
+    pair.dim = m.pair_dim[p];
+    pair.margin = m.pair_margin[p];
+    pair.gap = m.pair_gap[p];
+    std::copy_n(m.pair_friction + 5 * p, 5, pair.friction);
+    std::copy_n(m.pair_solref + mjNREF * p, mjNREF, pair.solref);
+    std::copy_n(m.pair_solimp + mjNIMP * p, mjNIMP, pair.solimp);
+    pair.first = pair.geom1;
+    pair.second = pair.geom2;
+    if (m.geom_type[pair.first] > m.geom_type[pair.second]) std::swap(pair.first, pair.second);
+    // A plane or height field has no bounding sphere (rbound 0): MuJoCo's own tests decide.
+    const mjtNum r1 = m.geom_rbound[pair.first], r2 = m.geom_rbound[pair.second];
+    pair.always = !(r1 > 0 && r2 > 0);
+    const mjtNum reach = r1 + r2 + pair.margin + kCullingSlackM;
+    pair.reach_squared = reach * reach;
+    pair.boxes = pair.margin == 0 && boxes_[pair.first].has_box && boxes_[pair.second].has_box;
+    active_.push_back(p);
+  }
+}
+
+// Not for a pair whose geoms' bounding spheres (MuJoCo's geom_rbound, the test mj_collideGeoms
+// makes first) or boxes are apart by more than the slack.
+bool SceneStepper::MayTouch(const Pair& pair, const mjData& data) const {
+  if (pair.always) return true;
+  const mjtNum* x1 = data.geom_xpos + 3 * pair.first;
+  const mjtNum* x2 = data.geom_xpos + 3 * pair.second;
+  const mjtNum dx = x1[0] - x2[0], dy = x1[1] - x2[1], dz = x1[2] - x2[2];
+  if (dx * dx + dy * dy + dz * dz > pair.reach_squared) return false;
+  return !pair.boxes || !BoxesApart(pair.first, pair.second, data);
+}
+
+// Whether a face axis of either geom's box separates the two boxes by more than the slack.
+bool SceneStepper::BoxesApart(int g1, int g2, const mjData& data) const {
+  const GeomBox& box1 = boxes_[g1];
+  const GeomBox& box2 = boxes_[g2];
+  const mjtNum* rotation1 = data.geom_xmat + 9 * g1;  // row-major: local to world
+  const mjtNum* rotation2 = data.geom_xmat + 9 * g2;
+  mjtNum centre1[3], centre2[3], offset[3];
+  mju_rotVecMat(centre1, box1.centre, rotation1);
+  mju_rotVecMat(centre2, box2.centre, rotation2);
+  for (int i = 0; i < 3; ++i) {
+    offset[i] =
+        (data.geom_xpos[3 * g2 + i] + centre2[i]) - (data.geom_xpos[3 * g1 + i] + centre1[i]);
+  }
+  // The extent of a box of half-sizes `half` and axes the columns of `rotation` along `axis`.
+  const auto extent = [](const mjtNum* half, const mjtNum* rotation, const mjtNum* axis) {
+    mjtNum r = 0;
+    for (int j = 0; j < 3; ++j) {
+      const mjtNum along =
+          rotation[j] * axis[0] + rotation[3 + j] * axis[1] + rotation[6 + j] * axis[2];
+      r += half[j] * std::abs(along);
+    }
+    return r;
+  };
+  for (const auto& [rotation, other] :
+       {std::pair{rotation1, rotation2}, std::pair{rotation2, rotation1}}) {
+    for (int j = 0; j < 3; ++j) {
+      const mjtNum axis[3] = {rotation[j], rotation[3 + j], rotation[6 + j]};
+      const mjtNum distance = std::abs(mju_dot3(offset, axis));
+      const mjtNum reach = extent(rotation == rotation1 ? box1.half : box2.half, rotation, axis) +
+                           extent(other == rotation1 ? box1.half : box2.half, other, axis);
+      if (distance > reach + kCullingSlackM) return true;
+    }
+  }
+  return false;
+}
+
+void SceneStepper::SetPair(int index, const Pair& pair) {
+  mjModel* m = model_;
+  m->pair_geom1[index] = pair.geom1;
+  m->pair_geom2[index] = pair.geom2;
+  m->pair_signature[index] = pair.signature;
+  m->pair_dim[index] = pair.dim;
+  m->pair_margin[index] = pair.margin;
+  m->pair_gap[index] = pair.gap;
+  std::copy_n(pair.friction, 5, m->pair_friction + 5 * index);
+  std::copy_n(pair.solref, mjNREF, m->pair_solref + mjNREF * index);
+  std::copy_n(pair.solimp, mjNIMP, m->pair_solimp + mjNIMP * index);
+}
+
+// The model's pair list becomes the pairs that may touch at the geoms' current poses, in the
+// full list's order; only what changed since the last step is written.
+void SceneStepper::SelectPairs(const mjData& data) {
+  next_.clear();
+  for (size_t p = 0; p < pairs_.size(); ++p) {
+    if (MayTouch(pairs_[p], data)) next_.push_back(static_cast<int>(p));
+  }
+  for (size_t k = 0; k < next_.size(); ++k) {
+    if (k < active_.size() && active_[k] == next_[k]) continue;
+    SetPair(static_cast<int>(k), pairs_[next_[k]]);
+  }
+  active_.swap(next_);
+  model_->npair = static_cast<int>(active_.size());
+}
+
+// mj_forwardSkip(m, d, mjSTAGE_NONE, 0) of MuJoCo 2.2.2 (engine_forward.c), its position stage
+// (mj_fwdPosition) spelled out to select the pairs before mj_collision. The energy stages
+// are off (culling_ requires it).
+void SceneStepper::Forward(mjData* d) {
+  const mjModel* m = model_;
+  if (!culling_) {
+    mj_forward(m, d);
+    return;
+  }
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_camlight(m, d);
+  mj_tendon(m, d);
+  mj_crb(m, d);
+  mj_factorM(m, d);
+  SelectPairs(*d);
+  mj_collision(m, d);
+  mj_makeConstraint(m, d);
+  mj_transmission(m, d);
+  mj_projectConstraint(m, d);
+  mj_sensorPos(m, d);
+  mj_fwdVelocity(m, d);
+  mj_sensorVel(m, d);
+  if (mjcb_control) mjcb_control(m, d);
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  mj_fwdConstraint(m, d);
+  mj_sensorAcc(m, d);
+}
+
+// mj_step of MuJoCo 2.2.2 with the Euler integrator, its mj_forward this one.
+void SceneStepper::Step(mjData* d) {
+  const mjModel* m = model_;
+  if (!culling_) {
+    mj_step(m, d);
+    return;
+  }
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  Forward(d);
+  mj_checkAcc(m, d);
+  mj_Euler(m, d);
+}
+
 }  // namespace tactex::world

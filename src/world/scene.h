@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
@@ -64,5 +65,67 @@ MjModelPtr CompileXml(const std::string& xml, const std::string& what);
 /// are not all named keeps dynamic detection: it is CompileXml's model.
 /// @throws tactex::Error as CompileXml.
 MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what);
+
+/// mj_forward and mj_step for a model of CompileXmlWithExplicitPairs, equal to MuJoCo 2.2's bit
+/// for bit and cheaper: they run MuJoCo's stages in MuJoCo's order, and before the collision
+/// stage they leave out of the model's pair list (keeping the order of the rest) the pairs
+/// that cannot make a contact at this step:
+/// - geoms whose bounding spheres (geom_rbound, MuJoCo's first test) are apart by more than
+///   kCullingSlackM and the pair's margin: MuJoCo would reject them itself;
+/// - geoms whose boxes (a primitive's own, a mesh's vertices' box in its frame) are apart by
+///   more than kCullingSlackM along one of their six face axes, with no margin: MuJoCo's
+///   convex detection (libccd's MPR) would run and find them apart.
+/// Every contact MuJoCo's collision would make is made, in its order, so the state after a
+/// step is MuJoCo's. Another model (dynamic collision, another integrator than Euler, the
+/// energy, forward-inverse or override flags on) or another MuJoCo version than 2.2.2 is
+/// stepped by mj_forward and mj_step themselves.
+/// The model's pair list is the stepper's from its construction on: forward the model
+/// through it, never through mj_forward (which would see the last step's pairs only).
+class SceneStepper {
+ public:
+  /// The least gap between two geoms' boxes that leaves the geoms' pair out: far above
+  /// libccd's tolerance (MuJoCo's mpr_tolerance, 1e-6 m).
+  static constexpr double kCullingSlackM = 1e-3;
+
+  explicit SceneStepper(mjModel* model);
+
+  /// mj_forward(model, data).
+  void Forward(mjData* data);
+  /// mj_step(model, data).
+  void Step(mjData* data);
+  /// Whether pairs are culled (false: mj_forward and mj_step run).
+  bool culling() const { return culling_; }
+
+ private:
+  // A geom's box in its own frame: centre and half-sizes; has_box false for planes and
+  // height fields.
+  struct GeomBox {
+    bool has_box = false;
+    mjtNum centre[3] = {0, 0, 0};
+    mjtNum half[3] = {0, 0, 0};
+  };
+  // One pair of the full list, as the model held it at construction.
+  struct Pair {
+    int geom1, geom2, signature, dim;
+    mjtNum margin, gap;
+    mjtNum friction[5], solref[mjNREF], solimp[mjNIMP];
+    int first, second;     // its geoms in the order mj_collideGeoms tests them (by type)
+    bool always;           // a plane or height field: never culled
+    bool boxes;            // both geoms have boxes and the margin is 0: the box test applies
+    mjtNum reach_squared;  // (sum of bounding radii + margin + slack)^2
+  };
+
+  bool MayTouch(const Pair& pair, const mjData& data) const;
+  bool BoxesApart(int g1, int g2, const mjData& data) const;
+  void SelectPairs(const mjData& data);
+  void SetPair(int index, const Pair& pair);
+
+  mjModel* model_;
+  bool culling_ = false;
+  std::vector<GeomBox> boxes_;
+  std::vector<Pair> pairs_;
+  std::vector<int> active_;  // indices into pairs_ of the model's pair list, in its order
+  std::vector<int> next_;
+};
 
 }  // namespace tactex::world

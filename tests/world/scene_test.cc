@@ -157,19 +157,41 @@ model::ObjectModel RowOfBoxes(int parts) {
   return object;
 }
 
-TEST(SceneTest, ExplicitPairsSimulateBitForBitAsMujocosDynamicCollisions) {
+// Whether two steps' contacts are the same, bit for bit and in the same order.
+void ExpectSameContacts(const mjData& a, const mjData& b, int step) {
+  ASSERT_EQ(a.ncon, b.ncon) << "step " << step;
+  for (int c = 0; c < a.ncon; ++c) {
+    const mjContact& x = a.contact[c];
+    const mjContact& y = b.contact[c];
+    ASSERT_EQ(x.geom1, y.geom1) << "step " << step << ", contact " << c;
+    ASSERT_EQ(x.geom2, y.geom2) << "step " << step << ", contact " << c;
+    EXPECT_EQ(x.dim, y.dim);
+    EXPECT_EQ(x.dist, y.dist);
+    EXPECT_EQ(x.includemargin, y.includemargin);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(x.pos[i], y.pos[i]);
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(x.friction[i], y.friction[i]);
+    for (int i = 0; i < mjNREF; ++i) EXPECT_EQ(x.solref[i], y.solref[i]);
+    for (int i = 0; i < mjNIMP; ++i) EXPECT_EQ(x.solimp[i], y.solimp[i]);
+  }
+}
+
+TEST(SceneTest, ExplicitPairsAndTheirCullingSimulateBitForBitAsMujocosDynamicCollisions) {
   const std::string xml = BuildSceneXml(HandXml(), RowOfBoxes(20), {-0.08, 0.0, 0.2});
   const MjModelPtr dynamic = CompileXml(xml, "test scene");
   const MjModelPtr paired = CompileXmlWithExplicitPairs(xml, "test scene");
+  const MjModelPtr culled = CompileXmlWithExplicitPairs(xml, "test scene");
   EXPECT_EQ(dynamic->opt.collision, mjCOL_ALL);
   ASSERT_EQ(paired->opt.collision, mjCOL_PAIR);
   EXPECT_GT(paired->npair, dynamic->npair);
+  SceneStepper stepper(culled.get());
+  ASSERT_TRUE(stepper.culling());
   const MjDataPtr a(mj_makeData(dynamic.get()));
   const MjDataPtr b(mj_makeData(paired.get()));
+  const MjDataPtr c(mj_makeData(culled.get()));
   // The hand, palm down and fingers spread, dropped from 30 cm onto the row and the table.
   const int hand = mj_name2id(dynamic.get(), mjOBJ_JOINT, kHandJoint);
   const int spread = mj_name2id(dynamic.get(), mjOBJ_ACTUATOR, "spread_act");
-  for (mjData* d : {a.get(), b.get()}) {
+  for (mjData* d : {a.get(), b.get(), c.get()}) {
     mjtNum* qpos = d->qpos + dynamic->jnt_qposadr[hand];
     qpos[2] = 0.3;
     qpos[3] = 0.0;
@@ -178,32 +200,35 @@ TEST(SceneTest, ExplicitPairsSimulateBitForBitAsMujocosDynamicCollisions) {
   }
   const int hand_body = dynamic->jnt_bodyid[hand];
   const std::vector<int> parts = ObjectGeoms(*dynamic);
-  int hand_object = 0, hand_table = 0;
+  int hand_object = 0, hand_table = 0, fewest_pairs = paired->npair;
   for (int step = 0; step < 600; ++step) {
     mj_step(dynamic.get(), a.get());
     mj_step(paired.get(), b.get());
-    ASSERT_EQ(a->ncon, b->ncon) << "step " << step;
-    for (int c = 0; c < a->ncon; ++c) {
-      const mjContact& x = a->contact[c];
-      const mjContact& y = b->contact[c];
-      ASSERT_EQ(x.geom1, y.geom1) << "step " << step << ", contact " << c;
-      ASSERT_EQ(x.geom2, y.geom2) << "step " << step << ", contact " << c;
-      EXPECT_EQ(x.dim, y.dim);
-      EXPECT_EQ(x.includemargin, y.includemargin);
-      for (int i = 0; i < 5; ++i) EXPECT_EQ(x.friction[i], y.friction[i]);
-      for (int i = 0; i < mjNREF; ++i) EXPECT_EQ(x.solref[i], y.solref[i]);
-      for (int i = 0; i < mjNIMP; ++i) EXPECT_EQ(x.solimp[i], y.solimp[i]);
+    stepper.Step(c.get());
+    fewest_pairs = std::min(fewest_pairs, culled->npair);
+    ExpectSameContacts(*a, *b, step);
+    ExpectSameContacts(*a, *c, step);
+    if (HasFatalFailure()) return;
+    for (int k = 0; k < a->ncon; ++k) {
+      const mjContact& x = a->contact[k];
       const bool on_hand = dynamic->body_rootid[dynamic->geom_bodyid[x.geom2]] == hand_body;
       const bool on_object = std::count(parts.begin(), parts.end(), x.geom2) > 0;
       hand_table += on_hand && dynamic->geom_bodyid[x.geom1] == 0;
       hand_object += on_object && dynamic->body_rootid[dynamic->geom_bodyid[x.geom1]] == hand_body;
     }
-    for (int i = 0; i < dynamic->nq; ++i) ASSERT_EQ(a->qpos[i], b->qpos[i]) << "step " << step;
-    for (int i = 0; i < dynamic->nv; ++i) ASSERT_EQ(a->qvel[i], b->qvel[i]) << "step " << step;
+    for (int i = 0; i < dynamic->nq; ++i) {
+      ASSERT_EQ(a->qpos[i], b->qpos[i]) << "step " << step;
+      ASSERT_EQ(a->qpos[i], c->qpos[i]) << "step " << step;
+    }
+    for (int i = 0; i < dynamic->nv; ++i) {
+      ASSERT_EQ(a->qvel[i], b->qvel[i]) << "step " << step;
+      ASSERT_EQ(a->qvel[i], c->qvel[i]) << "step " << step;
+    }
   }
-  // The test means something only if the hand met both.
+  // The test means something only if the hand met both, and pairs were culled.
   EXPECT_GT(hand_object, 0);
   EXPECT_GT(hand_table, 0);
+  EXPECT_LT(fewest_pairs, paired->npair / 2);
 }
 
 TEST(SceneTest, BrokenXmlGivesAnErrorWithMujocosMessage) {
