@@ -353,6 +353,8 @@ SceneStepper::SceneStepper(mjModel* model) : model_(model) {
     // A plane or height field has no bounding sphere (rbound 0): MuJoCo's own tests decide.
     const mjtNum r1 = m.geom_rbound[pair.first], r2 = m.geom_rbound[pair.second];
     pair.always = !(r1 > 0 && r2 > 0);
+    pair.plane = m.geom_type[pair.first] == mjGEOM_PLANE && r2 > 0;
+    pair.plane_reach = pair.margin + r2 + kCullingSlackM;
     const mjtNum reach = r1 + r2 + pair.margin + kCullingSlackM;
     pair.reach_squared = reach * reach;
     pair.boxes = pair.margin == 0 && boxes_[pair.first].has_box && boxes_[pair.second].has_box;
@@ -361,8 +363,18 @@ SceneStepper::SceneStepper(mjModel* model) : model_(model) {
 }
 
 // Not for a pair whose geoms' bounding spheres (MuJoCo's geom_rbound, the test mj_collideGeoms
-// makes first) or boxes are apart by more than the slack.
+// makes first), or a plane and a geom's bounding sphere, or two boxes, are apart by more than
+// the slack.
 bool SceneStepper::MayTouch(const Pair& pair, const mjData& data) const {
+  if (pair.plane) {
+    // mj_collideGeoms's plane test: the other geom's centre above the plane (its z axis).
+    const mjtNum* plane = data.geom_xmat + 9 * pair.first;
+    const mjtNum* x1 = data.geom_xpos + 3 * pair.first;
+    const mjtNum* x2 = data.geom_xpos + 3 * pair.second;
+    const mjtNum height =
+        (x2[0] - x1[0]) * plane[2] + (x2[1] - x1[1]) * plane[5] + (x2[2] - x1[2]) * plane[8];
+    return height <= pair.plane_reach;
+  }
   if (pair.always) return true;
   const mjtNum* x1 = data.geom_xpos + 3 * pair.first;
   const mjtNum* x2 = data.geom_xpos + 3 * pair.second;

@@ -71,7 +71,8 @@ MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string
 /// stage they leave out of the model's pair list (keeping the order of the rest) the pairs
 /// that cannot make a contact at this step:
 /// - geoms whose bounding spheres (geom_rbound, MuJoCo's first test) are apart by more than
-///   kCullingSlackM and the pair's margin: MuJoCo would reject them itself;
+///   kCullingSlackM and the pair's margin, or a geom whose sphere is that far above a plane:
+///   MuJoCo would reject them itself;
 /// - geoms whose boxes (a primitive's own, a mesh's vertices' box in its frame) are apart by
 ///   more than kCullingSlackM along one of their six face axes, with no margin: MuJoCo's
 ///   convex detection (libccd's MPR) would run and find them apart.
@@ -110,7 +111,9 @@ class SceneStepper {
     mjtNum margin, gap;
     mjtNum friction[5], solref[mjNREF], solimp[mjNIMP];
     int first, second;     // its geoms in the order mj_collideGeoms tests them (by type)
-    bool always;           // a plane or height field: never culled
+    bool plane;            // a plane and a geom with a bounding sphere: the plane test applies
+    mjtNum plane_reach;    // the largest height above the plane of a geom that may touch it
+    bool always;           // otherwise a plane or height field: never culled
     bool boxes;            // both geoms have boxes and the margin is 0: the box test applies
     mjtNum reach_squared;  // (sum of bounding radii + margin + slack)^2
   };
