@@ -257,6 +257,10 @@ MjModelPtr CompileXml(const std::string& xml, const std::string& what) {
 
 MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what) {
   MjModelPtr dynamic = CompileXml(xml, what);
+  // The pairs' order and mixing are MuJoCo 2.2.2's dynamic mode without a user filter.
+  if (mj_version() != 222 || dynamic->opt.collision != mjCOL_ALL || mjcb_contactfilter) {
+    return dynamic;
+  }
   const std::vector<ExplicitPair> pairs = DynamicCollisionOrder(*dynamic);
   // The compiler needs the pairs by name; it sorts them by signature with an unstable sort,
   // so their order and parameters are set once it has compiled them.
@@ -296,70 +300,77 @@ SceneStepper::SceneStepper(mjModel* model) : model_(model) {
              m.opt.integrator == mjINT_EULER && (m.opt.enableflags & kUnsupportedFlags) == 0;
   if (!culling_) return;
   boxes_.resize(m.ngeom);
-  for (int g = 0; g < m.ngeom; ++g) {
-    GeomBox& box = boxes_[g];
-    const mjtNum* size = m.geom_size + 3 * g;
-    box.has_box = true;
-    switch (m.geom_type[g]) {
-      case mjGEOM_SPHERE:
-        box.half[0] = box.half[1] = box.half[2] = size[0];
-        break;
-      case mjGEOM_CAPSULE:
-        box.half[0] = box.half[1] = size[0];
-        box.half[2] = size[1] + size[0];
-        break;
-      case mjGEOM_CYLINDER:
-        box.half[0] = box.half[1] = size[0];
-        box.half[2] = size[1];
-        break;
-      case mjGEOM_ELLIPSOID:
-      case mjGEOM_BOX:
-        for (int i = 0; i < 3; ++i) box.half[i] = size[i];
-        break;
-      case mjGEOM_MESH: {
-        // The vertices MuJoCo's convex detection supports the mesh by, in the geom's frame.
-        const int mesh = m.geom_dataid[g];
-        const float* vertices = m.mesh_vert + 3 * m.mesh_vertadr[mesh];
-        for (int i = 0; i < 3; ++i) {
-          mjtNum low = vertices[i], high = vertices[i];
-          for (int v = 1; v < m.mesh_vertnum[mesh]; ++v) {
-            low = std::min<mjtNum>(low, vertices[3 * v + i]);
-            high = std::max<mjtNum>(high, vertices[3 * v + i]);
-          }
-          box.centre[i] = 0.5 * (low + high);
-          box.half[i] = 0.5 * (high - low);
-        }
-        break;
-      }
-      default:
-        box.has_box = false;
-    }
-  }
-  pairs_.resize(m.npair);
+  for (int g = 0; g < m.ngeom; ++g) boxes_[g] = BoxOf(m, g);
   for (int p = 0; p < m.npair; ++p) {
-    Pair& pair = pairs_[p];
-    pair.geom1 = m.pair_geom1[p];
-    pair.geom2 = m.pair_geom2[p];
-    pair.signature = m.pair_signature[p];
-    pair.dim = m.pair_dim[p];
-    pair.margin = m.pair_margin[p];
-    pair.gap = m.pair_gap[p];
-    std::copy_n(m.pair_friction + 5 * p, 5, pair.friction);
-    std::copy_n(m.pair_solref + mjNREF * p, mjNREF, pair.solref);
-    std::copy_n(m.pair_solimp + mjNIMP * p, mjNIMP, pair.solimp);
-    pair.first = pair.geom1;
-    pair.second = pair.geom2;
-    if (m.geom_type[pair.first] > m.geom_type[pair.second]) std::swap(pair.first, pair.second);
-    // A plane or height field has no bounding sphere (rbound 0): MuJoCo's own tests decide.
-    const mjtNum r1 = m.geom_rbound[pair.first], r2 = m.geom_rbound[pair.second];
-    pair.always = !(r1 > 0 && r2 > 0);
-    pair.plane = m.geom_type[pair.first] == mjGEOM_PLANE && r2 > 0;
-    pair.plane_reach = pair.margin + r2 + kCullingSlackM;
-    const mjtNum reach = r1 + r2 + pair.margin + kCullingSlackM;
-    pair.reach_squared = reach * reach;
-    pair.boxes = pair.margin == 0 && boxes_[pair.first].has_box && boxes_[pair.second].has_box;
+    pairs_.push_back(PairOf(m, p));
     active_.push_back(p);
   }
+}
+
+SceneStepper::GeomBox SceneStepper::BoxOf(const mjModel& m, int g) {
+  GeomBox box;
+  const mjtNum* size = m.geom_size + 3 * g;
+  box.has_box = true;
+  switch (m.geom_type[g]) {
+    case mjGEOM_SPHERE:
+      box.half[0] = box.half[1] = box.half[2] = size[0];
+      break;
+    case mjGEOM_CAPSULE:
+      box.half[0] = box.half[1] = size[0];
+      box.half[2] = size[1] + size[0];
+      break;
+    case mjGEOM_CYLINDER:
+      box.half[0] = box.half[1] = size[0];
+      box.half[2] = size[1];
+      break;
+    case mjGEOM_ELLIPSOID:
+    case mjGEOM_BOX:
+      for (int i = 0; i < 3; ++i) box.half[i] = size[i];
+      break;
+    case mjGEOM_MESH: {
+      // The vertices MuJoCo's convex detection supports the mesh by, in the geom's frame.
+      const int mesh = m.geom_dataid[g];
+      const float* vertices = m.mesh_vert + 3 * m.mesh_vertadr[mesh];
+      for (int i = 0; i < 3; ++i) {
+        mjtNum low = vertices[i], high = vertices[i];
+        for (int v = 1; v < m.mesh_vertnum[mesh]; ++v) {
+          low = std::min<mjtNum>(low, vertices[3 * v + i]);
+          high = std::max<mjtNum>(high, vertices[3 * v + i]);
+        }
+        box.centre[i] = 0.5 * (low + high);
+        box.half[i] = 0.5 * (high - low);
+      }
+      break;
+    }
+    default:
+      box.has_box = false;
+  }
+  return box;
+}
+
+SceneStepper::Pair SceneStepper::PairOf(const mjModel& m, int p) const {
+  Pair pair;
+  pair.geom1 = m.pair_geom1[p];
+  pair.geom2 = m.pair_geom2[p];
+  pair.signature = m.pair_signature[p];
+  pair.dim = m.pair_dim[p];
+  pair.margin = m.pair_margin[p];
+  pair.gap = m.pair_gap[p];
+  std::copy_n(m.pair_friction + 5 * p, 5, pair.friction);
+  std::copy_n(m.pair_solref + mjNREF * p, mjNREF, pair.solref);
+  std::copy_n(m.pair_solimp + mjNIMP * p, mjNIMP, pair.solimp);
+  pair.first = pair.geom1;
+  pair.second = pair.geom2;
+  if (m.geom_type[pair.first] > m.geom_type[pair.second]) std::swap(pair.first, pair.second);
+  // A plane or height field has no bounding sphere (rbound 0): MuJoCo's own tests decide.
+  const mjtNum r1 = m.geom_rbound[pair.first], r2 = m.geom_rbound[pair.second];
+  pair.always = !(r1 > 0 && r2 > 0);
+  pair.plane = m.geom_type[pair.first] == mjGEOM_PLANE && r2 > 0;
+  pair.plane_reach = pair.margin + r2 + kCullingSlackM;
+  const mjtNum reach = r1 + r2 + pair.margin + kCullingSlackM;
+  pair.reach_squared = reach * reach;
+  pair.boxes = pair.margin == 0 && boxes_[pair.first].has_box && boxes_[pair.second].has_box;
+  return pair;
 }
 
 // Not for a pair whose geoms' bounding spheres (MuJoCo's geom_rbound, the test mj_collideGeoms

@@ -62,7 +62,8 @@ MjModelPtr CompileXml(const std::string& xml, const std::string& what);
 /// (body pairs by signature, a body pair's MJCF pairs first, then its geoms in order). What
 /// it saves is the broadphase (a covariance frame, body boxes and two sorts every step) and
 /// the filtering of geom pairs that can never touch (the hand's own). A scene whose geoms
-/// are not all named keeps dynamic detection: it is CompileXml's model.
+/// are not all named, that sets its own collision mode, or another MuJoCo version than 2.2.2
+/// or a user contact filter (mjcb_contactfilter) keeps dynamic detection: CompileXml's model.
 /// @throws tactex::Error as CompileXml.
 MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what);
 
@@ -118,6 +119,8 @@ class SceneStepper {
     mjtNum reach_squared;  // (sum of bounding radii + margin + slack)^2
   };
 
+  static GeomBox BoxOf(const mjModel& model, int geom);
+  Pair PairOf(const mjModel& model, int pair) const;  // needs boxes_
   bool MayTouch(const Pair& pair, const mjData& data) const;
   bool BoxesApart(int g1, int g2, const mjData& data) const;
   void SelectPairs(const mjData& data);
