@@ -137,12 +137,17 @@ class MujocoWorld::Impl {
         wrist_rng_(seed ^ kWristNoiseStream) {
     action_ = "the scene settling with the object at " + pose.ToString();
     const std::string xml = BuildSceneXml(ReadFile(hand.mjcf_path()), object, pose, options);
-    model_ = CompileXml(xml, "scene for object '" + object.name + "'");
+    model_ = CompileXmlWithExplicitPairs(xml, "scene for object '" + object.name + "'");
     model_->opt.timestep = options.timestep_s;
+    // No sensor stage: the pads' touch is read when a guard asks (PadTouch), and the hand
+    // MJCF's force and torque sensors, which nothing reads, would make MuJoCo compute every
+    // body's constraint forces each step (mj_rnePostConstraint).
+    model_->opt.disableflags |= mjDSBL_SENSOR;
     // Elliptic friction cones: with the default pyramid, a fingertip pinch on a flat face
     // (one contact point that jumps between pad corners) slips under loads it should hold.
     model_->opt.cone = mjCONE_ELLIPTIC;
     data_.reset(mj_makeData(model_.get()));
+    stepper_ = std::make_unique<SceneStepper>(model_.get());
     FindElements();
     ResetHandToStart();
     CheckServoDampingIsStable();
@@ -238,7 +243,12 @@ class MujocoWorld::Impl {
       sensor.site = RequireId(m, mjOBJ_SITE, info.name);
       if (info.kind == SensorKind::kPad) {
         const int id = RequireId(m, mjOBJ_SENSOR, info.name);
-        sensor.sensor_adr = m->sensor_adr[id];
+        if (m->sensor_type[id] != mjSENS_TOUCH || m->sensor_objid[id] != sensor.site) {
+          TACTEX_THROW("hand MJCF: sensor '" << info.name << "' must be a touch sensor on site '"
+                                             << info.name << "'");
+        }
+        sensor.body = m->site_bodyid[sensor.site];
+        sensor.cutoff = m->sensor_cutoff[id];
       } else {
         sensor.tip_geom = RequireId(m, mjOBJ_GEOM, "f" + std::to_string(info.finger + 1) +
                                                        "_tip_geom");
@@ -333,7 +343,7 @@ class MujocoWorld::Impl {
   }
 
   void ResetHandToStart() {
-    mj_forward(model_.get(), data_.get());
+    stepper_->Forward(data_.get());
     SetHandPose(model::StartPose(options_.motion));
     // Open fingers, the distal joints already on their coupling.
     for (int f = 0; f < model::kNumFingers; ++f) {
@@ -343,7 +353,7 @@ class MujocoWorld::Impl {
     for (int dof : hand_dofs_) data_->qvel[dof] = 0.0;
     spread_target_ = data_->qpos[spread_qpos_];
     flex_target_.fill(0.0);
-    mj_forward(model_.get(), data_.get());
+    stepper_->Forward(data_.get());
     arm_target_ = ArmTarget{};
     arm_target_.pose = BodyPose(palm_body_);
   }
@@ -383,7 +393,7 @@ class MujocoWorld::Impl {
     data_->ctrl[spread_act_] = spread_target_;
     for (int f = 0; f < model::kNumFingers; ++f) data_->ctrl[flex_act_[f]] = flex_target_[f];
     const double time_s = data_->time + model_->opt.timestep;  // A reset sets data_->time to 0.
-    mj_step(model_.get(), data_.get());
+    stepper_->Step(data_.get());
     CheckStillPhysics(time_s);
     CountUnsensedContact();
   }
@@ -492,11 +502,37 @@ class MujocoWorld::Impl {
     return total;
   }
 
+  // What pad s's touch sensor reads: MuJoCo 2.2's mjSENS_TOUCH (mj_sensorAcc,
+  // engine_sensor.c) with its own functions in its order, so equal bit for bit to the
+  // sensordata MuJoCo's sensor stage would have left from the same forward pass: the normal
+  // forces of the contacts on the pad's body whose force ray meets the pad's site.
+  mjtNum PadTouch(size_t s) const {
+    const SimSensor& pad = sensors_[s];
+    mjtNum touch = 0;
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const int body1 = model_->geom_bodyid[c.geom1];
+      const int body2 = model_->geom_bodyid[c.geom2];
+      if (c.efc_address < 0 || (pad.body != body1 && pad.body != body2)) continue;
+      mjtNum force[6];
+      mj_contactForce(model_.get(), data_.get(), i, force);
+      if (force[0] <= 0) continue;
+      mjtNum ray[3];
+      mju_scl3(ray, c.frame, force[0]);
+      mju_normalize3(ray);
+      if (pad.body == body2) mju_scl3(ray, ray, -1);
+      if (mju_rayGeom(data_->site_xpos + 3 * pad.site, data_->site_xmat + 9 * pad.site,
+                      model_->site_size + 3 * pad.site, c.pos, ray,
+                      model_->site_type[pad.site]) >= 0) {
+        touch += force[0];
+      }
+    }
+    return pad.cutoff > 0 ? std::min(pad.cutoff, touch) : touch;
+  }
+
   bool Fires(size_t s) const {
     const model::SensorInfo& info = hand_.sensors()[s];
-    if (info.kind == SensorKind::kPad) {
-      return data_->sensordata[sensors_[s].sensor_adr] > options_.pad_threshold_n;
-    }
+    if (info.kind == SensorKind::kPad) return PadTouch(s) > options_.pad_threshold_n;
     return TipContact(sensors_[s].tip_geom, nullptr, nullptr) > options_.fingertip_threshold_n;
   }
 
@@ -776,7 +812,8 @@ class MujocoWorld::Impl {
 
   struct SimSensor {
     int site = -1;
-    int sensor_adr = -1;  // pads: the touch sensor's value in sensordata
+    int body = -1;        // pads: the site's body, whose contacts the touch sensor reads
+    mjtNum cutoff = 0;    // pads: the touch sensor's cutoff (none when 0)
     int tip_geom = -1;    // fingertips
   };
 
@@ -791,6 +828,7 @@ class MujocoWorld::Impl {
   int wrist_site_ = -1;  // the wrist sensor's site, when options_.wrist.enabled
   MjModelPtr model_;
   MjDataPtr data_;
+  std::unique_ptr<SceneStepper> stepper_;  // steps model_, whose pair list it owns
   int hand_qpos_ = -1, hand_dof_ = -1, hand_body_ = -1, palm_body_ = -1;
   int object_body_ = -1;
   int spread_act_ = -1, spread_qpos_ = -1;

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tactex/geometry/table_pose.h"
 #include "tactex/model/hand_model.h"
@@ -51,5 +52,86 @@ std::string BuildSceneXml(const std::string& hand_mjcf, const model::ObjectModel
 /// Compiles MJCF text held in memory (through a MuJoCo virtual file).
 /// @throws tactex::Error with MuJoCo's message when it does not compile.
 MjModelPtr CompileXml(const std::string& xml, const std::string& what);
+
+/// Compiles MJCF text as CompileXml does, into a model that MuJoCo collides through explicit
+/// pairs alone (mjCOL_PAIR) and that simulates bit for bit as CompileXml's does: one pair
+/// for every geom pair MuJoCo's dynamic detection would collide (those its contype,
+/// conaffinity, weld and parent filters pass), with the condim, margin, gap, friction, solref
+/// and solimp that MuJoCo 2.2's mj_collideGeoms mixes for such a pair at run time, and the
+/// MJCF's own pairs, all in the order in which the dynamic detection produces their contacts
+/// (body pairs by signature, a body pair's MJCF pairs first, then its geoms in order). What
+/// it saves is the broadphase (a covariance frame, body boxes and two sorts every step) and
+/// the filtering of geom pairs that can never touch (the hand's own). A scene whose geoms
+/// are not all named, that sets its own collision mode, or another MuJoCo version than 2.2.2
+/// or a user contact filter (mjcb_contactfilter) keeps dynamic detection: CompileXml's model.
+/// @throws tactex::Error as CompileXml.
+MjModelPtr CompileXmlWithExplicitPairs(const std::string& xml, const std::string& what);
+
+/// mj_forward and mj_step for a model of CompileXmlWithExplicitPairs, equal to MuJoCo 2.2's bit
+/// for bit and cheaper: they run MuJoCo's stages in MuJoCo's order, and before the collision
+/// stage they leave out of the model's pair list (keeping the order of the rest) the pairs
+/// that cannot make a contact at this step:
+/// - geoms whose bounding spheres (geom_rbound, MuJoCo's first test) are apart by more than
+///   kCullingSlackM and the pair's margin, or a geom whose sphere is that far above a plane:
+///   MuJoCo would reject them itself;
+/// - geoms whose boxes (a primitive's own, a mesh's vertices' box in its frame) are apart by
+///   more than kCullingSlackM along one of their six face axes, with no margin: MuJoCo's
+///   convex detection (libccd's MPR) would run and find them apart.
+/// Every contact MuJoCo's collision would make is made, in its order, so the state after a
+/// step is MuJoCo's. Another model (dynamic collision, another integrator than Euler, the
+/// energy, forward-inverse or override flags on) or another MuJoCo version than 2.2.2 is
+/// stepped by mj_forward and mj_step themselves.
+/// The model's pair list is the stepper's from its construction on: forward the model
+/// through it, never through mj_forward (which would see the last step's pairs only).
+class SceneStepper {
+ public:
+  /// The least gap between two geoms' boxes that leaves the geoms' pair out: far above
+  /// libccd's tolerance (MuJoCo's mpr_tolerance, 1e-6 m).
+  static constexpr double kCullingSlackM = 1e-3;
+
+  explicit SceneStepper(mjModel* model);
+
+  /// mj_forward(model, data).
+  void Forward(mjData* data);
+  /// mj_step(model, data).
+  void Step(mjData* data);
+  /// Whether pairs are culled (false: mj_forward and mj_step run).
+  bool culling() const { return culling_; }
+
+ private:
+  // A geom's box in its own frame: centre and half-sizes; has_box false for planes and
+  // height fields.
+  struct GeomBox {
+    bool has_box = false;
+    mjtNum centre[3] = {0, 0, 0};
+    mjtNum half[3] = {0, 0, 0};
+  };
+  // One pair of the full list, as the model held it at construction.
+  struct Pair {
+    int geom1, geom2, signature, dim;
+    mjtNum margin, gap;
+    mjtNum friction[5], solref[mjNREF], solimp[mjNIMP];
+    int first, second;     // its geoms in the order mj_collideGeoms tests them (by type)
+    bool plane;            // a plane and a geom with a bounding sphere: the plane test applies
+    mjtNum plane_reach;    // the largest height above the plane of a geom that may touch it
+    bool always;           // otherwise a plane or height field: never culled
+    bool boxes;            // both geoms have boxes and the margin is 0: the box test applies
+    mjtNum reach_squared;  // (sum of bounding radii + margin + slack)^2
+  };
+
+  static GeomBox BoxOf(const mjModel& model, int geom);
+  Pair PairOf(const mjModel& model, int pair) const;  // needs boxes_
+  bool MayTouch(const Pair& pair, const mjData& data) const;
+  bool BoxesApart(int g1, int g2, const mjData& data) const;
+  void SelectPairs(const mjData& data);
+  void SetPair(int index, const Pair& pair);
+
+  mjModel* model_;
+  bool culling_ = false;
+  std::vector<GeomBox> boxes_;
+  std::vector<Pair> pairs_;
+  std::vector<int> active_;  // indices into pairs_ of the model's pair list, in its order
+  std::vector<int> next_;
+};
 
 }  // namespace tactex::world
