@@ -98,8 +98,8 @@ struct LookaheadConfig {
   int root_max_branches = 12;
   /// kCompiled only: the search's nominal observations are noise-free and taken at cell
   /// centres, but an executed action's are not: the object lies anywhere in its cell, and
-  /// the readings carry the sensors' noise. Each predicted posterior therefore uses the
-  /// likelihood averaged over that noise, taken as this ratio times the variance of the
+  /// the readings carry the sensors' noise. With a ratio > 0 each predicted posterior uses
+  /// the likelihood averaged over that noise, taken as this ratio times the variance of the
   /// likelihood's own factors (σl and σn with the cell's spread): for a Gaussian factor that
   /// is the factor at 1 + ratio times its variance, so the search weighs each compiled
   /// −log L divided by 1 + ratio (a tempered likelihood). 0 (the default) is the paper's
