@@ -182,6 +182,7 @@ TEST(LookaheadTest, TheNominalObservationsNoiseTempersThePredictedLikelihood) {
       if (cells < 2) continue;
       const auto va = a.Variance();
       const auto vb = b.Variance();
+      // Spread in m², θ counted at 0.1 m per radian (the paper's d_p: 1 cm ~ 0.1 rad).
       EXPECT_GE(vb[0] + vb[1] + vb[2] * 1e-2, va[0] + va[1] + va[2] * 1e-2)
           << wrt.name << " cluster " << c;
       ++compared;
