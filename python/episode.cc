@@ -135,8 +135,16 @@ void BindObservation(py::module_& m) {
             if (!r.normal_measured) return std::nullopt;
             return r.normal_world;
           },
-          "The measured surface normal (fingertips); None for a pad.");
-  DefRepr(reading, "ContactReading", {"sensor", "kind", "location", "normal"});
+          "The measured surface normal (fingertips); None for a pad.")
+      .def_property_readonly(
+          "pad_axis",
+          [](const ContactReading& r) -> std::optional<Eigen::Vector3d> {
+            if (r.kind != model::SensorKind::kPad) return std::nullopt;
+            return r.pad_axis_world;
+          },
+          "A pad's long axis, unit (the pad's face spans its site box around `location`); "
+          "None for a fingertip.");
+  DefRepr(reading, "ContactReading", {"sensor", "kind", "location", "normal", "pad_axis"});
 
   py::class_<MotionObservation> motion(m, "MotionObservation",
                                        "One of an action's four motions: where it stopped and "

@@ -428,6 +428,7 @@ ContactReading MakeReading(const model::HandModel& hand, int s,
     const Eigen::Isometry3d site = link_in_world * info.site_in_link;
     reading.location_world = site.translation();
     reading.normal_world = -site.linear().col(2);
+    reading.pad_axis_world = site.linear().col(0);
     reading.normal_measured = false;
     return reading;
   }

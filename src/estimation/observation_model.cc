@@ -7,8 +7,11 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <string>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "tactex/common/config_check.h"
 #include "tactex/common/error.h"
@@ -81,6 +84,7 @@ bool ObservationModelConfig::IsValid(std::string* error) const {
                  error) &&
          CheckPositive(sigma_pad_location_m, "sigma_pad_location_m", error) &&
          CheckPositive(sigma_pad_normal_rad, "sigma_pad_normal_rad", error) &&
+         CheckPositive(pad_face_spacing_m, "pad_face_spacing_m", error) &&
          CheckNonNegative(arm_tail_m, "arm_tail_m", error) &&
          CheckNonNegative(finger_tail_rad, "finger_tail_rad", error) &&
          CheckNonNegative(finger_head_rad, "finger_head_rad", error) &&
@@ -138,7 +142,73 @@ struct PreparedContact {
   double sigma_normal_rad = 0.0;
   /// w of the normal term's uniform component (ObservationModelConfig).
   double normal_outlier_weight = 0.0;
+  /// A pad read on its face (ObservationModelConfig::pad_contact_on_face): the face's two
+  /// in-plane axes in the world, the mid-plane points' coordinates along them, and the
+  /// box's half thickness. Empty `face_points` for a fingertip or a pad read at its centre.
+  Eigen::Vector3d face_u_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d face_v_world = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector2d> face_points;
+  double face_half_thickness_m = 0.0;
 };
+
+// The points of a pad's mid-plane `spacing` apart at most, corners included, over
+// ±half_x × ±half_y, nearest the centre first (so that a surface crossing the pad is found
+// early).
+std::vector<Eigen::Vector2d> PadFacePoints(double half_x, double half_y, double spacing) {
+  const auto axis = [spacing](double half) {
+    const int n = std::max(1, static_cast<int>(std::ceil(2.0 * half / spacing - 1e-9))) + 1;
+    std::vector<double> values(n);
+    for (int i = 0; i < n; ++i) values[i] = -half + 2.0 * half * i / (n - 1);
+    return values;
+  };
+  std::vector<Eigen::Vector2d> points;
+  for (double a : axis(half_x)) {
+    for (double b : axis(half_y)) points.emplace_back(a, b);
+  }
+  std::stable_sort(points.begin(), points.end(),
+                   [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+                     return p.squaredNorm() < q.squaredNorm();
+                   });
+  return points;
+}
+
+// One reading's factor as EvaluateContact needs it (`term` left for the caller), checked;
+// `what` names the reading in the error.
+PreparedContact PrepareContact(const ContactReading& reading, const model::HandModel& hand,
+                               const ObservationModelConfig& config, const std::string& what) {
+  if (reading.sensor < 0 || reading.sensor >= static_cast<int>(hand.sensors().size())) {
+    TACTEX_THROW("Observation: " << what << " names sensor " << reading.sensor
+                                 << "; the hand has " << hand.sensors().size() << " sensors");
+  }
+  if (!reading.location_world.allFinite() || !reading.normal_world.allFinite() ||
+      reading.normal_world.norm() < 1e-9) {
+    TACTEX_THROW("Observation: " << what
+                                 << " needs a finite location and a finite non-zero normal");
+  }
+  const model::SensorInfo& sensor = hand.sensors()[reading.sensor];
+  PreparedContact contact;
+  contact.location_world = reading.location_world;
+  contact.normal_world = reading.normal_world.normalized();
+  contact.sigma_location_m = config.SigmaLocation(sensor.kind);
+  contact.sigma_normal_rad = config.SigmaNormal(sensor.kind);
+  if (sensor.kind == model::SensorKind::kFingertip) {
+    contact.normal_outlier_weight = config.fingertip_normal_outlier_weight;
+  } else if (config.pad_contact_on_face) {
+    const Eigen::Vector3d& normal = contact.normal_world;
+    Eigen::Vector3d u = reading.pad_axis_world - reading.pad_axis_world.dot(normal) * normal;
+    if (!u.allFinite() || u.norm() < 0.5) {
+      TACTEX_THROW("Observation: " << what << " is a pad's and needs the pad's axis "
+                                   << "(pad_axis_world), a unit vector across its normal");
+    }
+    u.normalize();
+    contact.face_u_world = u;
+    contact.face_v_world = (-normal).cross(u);
+    contact.face_points =
+        PadFacePoints(sensor.half_size_m.x(), sensor.half_size_m.y(), config.pad_face_spacing_m);
+    contact.face_half_thickness_m = sensor.half_size_m.z();
+  }
+  return contact;
+}
 
 // The hand at an arm stop the wrist felt: its points in a tree (PreparedPath's, one
 // configuration), and how far its lowest point is above the table.
@@ -597,26 +667,10 @@ ObservationModel::Prepared ObservationModel::Prepare(const Observation& observat
     // One factor per contact reading.
     for (size_t c = 0; c < motion.contacts.size(); ++c) {
       const ContactReading& reading = motion.contacts[c];
-      if (reading.sensor < 0 || reading.sensor >= static_cast<int>(hand_.sensors().size())) {
-        TACTEX_THROW("Observation: " << MotionName(kind) << " contact " << c << " names sensor "
-                                     << reading.sensor << "; the hand has "
-                                     << hand_.sensors().size() << " sensors");
-      }
-      if (!reading.location_world.allFinite() || !reading.normal_world.allFinite() ||
-          reading.normal_world.norm() < 1e-9) {
-        TACTEX_THROW("Observation: " << MotionName(kind) << " contact " << c
-                                     << " needs a finite location and a finite non-zero normal");
-      }
-      const model::SensorKind sensor_kind = hand_.sensors()[reading.sensor].kind;
-      PreparedContact contact;
+      std::ostringstream what;
+      what << MotionName(kind) << " contact " << c;
+      PreparedContact contact = PrepareContact(reading, hand_, config_, what.str());
       contact.term = static_cast<int>(prepared.terms.size());
-      contact.location_world = reading.location_world;
-      contact.normal_world = reading.normal_world.normalized();
-      contact.sigma_location_m = config_.SigmaLocation(sensor_kind);
-      contact.sigma_normal_rad = config_.SigmaNormal(sensor_kind);
-      if (sensor_kind == model::SensorKind::kFingertip) {
-        contact.normal_outlier_weight = config_.fingertip_normal_outlier_weight;
-      }
       prepared.terms.push_back({.kind = TermKind::kContact,
                                 .motion = kind,
                                 .contact = static_cast<int>(c),
@@ -1009,12 +1063,40 @@ struct ContactFactor {
   double residual_sigmas = 0.0;
 };
 
+// d_l and d_n of a pad read on its face, in the object frame: the least |SDF| over the
+// face's points less the half thickness (0 once a point is within it), and the angle at
+// that point.
+ContactResiduals FaceResidualsInObjectFrame(const PreparedContact& contact,
+                                            const Eigen::Vector3d& centre,
+                                            const Eigen::Vector3d& normal,
+                                            const PoseFrame& frame, const FieldLookup& field) {
+  const Eigen::Vector3d u = frame.Vector(contact.face_u_world);
+  const Eigen::Vector3d v = frame.Vector(contact.face_v_world);
+  double least = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector2d& point : contact.face_points) {
+    const Eigen::Vector3d p = centre + point.x() * u + point.y() * v;
+    Eigen::Vector3d g;
+    const double value = std::abs(field.Value<true>(p.x(), p.y(), p.z(), &g.x(), &g.y(), &g.z()));
+    if (value < least) least = value, gradient = g;
+    if (least <= contact.face_half_thickness_m) break;
+  }
+  const double gradient_norm = gradient.norm();
+  const double angle = gradient_norm > 1e-12
+                           ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
+                           : 0.5 * kPi;
+  return {std::max(0.0, least - contact.face_half_thickness_m), angle};
+}
+
 ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& frame,
                               const FieldLookup& field, double position_variance_m2,
                               double rotation_variance_rad2) {
   const Eigen::Vector3d location = frame.Point(contact.location_world);
+  const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
   const auto [distance, angle] =
-      ResidualsInObjectFrame(location, frame.Vector(contact.normal_world), field);
+      contact.face_points.empty()
+          ? ResidualsInObjectFrame(location, normal, field)
+          : FaceResidualsInObjectFrame(contact, location, normal, frame, field);
   const double radius2 = location.x() * location.x() + location.y() * location.y();
   const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
                                    position_variance_m2 + radius2 * rotation_variance_rad2;
@@ -1214,9 +1296,14 @@ double ObservationModel::LogLikelihood(const geometry::TablePose& pose,
 
 ContactResiduals ObservationModel::ContactResidualsAt(const geometry::TablePose& pose,
                                                       const ContactReading& reading) const {
+  const PreparedContact contact = PrepareContact(reading, hand_, config_, "the reading");
   const PoseFrame frame(pose);
-  return ResidualsInObjectFrame(frame.Point(reading.location_world),
-                                frame.Vector(reading.normal_world.normalized()), FieldLookup(sdf_));
+  const FieldLookup field(sdf_);
+  const Eigen::Vector3d location = frame.Point(contact.location_world);
+  const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
+  return contact.face_points.empty()
+             ? ResidualsInObjectFrame(location, normal, field)
+             : FaceResidualsInObjectFrame(contact, location, normal, frame, field);
 }
 
 double ObservationModel::Penetration(const geometry::TablePose& pose,

@@ -21,8 +21,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Bump when the compile's output, the file layout or the key's meaning changes (3: the key
-// hashes every result field of the config through its visitor; 4: felt stops).
-constexpr uint32_t kFormatVersion = 4;
+// hashes every result field of the config through its visitor; 4: felt stops; 5: pads' axes).
+constexpr uint32_t kFormatVersion = 5;
 constexpr char kMagic[8] = {'T', 'A', 'C', 'T', 'X', 'C', 'M', '1'};
 
 double MillisecondsSince(Clock::time_point start) {
@@ -195,6 +195,7 @@ std::vector<char> Serialize(const CompiledModel& model) {
         w.PutVector(c.location);
         w.PutVector(c.normal);
         w.Put<uint8_t>(c.normal_measured ? 1 : 0);
+        w.PutVector(c.pad_axis);
       }
       const std::optional<model::HandConfiguration>& felt = cluster.representative.felt_stop;
       w.Put<uint8_t>(felt.has_value() ? 1 : 0);
@@ -276,6 +277,7 @@ CompiledModel Deserialize(const std::vector<char>& data, uint64_t key) {
         contact.location = r.GetVector();
         contact.normal = r.GetVector();
         contact.normal_measured = r.Get<uint8_t>() != 0;
+        contact.pad_axis = r.GetVector();
         if (contact.motion < 0 || contact.motion >= estimation::kNumMotions) throw ReadFailure{};
         cluster.representative.contacts.push_back(contact);
       }

@@ -49,6 +49,7 @@ NominalObservation ToNominal(const estimation::Observation& observation, const T
       contact.location = world_in_at * reading.location_world;
       contact.normal = (world_in_at.linear() * reading.normal_world).normalized();
       contact.normal_measured = reading.normal_measured;
+      contact.pad_axis = world_in_at.linear() * reading.pad_axis_world;
       nominal.contacts.push_back(contact);
     }
   }
@@ -81,6 +82,7 @@ estimation::Observation ToObservation(const NominalObservation& nominal, const T
     reading.location_world = at_in_world * contact.location;
     reading.normal_world = at_in_world.linear() * contact.normal;
     reading.normal_measured = contact.normal_measured;
+    reading.pad_axis_world = at_in_world.linear() * contact.pad_axis;
     observation.motions[contact.motion].contacts.push_back(reading);
   }
   if (nominal.felt_stop.has_value()) {

@@ -547,6 +547,7 @@ class MujocoWorld::Impl {
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rotation(
           data_->site_xmat + 9 * site);
       reading.normal_world = -rotation.col(2);
+      reading.pad_axis_world = rotation.col(0);
       reading.normal_measured = false;
       return reading;
     }

@@ -75,11 +75,16 @@ TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservati
   const double sigma_xy = 0.05, sigma_theta = DegToRad(30);
   const PoseGrid grid(mean, {11, 11, 9}, {3 * sigma_xy, 3 * sigma_xy, 3 * sigma_theta});
   const Belief prior = Belief::FromGaussian(mean, sigma_xy, sigma_xy, sigma_theta, grid);
-  const Filter filter(scene.hand, scene.object, scene.sdf, testing::SharedContext());
+  // The reference predates the pads' face model, so both read a pad at its centre.
+  FilterConfig config;
+  config.observation.pad_contact_on_face = false;
+  const Filter filter(scene.hand, scene.object, scene.sdf, testing::SharedContext(), config);
   // Today's update with the library's parameters (the reference's own defaults are those of
   // the day it was copied): the two configs share every field's name but the push model's,
-  // which the default (contact_motion bump) does not use.
-  nlohmann::json library = io::ConfigToJson(FilterConfig{});
+  // which the default (contact_motion bump) does not use, and the pads' face model's.
+  nlohmann::json library = io::ConfigToJson(config);
+  library["observation"].erase("pad_contact_on_face");
+  library["observation"].erase("pad_face_spacing_m");
   ASSERT_EQ(library["transition"]["contact_motion"], "bump");
   for (const char* key : {"contact_motion", "push_samples", "push_friction_log_sigma",
                           "push_pressure_log_sigma", "push_min_depth_m", "push_slack_m",

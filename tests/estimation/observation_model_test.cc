@@ -170,19 +170,52 @@ TEST(ObservationModelTest, ContactResidualsAreTheReadingsDistanceAndNormalErrorA
   EXPECT_LT(at_truth.angle_rad, 0.02);
 }
 
-TEST(ObservationModelTest, PadReadingsUseThePadsWiderSigmas) {
-  const ObservationModel model = Model();
+// A palm pad facing −x, parallel to the box's +x face, its axis along y.
+ContactReading PalmPadAt(const Eigen::Vector3d& centre) {
   ContactReading pad;
   pad.sensor = Hand().SensorIndex("palm_pad");
   pad.kind = model::SensorKind::kPad;
-  pad.location_world = {0.5 * kSx + 0.01, 0.0, kPalmZ};  // 1 cm off the face
-  pad.normal_world = Eigen::Vector3d::UnitX();
-  const Observation o = ArmObservation({}, {pad});
+  pad.location_world = centre;
+  pad.normal_world = Eigen::Vector3d::UnitX();  // the touched surface's: opposite the pad's
+  pad.pad_axis_world = Eigen::Vector3d::UnitY();
+  return pad;
+}
+
+TEST(ObservationModelTest, PadReadingsAreTouchesAnywhereOnThePadsFace) {
+  const Eigen::Vector3d half = Hand().sensors()[Hand().SensorIndex("palm_pad")].half_size_m;
+  ObservationModelConfig at_centre;
+  at_centre.pad_contact_on_face = false;
+  const ObservationModel face = Model();
+  const ObservationModel centre = Model(at_centre);
+
+  // 1 cm off the face: the pad's box is its half thickness nearer than its centre.
+  const ContactReading off = PalmPadAt({0.5 * kSx + 0.01, 0.0, kPalmZ});
+  EXPECT_NEAR(face.ContactResidualsAt({0, 0, 0}, off).distance_m, 0.01 - half.z(), 2e-4);
+  EXPECT_NEAR(centre.ContactResidualsAt({0, 0, 0}, off).distance_m, 0.01, 2e-4);
   const ObservationLikelihood likelihood =
-      model.EvaluatePoses(std::vector<TablePose>{{0, 0, 0}}, o);
+      face.EvaluatePoses(std::vector<TablePose>{{0, 0, 0}}, ArmObservation({}, {off}));
   ASSERT_EQ(likelihood.terms.size(), 1u);
   EXPECT_EQ(likelihood.terms[0].kind, TermKind::kContact);
-  EXPECT_NEAR(likelihood.terms[0].residual_sigmas[0], 1.0, 0.02);  // 1 cm at σl = 1 cm
+  EXPECT_NEAR(likelihood.terms[0].residual_sigmas[0],
+              (0.01 - half.z()) / ObservationModelConfig{}.sigma_pad_location_m, 0.02);
+
+  // On the face with its centre past the box's +y edge by 60% of the pad's half width: the
+  // face still touches, though the centre is 1.6 cm from the box.
+  const ContactReading overhanging = PalmPadAt({0.5 * kSx, 0.5 * kSy + 0.6 * half.x(), kPalmZ});
+  EXPECT_LT(face.ContactResidualsAt({0, 0, 0}, overhanging).distance_m, 1e-3);
+  EXPECT_NEAR(centre.ContactResidualsAt({0, 0, 0}, overhanging).distance_m, 0.6 * half.x(),
+              1e-3);
+  // Moved on until the face's edge is 1 cm past the box's: 1 cm less the half thickness,
+  // which the distance takes off in every direction.
+  const ContactReading past = PalmPadAt({0.5 * kSx, 0.5 * kSy + half.x() + 0.01, kPalmZ});
+  EXPECT_NEAR(face.ContactResidualsAt({0, 0, 0}, past).distance_m, 0.01 - half.z(), 5e-4);
+
+  // The face needs the pad's axis.
+  ContactReading no_axis = off;
+  no_axis.pad_axis_world = Eigen::Vector3d::Zero();
+  EXPECT_THROWS_MESSAGE(face.LogLikelihood({0, 0, 0}, ArmObservation({}, {no_axis})), Error,
+                        "needs the pad's axis");
+  EXPECT_NO_THROW(centre.LogLikelihood({0, 0, 0}, ArmObservation({}, {no_axis})));
 }
 
 TEST(ObservationModelTest, NoContactPenetrationMatchesABruteForceOracle) {

@@ -33,6 +33,10 @@ struct ContactReading {
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();
   /// Whether the sensor measures the normal (fingertips) or it is only the pad's (pads).
   bool normal_measured = false;
+  /// For a pad, its site's x axis (unit): the pad's face spans ±half_size_m.x() along it and
+  /// ±half_size_m.y() along −normal_world × pad_axis_world, from the hand's kinematics as
+  /// location_world is. Zero for a fingertip.
+  Eigen::Vector3d pad_axis_world = Eigen::Vector3d::Zero();
 };
 
 /// ⟨φ, c, ψ⟩ of one motion: where it stopped, what the sensors read, and the path the hand

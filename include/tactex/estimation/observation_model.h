@@ -33,6 +33,14 @@ struct ObservationModelConfig {
   /// pad's own (the paper's 1 cm and 90°).
   double sigma_pad_location_m = 0.01;
   double sigma_pad_normal_rad = 1.5707963267948966;  // 90°
+  /// A pad reading says that the object touches the pad somewhere on its site box (what a
+  /// binary pad senses), so d_l is the surface's distance from that box: the least |SDF| over
+  /// points of the box's mid-plane `pad_face_spacing_m` apart, less the box's half
+  /// thickness, and 0 where the surface crosses the box. Off, d_l is the surface's distance
+  /// from the pad's centre (the paper's), which puts a touch at a 5 cm pad's end up to
+  /// 2.6 cm off the surface and pulls the estimate toward the centre.
+  bool pad_contact_on_face = true;
+  double pad_face_spacing_m = 0.006;
   /// Treat a cell as the spread of poses it stands for, not only its centre: add in
   /// quadrature to σp and to each contact's σl the displacement, along one direction, of a
   /// point at horizontal radius r when the pose is uniform over the cell,
@@ -99,6 +107,8 @@ struct ObservationModelConfig {
     a->Visit(TACTEX_NVP(fingertip_normal_outlier_weight));
     a->Visit(TACTEX_NVP(sigma_pad_location_m));
     a->Visit(TACTEX_NVP(sigma_pad_normal_rad));
+    a->Visit(TACTEX_NVP(pad_contact_on_face));
+    a->Visit(TACTEX_NVP(pad_face_spacing_m));
     a->Visit(TACTEX_NVP(inflate_for_cell_size));
     a->Visit(TACTEX_NVP(arm_tail_m));
     a->Visit(TACTEX_NVP(finger_tail_rad));
@@ -159,8 +169,10 @@ struct TermValues {
 /// How far one contact reading is from what the object at a pose explains: the contact
 /// factor's d_l and d_n before they are divided by σ.
 struct ContactResiduals {
-  double distance_m = 0.0;  ///< d_l = |SDF(l)|, the reading's distance to the surface.
-  double angle_rad = 0.0;   ///< d_n, its normal's angle to the SDF's gradient at l.
+  /// d_l, the reading's distance to the surface: |SDF(l)| for a fingertip; for a pad, its
+  /// site box's (ObservationModelConfig::pad_contact_on_face) or its centre's.
+  double distance_m = 0.0;
+  double angle_rad = 0.0;  ///< d_n, its normal's angle to the SDF's gradient there.
 };
 
 /// Pr(o | w) factor by factor at a list of poses (the motions independent given the pose,

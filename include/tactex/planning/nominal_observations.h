@@ -24,6 +24,8 @@ struct NominalContact {
   Eigen::Vector3d location = Eigen::Vector3d::Zero();  ///< Metres, ŵ's frame.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< Unit, ŵ's frame.
   bool normal_measured = false;
+  /// A pad's axis (estimation::ContactReading::pad_axis_world), ŵ's frame; zero for a tip.
+  Eigen::Vector3d pad_axis = Eigen::Vector3d::Zero();
 };
 
 /// The noise-free contact observation c of an action (the paper, section IV-A.2: the
