@@ -412,6 +412,12 @@ bool ParseBeliefKind(const std::string& text) {
   TACTEX_THROW("unknown belief '" << text << "'; valid: adaptive, fixed");
 }
 
+bool ParsePadContact(const std::string& text) {
+  if (text == "face") return true;
+  if (text == "centre") return false;
+  TACTEX_THROW("unknown pad contact '" << text << "'; valid: centre, face");
+}
+
 estimation::ContactMotion ParseContactMotion(const std::string& text) {
   // The names TransitionModelConfig's contact_motion is written with (EnumNames).
   if (const auto motion = EnumFromName<estimation::ContactMotion>(text)) return *motion;
@@ -430,6 +436,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.aim = ParseAimRule(options.aim);
   config.filter.transition.contact_motion = ParseContactMotion(options.contact_motion);
   config.lookahead.nominal_noise_ratio = options.nominal_noise;
+  config.filter.observation.pad_contact_on_face = ParsePadContact(options.pad_contact);
   config.SetWristSensing(ParseWristSensing(options.wrist));
   ApplyWorldOptionFlags(options.world_options, &config);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);

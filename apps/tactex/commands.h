@@ -72,6 +72,7 @@ struct EpisodeOptions {
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
   /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
   double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
+  std::string pad_contact = "face";  ///< --pad-contact face|centre
   std::string wrist = "on";      ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
   std::optional<std::string> json_path;
@@ -106,6 +107,7 @@ struct ExperimentOptions {
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
   /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
   double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
+  std::string pad_contact = "face";  ///< --pad-contact face|centre
   std::string wrist = "on";       ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
 };
@@ -136,6 +138,10 @@ using planning::ParseAimRule;
 /// --contact-motion: "bump" or "push" (estimation::ContactMotion).
 /// @throws tactex::Error for anything else.
 estimation::ContactMotion ParseContactMotion(const std::string& text);
+
+/// --pad-contact: true for "face" (ObservationModelConfig::pad_contact_on_face on), false
+/// for "centre". @throws tactex::Error for anything else.
+bool ParsePadContact(const std::string& text);
 
 /// --belief: true for "adaptive" (FilterConfig::adaptive_grid on), false for "fixed".
 /// @throws tactex::Error for anything else.

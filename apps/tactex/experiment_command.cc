@@ -315,7 +315,8 @@ int RunExperiment(const ExperimentOptions& options) {
                              .world_options = ParseWorldOptions(options.world_options),
                              .aim = ParseAimRule(options.aim),
                              .contact_motion = ParseContactMotion(options.contact_motion),
-                             .nominal_noise_ratio = options.nominal_noise},
+                             .nominal_noise_ratio = options.nominal_noise,
+                             .pad_contact_on_face = ParsePadContact(options.pad_contact)},
                             library.names());
   // A world option that names no field, or gives one a bad value, is refused before any
   // file is created.

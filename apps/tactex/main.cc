@@ -105,6 +105,15 @@ constexpr const char* kNominalNoiseHelp =
     "variance: the predicted likelihood is tempered by 1 / (1 + RATIO). 0, the default, is the "
     "paper's noise-free nominal observations (docs/planning.md, \"Calibration\")";
 
+const CLI::Validator kPadContact =
+    ParsedBy([](const std::string& text) { tactex::cli::ParsePadContact(text); }, "face|centre",
+             "pad contact");
+
+constexpr const char* kPadContactHelp =
+    "Where the estimator puts a pad's touch: face (the default: anywhere on the pad's face, so a "
+    "reading's distance is the surface's from the pad) or centre (the paper's: at the pad's "
+    "centre; docs/estimation.md)";
+
 constexpr const char* kContactMotionHelp =
     "What the estimator predicts of a contact: bump (the default: the fitted stay/bump "
     "mixture) or push (quasi-static pushing along the hand's recorded path after first contact "
@@ -216,6 +225,8 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
       ->check(kContactMotion);
   episode_cmd->add_option("--nominal-noise", episode.nominal_noise, kNominalNoiseHelp)
       ->check(kNominalNoise);
+  episode_cmd->add_option("--pad-contact", episode.pad_contact, kPadContactHelp)
+      ->check(kPadContact);
   CLI::Option* json_option = episode_cmd->add_option("--json", episode.json_path,
                                                      "Write the episode as JSON to FILE, or -");
   episode_cmd
@@ -312,6 +323,8 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
       ->check(kContactMotion);
   experiment_cmd->add_option("--nominal-noise", experiment.nominal_noise, kNominalNoiseHelp)
       ->check(kNominalNoise);
+  experiment_cmd->add_option("--pad-contact", experiment.pad_contact, kPadContactHelp)
+      ->check(kPadContact);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

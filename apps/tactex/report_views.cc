@@ -85,7 +85,8 @@ experiment::Suite SuiteOf(const experiment::Manifest& m, const report::TrialReco
                                 .world_options = m.world_options,
                                 .aim = ParseAimRule(m.aim),
                                 .contact_motion = ParseContactMotion(m.contact_motion),
-                                .nominal_noise_ratio = m.nominal_noise_ratio},
+                                .nominal_noise_ratio = m.nominal_noise_ratio,
+                                .pad_contact_on_face = ParsePadContact(m.pad_contact)},
                                library.names());
 }
 

@@ -85,6 +85,7 @@ std::string Describe(const Manifest& m) {
   if (m.nominal_noise_ratio != planning::LookaheadConfig{}.nominal_noise_ratio) {
     out << ", nominal noise " << m.nominal_noise_ratio;
   }
+  if (m.pad_contact != "face") out << ", pad contact " << m.pad_contact;
   if (!m.world_options.empty()) out << ", world options " << m.world_options.dump();
   out << ", tactex "
       << m.version << " format " << m.results_format;
@@ -154,6 +155,7 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.aim = std::string(EnumName(suite.aim));
   manifest.contact_motion = std::string(EnumName(suite.contact_motion));
   manifest.nominal_noise_ratio = suite.nominal_noise_ratio;
+  manifest.pad_contact = suite.pad_contact_on_face ? "face" : "centre";
   manifest.wrist = suite.wrist_sensing ? "on" : "off";
   manifest.world_options = suite.world_options;
   manifest.suite_trials = static_cast<int>(suite.trials.size());
@@ -176,6 +178,7 @@ nlohmann::json Manifest::ToJson() const {
           {"aim", aim},
           {"contact_motion", contact_motion},
           {"nominal_noise_ratio", nominal_noise_ratio},
+          {"pad_contact", pad_contact},
           {"wrist", wrist},
           {"world_options", world_options},
           {"suite_trials", suite_trials},
@@ -205,6 +208,8 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.contact_motion = json.value("contact_motion", std::string("bump"));
     // And searched with noise-free nominal observations.
     m.nominal_noise_ratio = json.value("nominal_noise_ratio", 0.0);
+    // And read a pad's touch at its centre.
+    m.pad_contact = json.value("pad_contact", std::string("centre"));
     // And had no wrist sensor.
     m.wrist = json.value("wrist", std::string("off"));
     // And the worlds' default options.

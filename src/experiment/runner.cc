@@ -104,6 +104,7 @@ ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrar
       aim_(suite.aim),
       contact_motion_(suite.contact_motion),
       nominal_noise_ratio_(suite.nominal_noise_ratio),
+      pad_contact_on_face_(suite.pad_contact_on_face),
       context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
@@ -222,6 +223,7 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
   config.aim = aim_;
   config.filter.transition.contact_motion = contact_motion_;
   config.lookahead.nominal_noise_ratio = nominal_noise_ratio_;
+  config.filter.observation.pad_contact_on_face = pad_contact_on_face_;
   return config;
 }
 

@@ -284,7 +284,8 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
               .world_options = options.world_options,
               .aim = options.aim,
               .contact_motion = options.contact_motion,
-              .nominal_noise_ratio = options.nominal_noise_ratio};
+              .nominal_noise_ratio = options.nominal_noise_ratio,
+              .pad_contact_on_face = options.pad_contact_on_face};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

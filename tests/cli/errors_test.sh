@@ -338,6 +338,10 @@ case_belief_unknown() {
   run episode --object can --belief fine
   run "${tiny[@]}" --belief "" --out "$work/$id"
 }
+case_pad_contact_unknown() {
+  run episode --object can --pad-contact center
+  run "${tiny[@]}" --pad-contact "" --out "$work/$id"
+}
 case_wrist_unknown() {
   run episode --object can --wrist yes
   run simulate --object can --wrt grasp --true-pose 0,0,0 --wrist ""

@@ -63,7 +63,7 @@ expect_refused() {
 out="$work/run"
 if "$TACTEX" "${tiny[@]}" --jobs 2 --out "$out" >"$work/stdout" 2>"$work/err" &&
    check_lines "$out/results.jsonl" 2 &&
-   python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["suite"]=="fig5" and m["seed"]==1 and m["objects"]==["can"] and m["shard"]=={"index":0,"count":1} and m["shard_trials"]==2 and m["nominal_noise_ratio"]==0 and m["version"]["tactex"], m' "$out/manifest.json" &&
+   python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["suite"]=="fig5" and m["seed"]==1 and m["objects"]==["can"] and m["shard"]=={"index":0,"count":1} and m["shard_trials"]==2 and m["nominal_noise_ratio"]==0 and m["pad_contact"]=="face" and m["version"]["tactex"], m' "$out/manifest.json" &&
    grep -q "fig5/can/open-loop/t0.90  *success [0-2]/2" "$work/stdout"; then
   pass
 else
@@ -108,6 +108,19 @@ if "$TACTEX" experiment --suite fig5 --objects can --strategies open-loop --tria
   pass
 else
   fail "resume after SIGKILL $delay s after the first 0.5: $(cat "$work/err" "$work/stdout")"
+fi
+
+# --pad-contact reaches every trial's filter config and the manifest.
+if "$TACTEX" "${tiny[@]}" --pad-contact centre --out "$work/pads" >/dev/null 2>"$work/err" &&
+   python3 -c '
+import json, sys
+assert json.load(open(sys.argv[1]))["pad_contact"] == "centre"
+lines = [json.loads(l) for l in open(sys.argv[2])]
+assert len(lines) == 2 and all(l["config"]["filter"]["observation"]["pad_contact_on_face"] is False for l in lines)' \
+     "$work/pads/manifest.json" "$work/pads/results.jsonl"; then
+  pass
+else
+  fail "--pad-contact centre: $(cat "$work/err")"
 fi
 
 # --nominal-noise reaches every trial's search config and the manifest.
@@ -179,6 +192,7 @@ expect_refused "another suite" "suite fig4" "$out" -- experiment --suite fig4 --
 expect_refused "another shard" "shard 1/2" "$out" -- "${tiny[@]}" --out "$out" --resume --shard 1/2
 expect_refused "more trials" "trials 3" "$out" -- experiment --suite fig5 --objects can --strategies open-loop --trials 3 --out "$out" --resume
 expect_refused "another nominal noise" "nominal noise 1," "$out" -- "${tiny[@]}" --out "$out" --resume --nominal-noise 1
+expect_refused "another pad contact" "pad contact centre" "$out" -- "${tiny[@]}" --out "$out" --resume --pad-contact centre
 sed -i 's/"tactex": "[^"]*"/"tactex": "0.0.1"/' "$out/manifest.json"
 expect_refused "another version" "tactex 0.0.1" "$out" -- "${tiny[@]}" --out "$out" --resume
 

@@ -150,6 +150,7 @@ class ExperimentRunner {
   planning::AimRule aim_ = planning::AimRule::kMap;
   estimation::ContactMotion contact_motion_ = estimation::ContactMotion::kBump;
   double nominal_noise_ratio_ = planning::LookaheadConfig{}.nominal_noise_ratio;
+  bool pad_contact_on_face_ = true;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };

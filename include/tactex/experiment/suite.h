@@ -106,6 +106,10 @@ struct SuiteOptions {
   /// The noise the search expects of an action's readings
   /// (planning::LookaheadConfig::nominal_noise_ratio; not part of a trial's id or seed).
   double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;
+  /// Whether every estimator reads a pad's touch anywhere on its face
+  /// (estimation::ObservationModelConfig::pad_contact_on_face; not part of a trial's id or
+  /// seed).
+  bool pad_contact_on_face = estimation::ObservationModelConfig{}.pad_contact_on_face;
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -127,6 +131,8 @@ struct Suite {
   estimation::ContactMotion contact_motion = estimation::ContactMotion::kBump;
   /// As asked (SuiteOptions::nominal_noise_ratio).
   double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;
+  /// As asked (SuiteOptions::pad_contact_on_face).
+  bool pad_contact_on_face = estimation::ObservationModelConfig{}.pad_contact_on_face;
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
