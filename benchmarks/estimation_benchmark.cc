@@ -27,6 +27,7 @@
 
 #include "tactex/belief/belief.h"
 #include "tactex/estimation/filter.h"
+#include "tactex/estimation/geometric_simulator.h"
 #include "tactex/estimation/observation.h"
 #include "tactex/geometry/signed_distance_field.h"
 #include "tactex/model/hand_model.h"
@@ -269,6 +270,39 @@ BENCHMARK(BM_NarrowUpdateDrillContact)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The contact factors alone of the drill's goal grasp, simulated in the geometric world with
+// the drill 1 cm, 5 mm and 3° off the aim (its closing fingers' medial pads read the handle),
+// over the whole high-prior grid on one thread. Arg 1: pads read on their face (the
+// default); arg 0: at their centres (the paper's).
+void BM_ObservationDrillPads(benchmark::State& state) {
+  const DrillScene& scene = Scene();
+  const GeometricSimulator simulator(scene.hand, scene.drill, scene.sdf, {});
+  const model::Wrt& grasp = scene.drill.FindWrt(scene.drill.goal_wrt);
+  Observation observation = simulator.Simulate(simulator.Prepare(grasp), {0, 0, 0},
+                                               {0.01, 0.005, geometry::DegToRad(3)});
+  int pads = 0;
+  for (MotionObservation& motion : observation.motions) {
+    motion.swept_path.clear();  // No swept-path factor: the contacts' cost alone.
+    for (const ContactReading& reading : motion.contacts) {
+      pads += reading.kind == model::SensorKind::kPad;
+    }
+  }
+  ObservationModelConfig config;
+  config.num_threads = 1;
+  config.pad_contact_on_face = state.range(0) == 1;
+  const ObservationModel model(scene.hand, scene.drill, scene.sdf, tactex::testing::SharedContext(),
+                               config);
+  const belief::Belief prior = HighUncertaintyPrior();
+  const std::vector<int> cells = prior.Support();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(model.Evaluate(prior.grid(), cells, observation));
+  }
+  state.counters["cells"] = static_cast<double>(cells.size());
+  state.counters["pads"] = pads;
+  state.counters["readings"] = observation.num_contacts();
+}
+BENCHMARK(BM_ObservationDrillPads)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void RunObservation(benchmark::State& state, int num_threads, int max_cells) {
   const DrillScene& scene = Scene();

@@ -84,7 +84,6 @@ bool ObservationModelConfig::IsValid(std::string* error) const {
                  error) &&
          CheckPositive(sigma_pad_location_m, "sigma_pad_location_m", error) &&
          CheckPositive(sigma_pad_normal_rad, "sigma_pad_normal_rad", error) &&
-         CheckPositive(pad_face_spacing_m, "pad_face_spacing_m", error) &&
          CheckNonNegative(arm_tail_m, "arm_tail_m", error) &&
          CheckNonNegative(finger_tail_rad, "finger_tail_rad", error) &&
          CheckNonNegative(finger_head_rad, "finger_head_rad", error) &&
@@ -142,35 +141,14 @@ struct PreparedContact {
   double sigma_normal_rad = 0.0;
   /// w of the normal term's uniform component (ObservationModelConfig).
   double normal_outlier_weight = 0.0;
-  /// A pad read on its face (ObservationModelConfig::pad_contact_on_face): the face's two
-  /// in-plane axes in the world, the mid-plane points' coordinates along them, and the
-  /// box's half thickness. Empty `face_points` for a fingertip or a pad read at its centre.
+  /// A pad read on its face (ObservationModelConfig::pad_contact_on_face): its site box's
+  /// in-plane axes in the world and half extents (x, y along them, z the half thickness).
+  /// `on_face` false for a fingertip or a pad read at its centre.
+  bool on_face = false;
   Eigen::Vector3d face_u_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d face_v_world = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector2d> face_points;
-  double face_half_thickness_m = 0.0;
+  Eigen::Vector3d face_half_size_m = Eigen::Vector3d::Zero();
 };
-
-// The points of a pad's mid-plane `spacing` apart at most, corners included, over
-// ±half_x × ±half_y, nearest the centre first (so that a surface crossing the pad is found
-// early).
-std::vector<Eigen::Vector2d> PadFacePoints(double half_x, double half_y, double spacing) {
-  const auto axis = [spacing](double half) {
-    const int n = std::max(1, static_cast<int>(std::ceil(2.0 * half / spacing - 1e-9))) + 1;
-    std::vector<double> values(n);
-    for (int i = 0; i < n; ++i) values[i] = -half + 2.0 * half * i / (n - 1);
-    return values;
-  };
-  std::vector<Eigen::Vector2d> points;
-  for (double a : axis(half_x)) {
-    for (double b : axis(half_y)) points.emplace_back(a, b);
-  }
-  std::stable_sort(points.begin(), points.end(),
-                   [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
-                     return p.squaredNorm() < q.squaredNorm();
-                   });
-  return points;
-}
 
 // One reading's factor as EvaluateContact needs it (`term` left for the caller), checked;
 // `what` names the reading in the error.
@@ -201,11 +179,10 @@ PreparedContact PrepareContact(const ContactReading& reading, const model::HandM
                                    << "(pad_axis_world), a unit vector across its normal");
     }
     u.normalize();
+    contact.on_face = true;
     contact.face_u_world = u;
     contact.face_v_world = (-normal).cross(u);
-    contact.face_points =
-        PadFacePoints(sensor.half_size_m.x(), sensor.half_size_m.y(), config.pad_face_spacing_m);
-    contact.face_half_thickness_m = sensor.half_size_m.z();
+    contact.face_half_size_m = sensor.half_size_m;
   }
   return contact;
 }
@@ -1064,28 +1041,56 @@ struct ContactFactor {
 };
 
 // d_l and d_n of a pad read on its face, in the object frame: the least |SDF| over the
-// face's points less the half thickness (0 once a point is within it), and the angle at
-// that point.
+// site box's mid-plane rectangle, less the half thickness (0 once the surface is within it),
+// and the angle where it is least. The least is found by alternating projections between
+// the rectangle and the surface (each point's nearest surface point, p − SDF(p) ∇SDF(p),
+// clamped back into the rectangle), from the best of the centre and the four corners:
+// exact for a plane at any tilt, a local minimum elsewhere; at most nine lookups.
 ContactResiduals FaceResidualsInObjectFrame(const PreparedContact& contact,
                                             const Eigen::Vector3d& centre,
                                             const Eigen::Vector3d& normal,
                                             const PoseFrame& frame, const FieldLookup& field) {
+  constexpr int kProjections = 4;
+  constexpr double kConverged = 2e-4;  // metres of in-plane motion
   const Eigen::Vector3d u = frame.Vector(contact.face_u_world);
   const Eigen::Vector3d v = frame.Vector(contact.face_v_world);
-  double least = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector2d& point : contact.face_points) {
-    const Eigen::Vector3d p = centre + point.x() * u + point.y() * v;
-    Eigen::Vector3d g;
-    const double value = std::abs(field.Value<true>(p.x(), p.y(), p.z(), &g.x(), &g.y(), &g.z()));
-    if (value < least) least = value, gradient = g;
-    if (least <= contact.face_half_thickness_m) break;
+  const Eigen::Vector3d& half = contact.face_half_size_m;
+  struct Probe {
+    double a = 0.0, b = 0.0;  // in-plane coordinates along u and v
+    double value = 0.0;       // SDF, signed
+    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+  };
+  const auto probe = [&](double a, double b) {
+    Probe p{.a = a, .b = b};
+    const Eigen::Vector3d x = centre + a * u + b * v;
+    p.value = field.Value<true>(x.x(), x.y(), x.z(), &p.gradient.x(), &p.gradient.y(),
+                                &p.gradient.z());
+    return p;
+  };
+  Probe best = probe(0.0, 0.0);
+  for (const auto& [a, b] : {std::pair{-1.0, -1.0}, {-1.0, 1.0}, {1.0, -1.0}, {1.0, 1.0}}) {
+    if (std::abs(best.value) <= half.z()) break;
+    const Probe corner = probe(a * half.x(), b * half.y());
+    if (std::abs(corner.value) < std::abs(best.value)) best = corner;
   }
-  const double gradient_norm = gradient.norm();
-  const double angle = gradient_norm > 1e-12
-                           ? std::acos(std::clamp(normal.dot(gradient) / gradient_norm, -1.0, 1.0))
-                           : 0.5 * kPi;
-  return {std::max(0.0, least - contact.face_half_thickness_m), angle};
+  for (int i = 0; i < kProjections && std::abs(best.value) > half.z(); ++i) {
+    const double gradient_norm = best.gradient.norm();
+    if (gradient_norm < 1e-12) break;
+    // The nearest surface point, in the rectangle's coordinates, clamped into it.
+    const Eigen::Vector3d step = -best.value / gradient_norm * (best.gradient / gradient_norm);
+    const double a = std::clamp(best.a + step.dot(u), -half.x(), half.x());
+    const double b = std::clamp(best.b + step.dot(v), -half.y(), half.y());
+    if (std::abs(a - best.a) + std::abs(b - best.b) < kConverged) break;
+    const Probe next = probe(a, b);
+    if (std::abs(next.value) >= std::abs(best.value)) break;
+    best = next;
+  }
+  const double gradient_norm = best.gradient.norm();
+  const double angle =
+      gradient_norm > 1e-12
+          ? std::acos(std::clamp(normal.dot(best.gradient) / gradient_norm, -1.0, 1.0))
+          : 0.5 * kPi;
+  return {std::max(0.0, std::abs(best.value) - half.z()), angle};
 }
 
 ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& frame,
@@ -1094,9 +1099,8 @@ ContactFactor EvaluateContact(const PreparedContact& contact, const PoseFrame& f
   const Eigen::Vector3d location = frame.Point(contact.location_world);
   const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
   const auto [distance, angle] =
-      contact.face_points.empty()
-          ? ResidualsInObjectFrame(location, normal, field)
-          : FaceResidualsInObjectFrame(contact, location, normal, frame, field);
+      contact.on_face ? FaceResidualsInObjectFrame(contact, location, normal, frame, field)
+                      : ResidualsInObjectFrame(location, normal, field);
   const double radius2 = location.x() * location.x() + location.y() * location.y();
   const double location_variance = contact.sigma_location_m * contact.sigma_location_m +
                                    position_variance_m2 + radius2 * rotation_variance_rad2;
@@ -1301,9 +1305,8 @@ ContactResiduals ObservationModel::ContactResidualsAt(const geometry::TablePose&
   const FieldLookup field(sdf_);
   const Eigen::Vector3d location = frame.Point(contact.location_world);
   const Eigen::Vector3d normal = frame.Vector(contact.normal_world);
-  return contact.face_points.empty()
-             ? ResidualsInObjectFrame(location, normal, field)
-             : FaceResidualsInObjectFrame(contact, location, normal, frame, field);
+  return contact.on_face ? FaceResidualsInObjectFrame(contact, location, normal, frame, field)
+                         : ResidualsInObjectFrame(location, normal, field);
 }
 
 double ObservationModel::Penetration(const geometry::TablePose& pose,

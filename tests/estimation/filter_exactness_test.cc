@@ -84,7 +84,6 @@ TEST(FilterExactnessTest, PosteriorsMatchTodaysUpdateOn200RecordedDrillObservati
   // which the default (contact_motion bump) does not use, and the pads' face model's.
   nlohmann::json library = io::ConfigToJson(config);
   library["observation"].erase("pad_contact_on_face");
-  library["observation"].erase("pad_face_spacing_m");
   ASSERT_EQ(library["transition"]["contact_motion"], "bump");
   for (const char* key : {"contact_motion", "push_samples", "push_friction_log_sigma",
                           "push_pressure_log_sigma", "push_min_depth_m", "push_slack_m",

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "tactex/model/object_model.h"
 #include "testing/execution_context.h"
 #include "testing/expect_throws_message.h"
+#include "testing/shipped.h"
 #include "testing/test_scenes.h"
 
 namespace tactex::estimation {
@@ -216,6 +219,52 @@ TEST(ObservationModelTest, PadReadingsAreTouchesAnywhereOnThePadsFace) {
   EXPECT_THROWS_MESSAGE(face.LogLikelihood({0, 0, 0}, ArmObservation({}, {no_axis})), Error,
                         "needs the pad's axis");
   EXPECT_NO_THROW(centre.LogLikelihood({0, 0, 0}, ArmObservation({}, {no_axis})));
+}
+
+// The face's distance, found by projections from five probes, against the least |SDF| over
+// a 1 mm grid of the pad's mid-plane, for medial pads placed at random within 2 cm of the
+// concave drill (its handle meets the battery, its barrel overhangs the handle).
+TEST(ObservationModelTest, PadFaceDistanceMatchesADenseScanOfTheFace) {
+  const testing::ShippedScene& scene = testing::Shipped("power_drill");
+  const ObservationModel model(scene.hand, scene.object, scene.sdf, testing::SharedContext());
+  const int sensor = scene.hand.SensorIndex("f1_medial_pad");
+  const Eigen::Vector3d half = scene.hand.sensors()[sensor].half_size_m;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const Eigen::Vector3d low = scene.sdf.origin(), high = scene.sdf.max_corner();
+  int near = 0, within_1mm = 0, within_3mm = 0;
+  double worst_below = 0.0;
+  for (int trial = 0; trial < 400; ++trial) {
+    ContactReading pad;
+    pad.sensor = sensor;
+    pad.kind = model::SensorKind::kPad;
+    pad.location_world = 0.5 * (low + high) + 0.5 * (high - low).cwiseProduct(Eigen::Vector3d(
+                                                        uniform(rng), uniform(rng), uniform(rng)));
+    pad.normal_world = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)).normalized();
+    pad.pad_axis_world = pad.normal_world.unitOrthogonal();
+    const Eigen::Vector3d u = pad.pad_axis_world, v = (-pad.normal_world).cross(u);
+    double least = std::numeric_limits<double>::infinity();
+    for (double a = -half.x(); a <= half.x() + 1e-9; a += 0.001) {
+      for (double b = -half.y(); b <= half.y() + 1e-9; b += 0.001) {
+        least = std::min(least, std::abs(scene.sdf.Distance(pad.location_world + a * u + b * v)));
+      }
+    }
+    const double oracle = std::max(0.0, least - half.z());
+    if (oracle > 0.02) continue;  // Far from the drill: ruled out either way.
+    ++near;
+    const double found = model.ContactResidualsAt({0, 0, 0}, pad).distance_m;
+    // The projections probe points of the face, so they never find less than the face has
+    // (to the oracle's 1 mm grid).
+    worst_below = std::max(worst_below, oracle - found);
+    within_1mm += found - oracle <= 0.001;
+    within_3mm += found - oracle <= 0.003;
+  }
+  ASSERT_GT(near, 100);
+  EXPECT_LT(worst_below, 0.0005);
+  EXPECT_GE(within_1mm, 0.9 * near) << within_1mm << " of " << near;
+  EXPECT_GE(within_3mm, 0.97 * near) << within_3mm << " of " << near;
+  std::printf("pad face distance within 1 mm of a dense scan in %d of %d, within 3 mm in %d\n",
+              within_1mm, near, within_3mm);
 }
 
 TEST(ObservationModelTest, NoContactPenetrationMatchesABruteForceOracle) {

@@ -34,13 +34,12 @@ struct ObservationModelConfig {
   double sigma_pad_location_m = 0.01;
   double sigma_pad_normal_rad = 1.5707963267948966;  // 90°
   /// A pad reading says that the object touches the pad somewhere on its site box (what a
-  /// binary pad senses), so d_l is the surface's distance from that box: the least |SDF| over
-  /// points of the box's mid-plane `pad_face_spacing_m` apart, less the box's half
-  /// thickness, and 0 where the surface crosses the box. Off, d_l is the surface's distance
-  /// from the pad's centre (the paper's), which puts a touch at a 5 cm pad's end up to
-  /// 2.6 cm off the surface and pulls the estimate toward the centre.
+  /// binary pad senses), so d_l is the surface's distance from that box: the least |SDF|
+  /// over the box's mid-plane rectangle less its half thickness, 0 where the surface
+  /// crosses the box (docs/estimation.md, "Pads are read on their face"). Off, d_l is the
+  /// surface's distance from the pad's centre (the paper's), which puts a touch at a 5 cm
+  /// pad's end up to 2.6 cm off the surface and pulls the estimate toward the centre.
   bool pad_contact_on_face = true;
-  double pad_face_spacing_m = 0.006;
   /// Treat a cell as the spread of poses it stands for, not only its centre: add in
   /// quadrature to σp and to each contact's σl the displacement, along one direction, of a
   /// point at horizontal radius r when the pose is uniform over the cell,
@@ -108,7 +107,6 @@ struct ObservationModelConfig {
     a->Visit(TACTEX_NVP(sigma_pad_location_m));
     a->Visit(TACTEX_NVP(sigma_pad_normal_rad));
     a->Visit(TACTEX_NVP(pad_contact_on_face));
-    a->Visit(TACTEX_NVP(pad_face_spacing_m));
     a->Visit(TACTEX_NVP(inflate_for_cell_size));
     a->Visit(TACTEX_NVP(arm_tail_m));
     a->Visit(TACTEX_NVP(finger_tail_rad));
