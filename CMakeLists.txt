@@ -27,6 +27,19 @@ find_package(Boost 1.74 REQUIRED CONFIG COMPONENTS headers)
 # libcmark-gfm.pc, whose Libs name the GFM extensions library as well.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMARK_GFM REQUIRED IMPORTED_TARGET libcmark-gfm>=0.29)
+# HACD (Khaled Mamou's hierarchical approximate convex decomposition), which `tactex
+# synthesize` uses for an object's convex parts. Debian's libbullet-extras-dev ships it with
+# no CMake config or .pc file, so the header and the library are found by name.
+find_path(TACTEX_HACD_INCLUDE_DIR HACD/hacdHACD.h PATH_SUFFIXES bullet)
+find_library(TACTEX_HACD_LIBRARY HACD)
+if(NOT TACTEX_HACD_INCLUDE_DIR OR NOT TACTEX_HACD_LIBRARY)
+  message(FATAL_ERROR "HACD not found (HACD/hacdHACD.h: '${TACTEX_HACD_INCLUDE_DIR}', libHACD: "
+                      "'${TACTEX_HACD_LIBRARY}'): install Debian's libbullet-extras-dev "
+                      "(bash scripts/install-deps.sh)")
+endif()
+add_library(tactex_hacd INTERFACE)
+target_include_directories(tactex_hacd SYSTEM INTERFACE ${TACTEX_HACD_INCLUDE_DIR})
+target_link_libraries(tactex_hacd INTERFACE ${TACTEX_HACD_LIBRARY})
 
 # Warnings for our own targets only.
 add_library(tactex_warnings INTERFACE)
@@ -65,6 +78,7 @@ set(TACTEX_SOURCES
   src/geometry/stl_check.cc
   src/geometry/signed_distance_field.cc
   src/geometry/rigid_motion.cc
+  src/geometry/convex_decomposition.cc
   # model
   src/model/hand_model.cc
   src/model/wrt.cc
@@ -106,6 +120,7 @@ set(TACTEX_SOURCES
   src/experiment/push_survey.cc
   src/experiment/goal_calibration.cc
   src/experiment/object_check.cc
+  src/experiment/object_synthesis.cc
   src/experiment/suite.cc
   src/experiment/results.cc
   src/experiment/runner.cc
@@ -120,7 +135,7 @@ target_include_directories(tactex
 target_link_libraries(tactex
   PUBLIC Eigen3::Eigen mujoco::mujoco nlohmann_json::nlohmann_json
   PRIVATE tactex_warnings assimp::assimp CGAL::CGAL yaml-cpp Boost::headers
-          Threads::Threads PkgConfig::CMARK_GFM)
+          Threads::Threads PkgConfig::CMARK_GFM tactex_hacd)
 # CGAL's target adds -frounding-math to every source; under it GCC 12 builds Boost.Math's
 # ibeta_inv so that it returns NaN or loses seven digits (checked by statistics_test.cc).
 # The statistics use no CGAL, so they are built with the default rounding assumption.

@@ -25,6 +25,7 @@ cli_packages=(
   libcmark-gfm-dev libcmark-gfm-extensions-dev   # tactex report renders report.md as HTML
   libjs-three   # three.js r111, which `tactex view` embeds in its pages
   gnuplot-nox   # tactex report draws its figures with gnuplot (pngcairo terminal)
+  libbullet-extras-dev   # libHACD, the convex decomposition of `tactex synthesize`
 )
 # The tests and benchmarks on top of that.
 test_packages=(

@@ -4,6 +4,7 @@ add_executable(tactex_cli
   report_views.cc
   commands.cc
   experiment_command.cc
+  synthesize_command.cc
   paths.cc
   view_command.cc
 )

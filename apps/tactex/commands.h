@@ -130,6 +130,23 @@ struct CalibrateOptions {
 };
 int RunCalibrate(const CalibrateOptions& options);
 
+/// `tactex synthesize`: an object folder from a mesh alone: convex parts (HACD), a goal grasp
+/// chosen among sampled candidates by its lift rate in MuJoCo, its region calibrated
+/// (docs/objects.md, "Synthesizing an object").
+struct SynthesizeOptions {
+  std::filesystem::path mesh;                         ///< --mesh FILE (OBJ, STL or PLY), z up, m.
+  double mass_kg = 0.0;                               ///< --mass KG
+  double friction = 0.8;                              ///< --friction MU
+  std::optional<std::filesystem::path> convex_parts;  ///< --convex-parts FILE: else HACD's.
+  std::filesystem::path out;  ///< --out DIR: new or empty; its name is the object's.
+  int jobs = 1;
+  uint64_t seed = 1;
+  int screen_trials = 24;       ///< --screen-trials: grasps per goal candidate.
+  int calibration_trials = 20;  ///< --trials: grasps per level of the calibration's axes.
+  int box_trials = 200;         ///< --box-trials: grasps per check of a whole box.
+};
+int RunSynthesize(const SynthesizeOptions& options);
+
 /// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
 using planning::ParseAimRule;
 

@@ -358,6 +358,36 @@ CLI::App* AddCalibrateVerb(CLI::App& app, tactex::cli::CalibrateOptions& calibra
   return calibrate_cmd;
 }
 
+CLI::App* AddSynthesizeVerb(CLI::App& app, tactex::cli::SynthesizeOptions& synthesize) {
+  CLI::App* synthesize_cmd = app.add_subcommand(
+      "synthesize",
+      "Write a whole object folder from a mesh: convex parts (HACD), the mesh placed on the\n"
+      "table, a goal grasp chosen among top-down pinches and side grasps by its lift rate in\n"
+      "MuJoCo, and its goal region calibrated as `tactex calibrate` does (docs/objects.md)");
+  synthesize_cmd->add_option("--mesh", synthesize.mesh, "The mesh (OBJ, STL or PLY), z up, in m")
+      ->required();
+  synthesize_cmd->add_option("--mass", synthesize.mass_kg, "Mass in kg")->required();
+  synthesize_cmd->add_option("--friction", synthesize.friction,
+                             "Sliding friction of the hand's rubber on the object (default 0.8)");
+  synthesize_cmd->add_option("--convex-parts", synthesize.convex_parts,
+                             "The simulator's convex parts, one `o` group each (default: HACD's)");
+  synthesize_cmd
+      ->add_option("--out", synthesize.out,
+                   "The object folder to write, new or empty; its name is the object's")
+      ->required();
+  synthesize_cmd->add_option("--jobs", synthesize.jobs,
+                             "Worker threads; each uses one core (default 1)");
+  synthesize_cmd->add_option("--seed", synthesize.seed, "Seed of every grasp (default 1)")
+      ->check(kSeed);
+  synthesize_cmd->add_option("--screen-trials", synthesize.screen_trials,
+                             "Grasps per goal candidate (default 24)");
+  synthesize_cmd->add_option("--trials", synthesize.calibration_trials,
+                             "Calibration: grasps per level of an axis (default 20)");
+  synthesize_cmd->add_option("--box-trials", synthesize.box_trials,
+                             "Calibration: grasps per check of a whole box (default 200)");
+  return synthesize_cmd;
+}
+
 CLI::App* AddReportVerb(CLI::App& app, tactex::cli::ReportOptions& report) {
   CLI::App* report_cmd = app.add_subcommand(
       "report",
@@ -447,6 +477,7 @@ int main(int argc, char** argv) {
       "  tactex pushes --object tea_box --wrt sweep --aims 50\n"
       "  tactex experiment --suite fig5 --jobs 2 --out results/fig5\n"
       "  tactex calibrate --object can --jobs 2\n"
+      "  tactex synthesize --mesh scan.stl --mass 0.35 --out my_objects/soup --jobs 2\n"
       "  tactex episode --object cup --seed 3 --record-view --json cup.json && tactex view "
       "cup.json\n"
       "Run `tactex VERB --help` for a verb's options.");
@@ -459,6 +490,7 @@ int main(int argc, char** argv) {
   cli::PushesOptions pushes;
   cli::ExperimentOptions experiment;
   cli::CalibrateOptions calibrate;
+  cli::SynthesizeOptions synthesize;
   cli::ReportOptions report;
   cli::ViewOptions view;
   const CLI::App* objects_cmd = AddObjectsVerb(app, objects);
@@ -468,6 +500,7 @@ int main(int argc, char** argv) {
   const CLI::App* pushes_cmd = AddPushesVerb(app, pushes);
   const CLI::App* experiment_cmd = AddExperimentVerb(app, experiment);
   const CLI::App* calibrate_cmd = AddCalibrateVerb(app, calibrate);
+  const CLI::App* synthesize_cmd = AddSynthesizeVerb(app, synthesize);
   const CLI::App* report_cmd = AddReportVerb(app, report);
   const CLI::App* view_cmd = AddViewVerb(app, view);
 
@@ -495,6 +528,7 @@ int main(int argc, char** argv) {
     if (*pushes_cmd) return cli::RunPushes(pushes);
     if (*experiment_cmd) return cli::RunExperiment(experiment);
     if (*calibrate_cmd) return cli::RunCalibrate(calibrate);
+    if (*synthesize_cmd) return cli::RunSynthesize(synthesize);
   } catch (const Error& e) {
     std::cerr << "tactex: error: " << e.what() << "\n";
     return 2;
