@@ -34,6 +34,7 @@ tactex_add_test_binary(tactex_geometry_tests
   geometry/stl_check_test.cc
   geometry/signed_distance_field_test.cc
   geometry/rigid_motion_test.cc
+  geometry/convex_decomposition_test.cc
 )
 tactex_add_test_binary(tactex_model_tests
   model/hand_model_test.cc
@@ -83,6 +84,7 @@ tactex_add_test_binary(tactex_experiment_tests
   experiment/results_test.cc
   experiment/runner_test.cc
   experiment/episode_reproducibility_test.cc
+  experiment/object_synthesis_test.cc
 )
 tactex_add_test_binary(tactex_world_tests
   world/scene_test.cc
@@ -131,6 +133,12 @@ add_test(NAME cli_experiment_tests
 add_test(NAME cli_calibrate_tests
   COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_test.sh)
+
+# `tactex synthesize` end to end: the can's mesh to a folder that loads and passes
+# `tactex objects --check`; bad input (no mesh, a mass <= 0, an open mesh) refused.
+add_test(NAME cli_synthesize_tests
+  COMMAND ${CMAKE_COMMAND} -E env TACTEX=$<TARGET_FILE:tactex_cli>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/synthesize_test.sh)
 
 # Every row of docs/errors.md: each bad input's message and exit status.
 add_test(NAME errors_tests

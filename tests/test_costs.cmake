@@ -17,6 +17,7 @@ set(tactex_test_costs
   NominalObservationsTest.TheTableGivesWhatDirectSimulationGivesAtEveryBeliefCell=20
   EpisodeReproducibilityTest.AnRrgInfoEpisodeDoesNotDependOnTheThreadCount=16
   EpisodeReproducibilityTest.AnRrgInfoEpisodeIsTheSameTwiceAndFromTheCache=15
+  cli_synthesize_tests=16
   cli_calibrate_tests=14
   ObservationModelTest.PrunedSearchFindsTheDeepestSampleWithinItsTolerance=13
   RunnerTest.AResumedRunCompletesWithoutDuplicates=12

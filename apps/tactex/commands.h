@@ -144,6 +144,8 @@ struct SynthesizeOptions {
   int screen_trials = 24;       ///< --screen-trials: grasps per goal candidate.
   int calibration_trials = 20;  ///< --trials: grasps per level of the calibration's axes.
   int box_trials = 200;         ///< --box-trials: grasps per check of a whole box.
+  std::vector<double> levels_mm;   ///< --levels-mm: calibration's x/y errors; empty: defaults.
+  std::vector<double> levels_deg;  ///< --levels-deg: calibration's θ errors; empty: defaults.
 };
 int RunSynthesize(const SynthesizeOptions& options);
 

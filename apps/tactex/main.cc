@@ -385,6 +385,14 @@ CLI::App* AddSynthesizeVerb(CLI::App& app, tactex::cli::SynthesizeOptions& synth
                              "Calibration: grasps per level of an axis (default 20)");
   synthesize_cmd->add_option("--box-trials", synthesize.box_trials,
                              "Calibration: grasps per check of a whole box (default 200)");
+  synthesize_cmd
+      ->add_option("--levels-mm", synthesize.levels_mm,
+                   "Calibration: the x and y errors tried, as tactex calibrate's")
+      ->delimiter(',');
+  synthesize_cmd
+      ->add_option("--levels-deg", synthesize.levels_deg,
+                   "Calibration: the theta errors tried, as tactex calibrate's")
+      ->delimiter(',');
   return synthesize_cmd;
 }
 

@@ -163,6 +163,16 @@ std::vector<Score> ScreenCandidates(const experiment::SynthesizedObject& base,
 int RunSynthesize(const SynthesizeOptions& options) {
   const auto start = Clock::now();
   CheckOptions(options);
+  experiment::GoalCalibrationOptions calibration;
+  calibration.trials_per_level = options.calibration_trials;
+  calibration.box_trials = options.box_trials;
+  calibration.seed = options.seed;
+  if (!options.levels_mm.empty()) {
+    calibration.levels_m.clear();
+    for (double mm : options.levels_mm) calibration.levels_m.push_back(mm / 1000.0);
+  }
+  if (!options.levels_deg.empty()) calibration.levels_deg = options.levels_deg;
+  calibration.Validate();
   const geometry::TriangleMesh mesh = geometry::LoadMesh(options.mesh);
   CheckClosed(mesh, options.mesh);
   const fs::path out = options.out;
@@ -234,11 +244,6 @@ int RunSynthesize(const SynthesizeOptions& options) {
 
   // Its region, measured as `tactex calibrate` measures one.
   const auto calibrate_start = Clock::now();
-  experiment::GoalCalibrationOptions calibration;
-  calibration.trials_per_level = options.calibration_trials;
-  calibration.box_trials = options.box_trials;
-  calibration.seed = options.seed;
-  calibration.Validate();
   const model::ObjectLibrary library({fs::absolute(out).lexically_normal().parent_path()});
   experiment::Suite suite{.name = std::string(experiment::kCalibrateSuite),
                           .seed = options.seed,

@@ -77,7 +77,7 @@ model::Wrt GoalWrt(const std::string& name, const std::string& description, doub
 
 std::string Number(double value) {
   char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.4g", std::abs(value) < 5e-10 ? 0.0 : value);
+  std::snprintf(buffer, sizeof(buffer), "%.6g", std::abs(value) < 5e-10 ? 0.0 : value);
   return buffer;
 }
 
