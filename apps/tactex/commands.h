@@ -141,9 +141,9 @@ struct SynthesizeOptions {
   std::filesystem::path out;  ///< --out DIR: new or empty; its name is the object's.
   int jobs = 1;
   uint64_t seed = 1;
-  int screen_trials = 24;       ///< --screen-trials: grasps per goal candidate.
-  int calibration_trials = 20;  ///< --trials: grasps per level of the calibration's axes.
-  int box_trials = 200;         ///< --box-trials: grasps per check of a whole box.
+  int screen_trials = 24;          ///< --screen-trials: grasps per goal candidate.
+  int calibration_trials = 20;     ///< --trials: grasps per level of the calibration's axes.
+  int box_trials = 200;            ///< --box-trials: grasps per check of a whole box.
   std::vector<double> levels_mm;   ///< --levels-mm: calibration's x/y errors; empty: defaults.
   std::vector<double> levels_deg;  ///< --levels-deg: calibration's θ errors; empty: defaults.
 };

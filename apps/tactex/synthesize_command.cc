@@ -55,15 +55,17 @@ void CheckOptions(const SynthesizeOptions& options) {
     TACTEX_THROW("--mass must be > 0 kg, got " << options.mass_kg);
   }
   if (!(options.friction >= kLowestFriction && options.friction <= kHighestFriction)) {
-    TACTEX_THROW("--friction must be in [0.01, 2], the sliding friction coefficients of real "
-                 "materials, got "
-                 << options.friction);
+    TACTEX_THROW(
+        "--friction must be in [0.01, 2], the sliding friction coefficients of real "
+        "materials, got "
+        << options.friction);
   }
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
   if (options.screen_trials < 1) {
     TACTEX_THROW("--screen-trials must be >= 1, got " << options.screen_trials);
   }
-  if (!fs::exists(options.mesh)) TACTEX_THROW("--mesh: file '" << options.mesh.string() << "' not found");
+  if (!fs::exists(options.mesh))
+    TACTEX_THROW("--mesh: file '" << options.mesh.string() << "' not found");
   if (options.convex_parts && !fs::exists(*options.convex_parts)) {
     TACTEX_THROW("--convex-parts: file '" << options.convex_parts->string() << "' not found");
   }
@@ -92,7 +94,8 @@ void CheckClosed(const geometry::TriangleMesh& mesh, const fs::path& file) {
 // The file's extension, lower case (".obj", ".stl", ".ply").
 std::string Extension(const fs::path& file) {
   std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -108,9 +111,8 @@ struct Score {
 // Each candidate as an object of its own in `scratch` (the goal WRT is the one thing that
 // differs), screened by its lift rate in MuJoCo; the scores in the candidates' order.
 std::vector<Score> ScreenCandidates(const experiment::SynthesizedObject& base,
-                                    const std::vector<model::Wrt>& candidates,
-                                    const fs::path& out, const fs::path& scratch,
-                                    const SynthesizeOptions& options) {
+                                    const std::vector<model::Wrt>& candidates, const fs::path& out,
+                                    const fs::path& scratch, const SynthesizeOptions& options) {
   std::vector<std::string> names;
   for (const model::Wrt& wrt : candidates) {
     experiment::SynthesizedObject candidate = base;
@@ -123,9 +125,8 @@ std::vector<Score> ScreenCandidates(const experiment::SynthesizedObject& base,
     names.push_back(candidate.name);
   }
   const model::ObjectLibrary library({scratch});
-  experiment::Suite suite{.name = std::string(experiment::kCalibrateSuite),
-                          .seed = options.seed,
-                          .objects = names};
+  experiment::Suite suite{
+      .name = std::string(experiment::kCalibrateSuite), .seed = options.seed, .objects = names};
   ExecutionContext context;
   const experiment::ExperimentRunner runner(suite, library, LoadHand(), CacheDir(), context);
   experiment::GraspScreenOptions screen{.trials = options.screen_trials, .seed = options.seed};
@@ -288,17 +289,18 @@ int RunSynthesize(const SynthesizeOptions& options) {
   const model::ObjectModel loaded = model::LoadObject(out);
   const std::vector<experiment::ObjectWarning> warnings =
       experiment::CheckObject(loaded, LoadHand(), experiment::ObjectCheckOptions{});
-  std::printf("tactex objects --check: %s\n",
-              warnings.empty() ? "no warnings"
-                               : (std::to_string(warnings.size()) + " warning" +
-                                  (warnings.size() == 1 ? "" : "s"))
-                                     .c_str());
+  std::printf("tactex objects --check: %s\n", warnings.empty()
+                                                  ? "no warnings"
+                                                  : (std::to_string(warnings.size()) + " warning" +
+                                                     (warnings.size() == 1 ? "" : "s"))
+                                                        .c_str());
   for (const experiment::ObjectWarning& w : warnings) {
     std::printf("  %-9s %s%s%s\n", std::string(experiment::ObjectWarningKindName(w.kind)).c_str(),
                 w.wrt.c_str(), w.wrt.empty() ? "" : ": ", w.message.c_str());
   }
-  std::printf("information WRTs: none written (not yet synthesized; add them by hand, "
-              "docs/objects.md)\n");
+  std::printf(
+      "information WRTs: none written (not yet synthesized; add them by hand, "
+      "docs/objects.md)\n");
   std::printf("wrote %s in %.0f s (convex parts %.1f s, screening %.0f s, calibration %.0f s)\n",
               out.string().c_str(), SecondsSince(start), decomposition_s, screen_s, calibrate_s);
   return 0;

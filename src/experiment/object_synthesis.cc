@@ -137,20 +137,20 @@ std::vector<model::Wrt> SampleGoalGrasps(const geometry::TriangleMesh& placed_me
   for (double spread : {0.0, 12.0}) {
     const std::string s = "s" + Number(spread);
     if (width_y + 2 * kFitMarginM <= kOpenSpread0M) {
-      grasps.push_back(GoalWrt(
-          "top_y_" + s,
-          "Top-down pinch across y at the footprint's centre (spread " + Number(spread) +
-              " deg): fingers 1 and 2 on the -y side, finger 3 on +y. Written by tactex "
-              "synthesize.",
-          spread, top_start, top_stop, down, Eigen::Vector3d::UnitY()));
+      grasps.push_back(
+          GoalWrt("top_y_" + s,
+                  "Top-down pinch across y at the footprint's centre (spread " + Number(spread) +
+                      " deg): fingers 1 and 2 on the -y side, finger 3 on +y. Written by tactex "
+                      "synthesize.",
+                  spread, top_start, top_stop, down, Eigen::Vector3d::UnitY()));
     }
     if (width_x + 2 * kFitMarginM <= kOpenSpread0M) {
-      grasps.push_back(GoalWrt(
-          "top_x_" + s,
-          "Top-down pinch across x at the footprint's centre (spread " + Number(spread) +
-              " deg): fingers 1 and 2 on the -x side, finger 3 on +x. Written by tactex "
-              "synthesize.",
-          spread, top_start, top_stop, down, Eigen::Vector3d::UnitX()));
+      grasps.push_back(
+          GoalWrt("top_x_" + s,
+                  "Top-down pinch across x at the footprint's centre (spread " + Number(spread) +
+                      " deg): fingers 1 and 2 on the -x side, finger 3 on +x. Written by tactex "
+                      "synthesize.",
+                  spread, top_start, top_stop, down, Eigen::Vector3d::UnitX()));
     }
   }
   if (width_x + 2 * kFitMarginM <= kOpenSpread90M) {
@@ -206,12 +206,13 @@ std::string ObjectYaml(const SynthesizedObject& object) {
   out << "mass_kg: " << Number(object.mass_kg) << "\n";
   out << "friction: " << Number(object.friction) << "\n";
   out << "symmetric: false\n";
-  const auto goal = std::find_if(object.wrts.begin(), object.wrts.end(),
-                                 [](const model::Wrt& w) { return w.kind == model::WrtKind::kGoal; });
+  const auto goal = std::find_if(object.wrts.begin(), object.wrts.end(), [](const model::Wrt& w) {
+    return w.kind == model::WrtKind::kGoal;
+  });
   out << "goal:\n";
   out << "  wrt: " << (goal != object.wrts.end() ? goal->name : std::string()) << "\n";
-  out << "  tolerance: {x: " << Number(object.tolerance.x_m) << ", y: "
-      << Number(object.tolerance.y_m)
+  out << "  tolerance: {x: " << Number(object.tolerance.x_m)
+      << ", y: " << Number(object.tolerance.y_m)
       << ", theta_deg: " << Number(geometry::RadToDeg(object.tolerance.theta_rad)) << "}";
   if (!object.tolerance_comment.empty()) out << "  # " << object.tolerance_comment;
   out << "\n";
@@ -235,8 +236,7 @@ std::string ObjectYaml(const SynthesizedObject& object) {
   return out.str();
 }
 
-std::vector<Trial> GraspScreenTrials(const std::string& object,
-                                     const GraspScreenOptions& options) {
+std::vector<Trial> GraspScreenTrials(const std::string& object, const GraspScreenOptions& options) {
   const std::string group = "synthesize/" + object + "/screen";
   std::vector<Trial> trials;
   for (int repetition = 0; repetition < options.trials; ++repetition) {

@@ -102,8 +102,7 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
     if (static_cast<int>(result.parts.size()) <= options.max_parts) break;
     concavity_m *= 2.0;
   }
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (result.parts.empty()) {
     TACTEX_THROW("convex decomposition: HACD gave no part of non-zero volume; is the mesh closed?");
   }

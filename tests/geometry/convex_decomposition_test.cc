@@ -109,8 +109,7 @@ TEST(ConvexDecompositionTest, TheCupSplitsIntoConvexPartsThatCoverIt) {
 
 TEST(ConvexDecompositionTest, RefusesBadOptions) {
   const TriangleMesh can = LoadMesh(kDataDir / "objects/can/mesh.obj");
-  EXPECT_THROWS_MESSAGE(DecomposeConvex(can, {.concavity_m = 0.0}), Error, "concavity_m",
-                        "got 0");
+  EXPECT_THROWS_MESSAGE(DecomposeConvex(can, {.concavity_m = 0.0}), Error, "concavity_m", "got 0");
   EXPECT_THROWS_MESSAGE(DecomposeConvex(can, {.max_parts = 0}), Error, "max_parts", "got 0");
   EXPECT_THROWS_MESSAGE(DecomposeConvex(TriangleMesh{}, {}), Error, "no triangles");
 }
