@@ -146,6 +146,7 @@ struct SynthesizeOptions {
   int box_trials = 200;            ///< --box-trials: grasps per check of a whole box.
   std::vector<double> levels_mm;   ///< --levels-mm: calibration's x/y errors; empty: defaults.
   std::vector<double> levels_deg;  ///< --levels-deg: calibration's θ errors; empty: defaults.
+  int push_aims = 20;  ///< --push-aims: push survey per information candidate; 0: none chosen.
 };
 int RunSynthesize(const SynthesizeOptions& options);
 

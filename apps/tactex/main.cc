@@ -393,6 +393,9 @@ CLI::App* AddSynthesizeVerb(CLI::App& app, tactex::cli::SynthesizeOptions& synth
       ->add_option("--levels-deg", synthesize.levels_deg,
                    "Calibration: the theta errors tried, as tactex calibrate's")
       ->delimiter(',');
+  synthesize_cmd->add_option("--push-aims", synthesize.push_aims,
+                             "Aims of the push survey per information WRT candidate (default "
+                             "20; 0 writes no information WRTs)");
   return synthesize_cmd;
 }
 

@@ -13,6 +13,7 @@
 #include "paths.h"
 #include "tactex/common/error.h"
 #include "tactex/common/execution_context.h"
+#include "tactex/experiment/episode.h"
 #include "tactex/experiment/goal_calibration.h"
 #include "tactex/experiment/object_check.h"
 #include "tactex/experiment/object_synthesis.h"
@@ -61,6 +62,7 @@ void CheckOptions(const SynthesizeOptions& options) {
         << options.friction);
   }
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
+  if (options.push_aims < 0) TACTEX_THROW("--push-aims must be >= 0, got " << options.push_aims);
   if (options.screen_trials < 1) {
     TACTEX_THROW("--screen-trials must be >= 1, got " << options.screen_trials);
   }
@@ -285,6 +287,30 @@ int RunSynthesize(const SynthesizeOptions& options) {
               geometry::RadToDeg(object.tolerance.theta_rad), comment, result.checks.size(),
               result.checks.size() == 1 ? "" : "s");
 
+  // Information WRTs for the axes the goal cannot tell (condition (1), `tactex diagnose`).
+  const auto info_start = Clock::now();
+  if (options.push_aims > 0) {
+    const model::ObjectModel goal_only = model::LoadObject(out);
+    const model::HandModel hand = LoadHand();
+    const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(goal_only, CacheDir());
+    const experiment::InfoChoice choice =
+        experiment::ChooseInfoWrts(goal_only, hand, sdf, experiment::SampleInfoWrts(placed),
+                                   {.push_aims = options.push_aims, .seed = options.seed});
+    std::printf("information WRTs: the goal alone %s (%d pose pairs it cannot tell apart)\n",
+                choice.goal_sufficient ? "suffices" : "does not suffice", choice.goal_failures);
+    for (const experiment::InfoCandidate& c : choice.candidates) {
+      std::printf("  %-12s repairs %4d; %s\n", c.wrt.c_str(), c.repairs, c.why.c_str());
+    }
+    if (!choice.goal_sufficient) {
+      std::printf("  with the %zu chosen: %s (%d pairs left)\n", choice.chosen.size(),
+                  choice.set_sufficient ? "sufficient" : "still not sufficient",
+                  choice.set_failures);
+    }
+    object.wrts.insert(object.wrts.end(), choice.chosen.begin(), choice.chosen.end());
+    WriteAtomically(out / "object.yaml", experiment::ObjectYaml(object));
+  }
+  const double info_s = SecondsSince(info_start);
+
   // What `tactex objects --check` says of it.
   const model::ObjectModel loaded = model::LoadObject(out);
   const std::vector<experiment::ObjectWarning> warnings =
@@ -299,10 +325,9 @@ int RunSynthesize(const SynthesizeOptions& options) {
                 w.wrt.c_str(), w.wrt.empty() ? "" : ": ", w.message.c_str());
   }
   std::printf(
-      "information WRTs: none written (not yet synthesized; add them by hand, "
-      "docs/objects.md)\n");
-  std::printf("wrote %s in %.0f s (convex parts %.1f s, screening %.0f s, calibration %.0f s)\n",
-              out.string().c_str(), SecondsSince(start), decomposition_s, screen_s, calibrate_s);
+      "wrote %s in %.0f s (convex parts %.1f s, screening %.0f s, calibration %.0f s, "
+      "information WRTs %.0f s)\n",
+      out.string().c_str(), SecondsSince(start), decomposition_s, screen_s, calibrate_s, info_s);
   return 0;
 }
 

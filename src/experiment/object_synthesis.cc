@@ -10,6 +10,7 @@
 
 #include "tactex/experiment/episode.h"
 #include "tactex/geometry/table_pose.h"
+#include "tactex/planning/diagnostics.h"
 
 namespace tactex::experiment {
 namespace {
@@ -91,6 +92,27 @@ std::string Block(const std::string& text, const std::string& indent) {
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) out += indent + line + "\n";
   return out;
+}
+
+model::Wrt InfoWrt(const std::string& name, const std::string& description, double spread_deg,
+                   const Eigen::Vector3d& start, const Eigen::Vector3d& stop,
+                   const Eigen::Vector3d& approach, const Eigen::Vector3d& finger3) {
+  model::Wrt wrt = GoalWrt(name, description, spread_deg, start, stop, approach, finger3);
+  wrt.kind = model::WrtKind::kInfo;
+  return wrt;
+}
+
+// The extreme of the surface along `direction` among the points within `half_width` of
+// `centre` across it (the face a poke meets), or infinity where there is none.
+double FaceAlong(const std::vector<Eigen::Vector3d>& surface, const Eigen::Vector3d& direction,
+                 const Eigen::Vector3d& centre, double half_width) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : surface) {
+    const Eigen::Vector3d off = p - centre;
+    if ((off - off.dot(direction) * direction).lpNorm<Eigen::Infinity>() > half_width) continue;
+    nearest = std::min(nearest, off.dot(direction));
+  }
+  return nearest;
 }
 
 }  // namespace
@@ -192,6 +214,148 @@ std::vector<model::Wrt> SampleGoalGrasps(const geometry::TriangleMesh& placed_me
         0.0, start, stop, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()));
   }
   return grasps;
+}
+
+std::vector<model::Wrt> SampleInfoWrts(const geometry::TriangleMesh& placed_mesh) {
+  const Eigen::Vector3d low = placed_mesh.min_corner();
+  const Eigen::Vector3d high = placed_mesh.max_corner();
+  const double top = high.z();
+  const double width_y = high.y() - low.y();
+  const Eigen::Vector3d down(0, 0, -1);
+  const std::vector<Eigen::Vector3d> surface = SurfacePoints(placed_mesh);
+  std::vector<model::Wrt> wrts;
+
+  // Finger 3's tip (0.05 m along hand y from the palm at spread 0) 1.5 cm into the top near
+  // the middle, fingers 1 and 2 passing the −y side (the can's poke_top).
+  constexpr double kFinger3OffsetM = 0.05;
+  const double y = 0.015 - kFinger3OffsetM;
+  if (low.y() > y - kFinger3OffsetM + 0.01) {
+    wrts.push_back(InfoWrt(
+        "poke_top",
+        "Finger 3's tip onto the top from above, near the middle, fingers 1 and 2 beside the -y "
+        "side: the top's height and, closing, the -y side. Written by tactex synthesize.",
+        0.0, {0, y, top + kFingertipReachM + kApproachClearM},
+        {0, y, top + kFingertipReachM - 0.015}, down, Eigen::Vector3d::UnitY()));
+  }
+  // A row of fingertips (0.05 m below the palm, 0.025 m apart along x) against a face,
+  // ending 1 cm past it (the pitcher's body_poke).
+  constexpr double kRowBelowPalmM = 0.05;
+  const double row_z = std::max(0.03, 0.6 * top);
+  const double front_y = FaceAlong(surface, Eigen::Vector3d::UnitY(), {0, 0, row_z}, 0.035);
+  if (std::isfinite(front_y)) {
+    wrts.push_back(InfoWrt(
+        "face_poke",
+        "A row of three fingertips (spread 180 deg, finger 3 pointing down) against the -y face "
+        "at z = " +
+            Number(row_z) +
+            " m: y, and theta from which tip touches. Written by tactex "
+            "synthesize.",
+        180.0, {0, front_y - kFingertipReachM - kApproachClearM, row_z + kRowBelowPalmM},
+        {0, front_y - kFingertipReachM + 0.01, row_z + kRowBelowPalmM}, Eigen::Vector3d::UnitY(),
+        down));
+  }
+  const double back_x = FaceAlong(surface, Eigen::Vector3d::UnitX(), {0, 0, row_z}, 0.035);
+  if (std::isfinite(back_x)) {
+    wrts.push_back(InfoWrt("end_poke_nx",
+                           "A row of three fingertips against the -x end at z = " + Number(row_z) +
+                               " m: x. Written by tactex synthesize.",
+                           180.0,
+                           {back_x - kFingertipReachM - kApproachClearM, 0, row_z + kRowBelowPalmM},
+                           {back_x - kFingertipReachM + 0.01, 0, row_z + kRowBelowPalmM},
+                           Eigen::Vector3d::UnitX(), down));
+  }
+  // Top-down over an end at spread 90: fingers 1 and 2 straddle the object across y, finger 3
+  // beyond the end swings back into its face when closing (the box's end_touch).
+  if (width_y + 2 * kFitMarginM <= kOpenSpread90M) {
+    const double stop_z = std::max(kTopPalmLowestM, top + 0.07);
+    for (int sign : {1, -1}) {
+      const double x = sign > 0 ? high.x() - 0.005 : low.x() + 0.005;
+      wrts.push_back(InfoWrt(
+          sign > 0 ? "end_touch_px" : "end_touch_nx",
+          std::string("Top-down over the ") + (sign > 0 ? "+x" : "-x") +
+              " end at spread 90 deg, fingers 1 and 2 either side across y; closing, finger 3 "
+              "swings into the end face: x. Written by tactex synthesize.",
+          90.0, {x, 0, top + kFingertipReachM + kApproachClearM}, {x, 0, stop_z}, down,
+          Eigen::Vector3d(sign, 0, 0)));
+    }
+  }
+  return wrts;
+}
+
+InfoChoice ChooseInfoWrts(const model::ObjectModel& object, const model::HandModel& hand,
+                          const geometry::SignedDistanceField& sdf,
+                          const std::vector<model::Wrt>& candidates,
+                          const InfoChoiceOptions& options) {
+  InfoChoice choice;
+  model::ObjectModel with_all = object;
+  with_all.wrts.insert(with_all.wrts.end(), candidates.begin(), candidates.end());
+  const planning::InformativenessReport report =
+      planning::DiagnoseInformativeness(hand, with_all, sdf);
+  choice.goal_failures = report.goal_failures;
+  choice.goal_sufficient = report.goal_sufficient;
+  choice.set_sufficient = report.goal_sufficient;
+  choice.set_failures = report.goal_failures;
+  for (const model::Wrt& wrt : candidates) {
+    InfoCandidate record{.wrt = wrt.name};
+    for (const planning::WrtInformativeness& w : report.wrts) {
+      if (w.wrt == wrt.name) record.repairs = w.repairs;
+    }
+    record.why = choice.goal_sufficient ? "not needed: the goal alone suffices"
+                                        : "repairs none of the goal's failures";
+    choice.candidates.push_back(record);
+  }
+  if (choice.goal_sufficient) return choice;
+
+  // Most repairs first; the first of equals in the candidates' order.
+  std::vector<size_t> order(candidates.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return choice.candidates[a].repairs > choice.candidates[b].repairs;
+  });
+  model::ObjectModel chosen = object;
+  for (size_t i : order) {
+    InfoCandidate& record = choice.candidates[i];
+    if (record.repairs == 0) continue;
+    if (choice.set_sufficient || static_cast<int>(choice.chosen.size()) >= options.max_wrts) {
+      record.why = "not needed: the set already suffices or is full";
+      continue;
+    }
+    PushSurveyConfig survey;
+    survey.aims = options.push_aims;
+    survey.seed = options.seed;
+    record.pushes = Summarize(SurveyPushes(object, hand, &sdf, candidates[i], survey));
+    record.surveyed = true;
+    char buffer[160];
+    if (record.pushes.feasible < options.min_feasible_share * record.pushes.aims) {
+      std::snprintf(buffer, sizeof(buffer), "in reach in %d of %d aims", record.pushes.feasible,
+                    record.pushes.aims);
+      record.why = buffer;
+      continue;
+    }
+    if (record.pushes.max_push_m > options.max_push_m) {
+      std::snprintf(buffer, sizeof(buffer),
+                    "pushes up to %.1f mm (%d of %d aims beyond 5 mm or 3 deg)",
+                    1000 * record.pushes.max_push_m, record.pushes.pushed, record.pushes.feasible);
+      record.why = buffer;
+      continue;
+    }
+    if (record.pushes.touched == 0) {
+      record.why = "touched nothing in its aims";
+      continue;
+    }
+    record.chosen = true;
+    std::snprintf(buffer, sizeof(buffer),
+                  "chosen: touched in %d of %d feasible aims, pushed at most %.1f mm",
+                  record.pushes.touched, record.pushes.feasible, 1000 * record.pushes.max_push_m);
+    record.why = buffer;
+    choice.chosen.push_back(candidates[i]);
+    chosen.wrts.push_back(candidates[i]);
+    const planning::InformativenessReport now =
+        planning::DiagnoseInformativeness(hand, chosen, sdf);
+    choice.set_sufficient = now.set_sufficient;
+    choice.set_failures = now.set_failures;
+  }
+  return choice;
 }
 
 std::string ObjectYaml(const SynthesizedObject& object) {

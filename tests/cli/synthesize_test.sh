@@ -55,6 +55,7 @@ fi
 [ -f "$out/mesh.obj" ] && [ -f "$out/convex_parts.obj" ] && [ ! -e "$out/.candidates" ] && pass ||
   fail "folder: $(ls -a "$out")"
 grep -q "^convex parts: 1 (HACD" "$work/stdout" && pass || fail "parts: $(cat "$work/stdout")"
+grep -q "^information WRTs: the goal alone " "$work/stdout" && pass || fail "info: $(cat "$work/stdout")"
 if python3 - "$out/object.yaml" <<'PY'; then pass; else fail "object.yaml: $(cat "$out/object.yaml")"; fi
 import re, sys
 text = open(sys.argv[1]).read()

@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
+#include "tactex/experiment/episode.h"
 #include "tactex/geometry/table_pose.h"
+#include "tactex/model/hand_model.h"
 #include "tactex/model/object_model.h"
+#include "testing/paths.h"
 #include "testing/temp_dir.h"
 
 namespace tactex::experiment {
@@ -114,6 +118,46 @@ TEST(ObjectSynthesisTest, ScreeningTrialsDrawErrorsWithinTheBoxFromTheirSeeds) {
   const std::vector<Trial> again = GraspScreenTrials("mine", options);
   EXPECT_EQ(again[5].aim_error->y_m, trials[5].aim_error->y_m);
   EXPECT_EQ(again[5].seed, trials[5].seed);
+}
+
+TEST(ObjectSynthesisTest, TheCansFacePokeEndsOneCentimetrePastItsFace) {
+  const geometry::TriangleMesh can = geometry::LoadMesh(kDataDir / "objects/can/mesh.obj");
+  const std::vector<model::Wrt> wrts = SampleInfoWrts(can);
+  const auto face = std::find_if(wrts.begin(), wrts.end(),
+                                 [](const model::Wrt& w) { return w.name == "face_poke"; });
+  ASSERT_NE(face, wrts.end());
+  EXPECT_EQ(face->kind, model::WrtKind::kInfo);
+  // The fingertips reach 0.159 m ahead of the palm: 1 cm past the can's -y side (r 0.034).
+  EXPECT_NEAR(face->waypoints.back().translation().y() + 0.159, -0.034 + 0.01, 0.002);
+  for (const model::Wrt& wrt : wrts) {
+    for (const Eigen::Isometry3d& pose : wrt.waypoints) EXPECT_GE(pose.translation().z(), 0.05);
+  }
+}
+
+TEST(ObjectSynthesisTest, TheLongBoxsGoalIsBlindAlongXAndAnEndTouchRepairsIt) {
+  // The shipped box with its goal alone: a pinch across y tells nothing along the length
+  // (tactex diagnose), which only a touch of an end repairs.
+  model::ObjectModel box = model::LoadObject(kDataDir / "objects/box");
+  const model::Wrt goal = box.goal();
+  box.wrts = {goal};
+  const model::HandModel hand = model::HandModel::LoadFromDataDir(kDataDir);
+  const geometry::SignedDistanceField sdf = LoadObjectSdf(box, testing::CacheDir());
+  const InfoChoice choice =
+      ChooseInfoWrts(box, hand, sdf, SampleInfoWrts(box.mesh), {.push_aims = 10, .seed = 3});
+  EXPECT_FALSE(choice.goal_sufficient);
+  EXPECT_GT(choice.goal_failures, 0);
+  ASSERT_FALSE(choice.chosen.empty());
+  EXPECT_TRUE(choice.set_sufficient) << choice.set_failures << " pairs left";
+  bool touches_an_end = false;
+  for (const model::Wrt& wrt : choice.chosen) {
+    touches_an_end = touches_an_end || wrt.name.find("end_") == 0;
+  }
+  EXPECT_TRUE(touches_an_end);
+  for (const InfoCandidate& c : choice.candidates) {
+    if (!c.chosen) continue;
+    EXPECT_LE(c.pushes.max_push_m, 0.005) << c.wrt;
+    EXPECT_GT(c.repairs, 0) << c.wrt;
+  }
 }
 
 }  // namespace
