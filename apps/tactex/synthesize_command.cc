@@ -161,10 +161,149 @@ std::vector<Score> ScreenCandidates(const experiment::SynthesizedObject& base,
   return scores;
 }
 
+// Steps 1 and 2: the mesh copied and placed, its convex parts copied or computed. Returns the
+// seconds HACD took (0 for given parts).
+double WriteMeshAndParts(const SynthesizeOptions& options, const geometry::TriangleMesh& mesh,
+                         const fs::path& out, experiment::SynthesizedObject* object) {
+  fs::create_directories(out);
+  fs::copy_file(options.mesh, out / object->mesh_file);
+  if (options.convex_parts) {
+    object->convex_parts_file = "convex_parts" + Extension(*options.convex_parts);
+    fs::copy_file(*options.convex_parts, out / object->convex_parts_file);
+    return 0.0;
+  }
+  const geometry::ConvexDecomposition parts =
+      geometry::DecomposeConvex(mesh, geometry::ConvexDecompositionOptions{});
+  object->convex_parts_file = "convex_parts.obj";
+  geometry::WriteObj(parts.parts, out / object->convex_parts_file);
+  std::printf("convex parts: %zu (HACD, concavity %.3g mm, %d attempt%s, %.1f s)\n",
+              parts.parts.size(), 1000 * parts.concavity_m, parts.attempts,
+              parts.attempts == 1 ? "" : "s", parts.seconds);
+  return parts.seconds;
+}
+
+// Step 3: the candidate that lifts most often at prior-sized errors becomes the goal.
+void ChooseGoal(const SynthesizeOptions& options, const geometry::TriangleMesh& placed,
+                const fs::path& out, experiment::SynthesizedObject* object) {
+  const std::vector<model::Wrt> candidates = experiment::SampleGoalGrasps(placed);
+  if (candidates.empty()) {
+    const Eigen::Vector3d size = placed.max_corner() - placed.min_corner();
+    TACTEX_THROW(options.mesh.string()
+                 << ": no goal grasp fits: the object is wider than the open hand from above "
+                    "and from the side ("
+                 << 1000 * size.x() << " x " << 1000 * size.y() << " mm)");
+  }
+  const fs::path scratch = out / ".candidates";
+  const std::vector<Score> scores = ScreenCandidates(*object, candidates, out, scratch, options);
+  fs::remove_all(scratch);
+  const experiment::GraspScreenOptions screen;
+  std::printf("goal candidates, %d grasps each, errors within ±%.0f mm, ±%.0f mm, ±%.0f deg:\n",
+              options.screen_trials, 1000 * screen.error.x_m, 1000 * screen.error.y_m,
+              geometry::RadToDeg(screen.error.theta_rad));
+  size_t best = 0;
+  for (size_t i = 0; i < scores.size(); ++i) {
+    std::printf("  %-12s %2d of %2d in reach lifted (%.0f%%)\n", scores[i].wrt.c_str(),
+                scores[i].lifted, scores[i].reached(), 100 * scores[i].rate());
+    if (scores[i].rate() > scores[best].rate()) best = i;
+  }
+  if (scores[best].lifted == 0) {
+    TACTEX_THROW("synthesize: none of the " << scores.size()
+                                            << " goal candidates lifted the object; see the "
+                                               "table above (is the mass right?)");
+  }
+  object->wrts = {candidates[best]};
+  std::printf("goal: %s\n", candidates[best].name.c_str());
+  WriteAtomically(out / "object.yaml", experiment::ObjectYaml(*object));
+}
+
+// Step 4: the goal's region, measured as `tactex calibrate` measures one.
+void CalibrateRegion(const SynthesizeOptions& options,
+                     const experiment::GoalCalibrationOptions& calibration, const fs::path& out,
+                     experiment::SynthesizedObject* object) {
+  const model::ObjectLibrary library({fs::absolute(out).lexically_normal().parent_path()});
+  experiment::Suite suite{.name = std::string(experiment::kCalibrateSuite),
+                          .seed = options.seed,
+                          .objects = {object->name},
+                          .trials_per_group = options.calibration_trials};
+  ExecutionContext context;
+  const experiment::ExperimentRunner runner(suite, library, LoadHand(), CacheDir(), context);
+  experiment::GoalCalibrationRun run;
+  run.run.jobs = options.jobs;
+  run.on_phase = [](std::string_view phase) {
+    std::fprintf(stderr, "tactex: synthesize: calibrate, %.*s\n", static_cast<int>(phase.size()),
+                 phase.data());
+  };
+  const experiment::GoalCalibration result =
+      experiment::CalibrateGoal(runner, object->name, calibration, run);
+  if (!result.region) {
+    TACTEX_THROW("synthesize: the goal " << object->wrts.front().name
+                                         << " lifted in screening but no goal region held "
+                                            "in calibration; "
+                                         << (out / "object.yaml").string()
+                                         << " keeps a placeholder tolerance (run tactex "
+                                            "calibrate --object "
+                                         << object->name << " --path " << out.parent_path().string()
+                                         << " for the table)");
+  }
+  const experiment::BoxCheck& held = result.checks.back();
+  object->tolerance = *result.region;
+  char comment[256];
+  std::snprintf(comment, sizeof(comment),
+                "tactex synthesize --seed %llu: %d of %d lifted inside, %.0f%% lower bound %.1f%%",
+                static_cast<unsigned long long>(options.seed), held.lifted, held.reached(),
+                100 * calibration.confidence, 100 * held.lower_bound);
+  object->tolerance_comment = comment;
+  WriteAtomically(out / "object.yaml", experiment::ObjectYaml(*object));
+  std::printf("goal region: x ±%.2f mm, y ±%.2f mm, theta ±%.2f deg (%s; %zu box check%s)\n",
+              1000 * object->tolerance.x_m, 1000 * object->tolerance.y_m,
+              geometry::RadToDeg(object->tolerance.theta_rad), comment, result.checks.size(),
+              result.checks.size() == 1 ? "" : "s");
+}
+
+// Step 5: information WRTs for the axes the goal cannot tell (condition (1), `tactex
+// diagnose`), each checked for pushes.
+void AddInfoWrts(const SynthesizeOptions& options, const geometry::TriangleMesh& placed,
+                 const fs::path& out, experiment::SynthesizedObject* object) {
+  const model::ObjectModel goal_only = model::LoadObject(out);
+  const model::HandModel hand = LoadHand();
+  const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(goal_only, CacheDir());
+  const experiment::InfoChoice choice =
+      experiment::ChooseInfoWrts(goal_only, hand, sdf, experiment::SampleInfoWrts(placed),
+                                 {.push_aims = options.push_aims, .seed = options.seed});
+  std::printf("information WRTs: the goal alone %s (%d pose pairs it cannot tell apart)\n",
+              choice.goal_sufficient ? "suffices" : "does not suffice", choice.goal_failures);
+  for (const experiment::InfoCandidate& c : choice.candidates) {
+    std::printf("  %-12s repairs %4d; %s\n", c.wrt.c_str(), c.repairs, c.why.c_str());
+  }
+  if (!choice.goal_sufficient) {
+    std::printf("  with the %zu chosen: %s (%d pairs left)\n", choice.chosen.size(),
+                choice.set_sufficient ? "sufficient" : "still not sufficient", choice.set_failures);
+  }
+  object->wrts.insert(object->wrts.end(), choice.chosen.begin(), choice.chosen.end());
+  WriteAtomically(out / "object.yaml", experiment::ObjectYaml(*object));
+}
+
+// Step 6: what `tactex objects --check` says of the folder.
+void PrintCheck(const fs::path& out) {
+  const model::ObjectModel loaded = model::LoadObject(out);
+  const std::vector<experiment::ObjectWarning> warnings =
+      experiment::CheckObject(loaded, LoadHand(), experiment::ObjectCheckOptions{});
+  std::printf("tactex objects --check: %s\n", warnings.empty()
+                                                  ? "no warnings"
+                                                  : (std::to_string(warnings.size()) + " warning" +
+                                                     (warnings.size() == 1 ? "" : "s"))
+                                                        .c_str());
+  for (const experiment::ObjectWarning& w : warnings) {
+    std::printf("  %-9s %s%s%s\n", std::string(experiment::ObjectWarningKindName(w.kind)).c_str(),
+                w.wrt.c_str(), w.wrt.empty() ? "" : ": ", w.message.c_str());
+  }
+}
+
 }  // namespace
 
 int RunSynthesize(const SynthesizeOptions& options) {
   const auto start = Clock::now();
+  // Everything a user can get wrong is refused before the folder is created.
   CheckOptions(options);
   experiment::GoalCalibrationOptions calibration;
   calibration.trials_per_level = options.calibration_trials;
@@ -179,10 +318,9 @@ int RunSynthesize(const SynthesizeOptions& options) {
   const geometry::TriangleMesh mesh = geometry::LoadMesh(options.mesh);
   CheckClosed(mesh, options.mesh);
   const fs::path out = options.out;
-  const std::string name = FolderName(out);
 
   experiment::SynthesizedObject object;
-  object.name = name;
+  object.name = FolderName(out);
   object.mass_kg = options.mass_kg;
   object.friction = options.friction;
   object.placement = experiment::PlaceOnTable(mesh);
@@ -198,132 +336,17 @@ int RunSynthesize(const SynthesizeOptions& options) {
                 1000 * size.z(), options.mass_kg, options.friction);
   object.description = description;
 
-  fs::create_directories(out);
-  fs::copy_file(options.mesh, out / object.mesh_file);
-  double decomposition_s = 0.0;
-  if (options.convex_parts) {
-    object.convex_parts_file = "convex_parts" + Extension(*options.convex_parts);
-    fs::copy_file(*options.convex_parts, out / object.convex_parts_file);
-  } else {
-    const geometry::ConvexDecomposition parts =
-        geometry::DecomposeConvex(mesh, geometry::ConvexDecompositionOptions{});
-    decomposition_s = parts.seconds;
-    object.convex_parts_file = "convex_parts.obj";
-    geometry::WriteObj(parts.parts, out / object.convex_parts_file);
-    std::printf("convex parts: %zu (HACD, concavity %.3g mm, %d attempt%s, %.1f s)\n",
-                parts.parts.size(), 1000 * parts.concavity_m, parts.attempts,
-                parts.attempts == 1 ? "" : "s", parts.seconds);
-  }
-
-  // The goal: the candidate that lifts most often at prior-sized errors.
-  const std::vector<model::Wrt> candidates = experiment::SampleGoalGrasps(placed);
-  if (candidates.empty()) {
-    TACTEX_THROW(options.mesh.string()
-                 << ": no goal grasp fits: the object is wider than the open hand from above "
-                    "and from the side ("
-                 << 1000 * size.x() << " x " << 1000 * size.y() << " mm)");
-  }
-  const fs::path scratch = out / ".candidates";
-  const auto screen_start = Clock::now();
-  const std::vector<Score> scores = ScreenCandidates(object, candidates, out, scratch, options);
-  fs::remove_all(scratch);
-  const double screen_s = SecondsSince(screen_start);
-  std::printf("goal candidates, %d grasps each, errors within ±10 mm, ±10 mm, ±3 deg:\n",
-              options.screen_trials);
-  size_t best = 0;
-  for (size_t i = 0; i < scores.size(); ++i) {
-    std::printf("  %-12s %2d of %2d in reach lifted (%.0f%%)\n", scores[i].wrt.c_str(),
-                scores[i].lifted, scores[i].reached(), 100 * scores[i].rate());
-    if (scores[i].rate() > scores[best].rate()) best = i;
-  }
-  if (scores[best].lifted == 0) {
-    TACTEX_THROW("synthesize: none of the " << scores.size()
-                                            << " goal candidates lifted the object; see the "
-                                               "table above (is the mass right?)");
-  }
-  object.wrts = {candidates[best]};
-  std::printf("goal: %s\n", candidates[best].name.c_str());
-  WriteAtomically(out / "object.yaml", experiment::ObjectYaml(object));
-
-  // Its region, measured as `tactex calibrate` measures one.
-  const auto calibrate_start = Clock::now();
-  const model::ObjectLibrary library({fs::absolute(out).lexically_normal().parent_path()});
-  experiment::Suite suite{.name = std::string(experiment::kCalibrateSuite),
-                          .seed = options.seed,
-                          .objects = {name},
-                          .trials_per_group = options.calibration_trials};
-  ExecutionContext context;
-  const experiment::ExperimentRunner runner(suite, library, LoadHand(), CacheDir(), context);
-  experiment::GoalCalibrationRun run;
-  run.run.jobs = options.jobs;
-  run.on_phase = [](std::string_view phase) {
-    std::fprintf(stderr, "tactex: synthesize: calibrate, %.*s\n", static_cast<int>(phase.size()),
-                 phase.data());
-  };
-  const experiment::GoalCalibration result =
-      experiment::CalibrateGoal(runner, name, calibration, run);
-  const double calibrate_s = SecondsSince(calibrate_start);
-  if (!result.region) {
-    TACTEX_THROW("synthesize: the goal " << candidates[best].name
-                                         << " lifted in screening but no goal region held "
-                                            "in calibration; "
-                                         << (out / "object.yaml").string()
-                                         << " keeps a placeholder tolerance (run tactex "
-                                            "calibrate --object "
-                                         << name << " --path " << out.parent_path().string()
-                                         << " for the table)");
-  }
-  const experiment::BoxCheck& held = result.checks.back();
-  object.tolerance = *result.region;
-  char comment[256];
-  std::snprintf(comment, sizeof(comment),
-                "tactex synthesize --seed %llu: %d of %d lifted inside, %.0f%% lower bound %.1f%%",
-                static_cast<unsigned long long>(options.seed), held.lifted, held.reached(),
-                100 * calibration.confidence, 100 * held.lower_bound);
-  object.tolerance_comment = comment;
-  WriteAtomically(out / "object.yaml", experiment::ObjectYaml(object));
-  std::printf("goal region: x ±%.2f mm, y ±%.2f mm, theta ±%.2f deg (%s; %zu box check%s)\n",
-              1000 * object.tolerance.x_m, 1000 * object.tolerance.y_m,
-              geometry::RadToDeg(object.tolerance.theta_rad), comment, result.checks.size(),
-              result.checks.size() == 1 ? "" : "s");
-
-  // Information WRTs for the axes the goal cannot tell (condition (1), `tactex diagnose`).
-  const auto info_start = Clock::now();
-  if (options.push_aims > 0) {
-    const model::ObjectModel goal_only = model::LoadObject(out);
-    const model::HandModel hand = LoadHand();
-    const geometry::SignedDistanceField sdf = experiment::LoadObjectSdf(goal_only, CacheDir());
-    const experiment::InfoChoice choice =
-        experiment::ChooseInfoWrts(goal_only, hand, sdf, experiment::SampleInfoWrts(placed),
-                                   {.push_aims = options.push_aims, .seed = options.seed});
-    std::printf("information WRTs: the goal alone %s (%d pose pairs it cannot tell apart)\n",
-                choice.goal_sufficient ? "suffices" : "does not suffice", choice.goal_failures);
-    for (const experiment::InfoCandidate& c : choice.candidates) {
-      std::printf("  %-12s repairs %4d; %s\n", c.wrt.c_str(), c.repairs, c.why.c_str());
-    }
-    if (!choice.goal_sufficient) {
-      std::printf("  with the %zu chosen: %s (%d pairs left)\n", choice.chosen.size(),
-                  choice.set_sufficient ? "sufficient" : "still not sufficient",
-                  choice.set_failures);
-    }
-    object.wrts.insert(object.wrts.end(), choice.chosen.begin(), choice.chosen.end());
-    WriteAtomically(out / "object.yaml", experiment::ObjectYaml(object));
-  }
-  const double info_s = SecondsSince(info_start);
-
-  // What `tactex objects --check` says of it.
-  const model::ObjectModel loaded = model::LoadObject(out);
-  const std::vector<experiment::ObjectWarning> warnings =
-      experiment::CheckObject(loaded, LoadHand(), experiment::ObjectCheckOptions{});
-  std::printf("tactex objects --check: %s\n", warnings.empty()
-                                                  ? "no warnings"
-                                                  : (std::to_string(warnings.size()) + " warning" +
-                                                     (warnings.size() == 1 ? "" : "s"))
-                                                        .c_str());
-  for (const experiment::ObjectWarning& w : warnings) {
-    std::printf("  %-9s %s%s%s\n", std::string(experiment::ObjectWarningKindName(w.kind)).c_str(),
-                w.wrt.c_str(), w.wrt.empty() ? "" : ": ", w.message.c_str());
-  }
+  const double decomposition_s = WriteMeshAndParts(options, mesh, out, &object);
+  auto step = Clock::now();
+  ChooseGoal(options, placed, out, &object);
+  const double screen_s = SecondsSince(step);
+  step = Clock::now();
+  CalibrateRegion(options, calibration, out, &object);
+  const double calibrate_s = SecondsSince(step);
+  step = Clock::now();
+  if (options.push_aims > 0) AddInfoWrts(options, placed, out, &object);
+  const double info_s = SecondsSince(step);
+  PrintCheck(out);
   std::printf(
       "wrote %s in %.0f s (convex parts %.1f s, screening %.0f s, calibration %.0f s, "
       "information WRTs %.0f s)\n",

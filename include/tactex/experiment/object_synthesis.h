@@ -38,8 +38,8 @@ geometry::TriangleMesh ApplyPlacement(const geometry::TriangleMesh& mesh,
 /// from −y at z = 55 mm): top-down pinches across y and across x at spreads 0° and 12°, a
 /// top-down grasp at spread 90° (fingers 1 and 2 facing across x), and side grasps from −y at
 /// 50% and 70% of the height, each only where the open hand fits around the object. Their
-/// waypoints follow docs/objects.md, "Writing waypoints": the first 5 cm clear of the mesh
-/// with the fingertips, the last with the knuckles 5 mm short of the surface (side) or the
+/// waypoints follow docs/objects.md, "Writing waypoints": the first with the fingertips 6 cm
+/// clear of the mesh's extent, the last with the knuckles 5 mm short of the surface (side) or the
 /// palm 9 cm above the top and the fingertips at least 1 cm above the table (top-down).
 std::vector<model::Wrt> SampleGoalGrasps(const geometry::TriangleMesh& placed_mesh);
 

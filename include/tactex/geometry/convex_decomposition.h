@@ -35,6 +35,7 @@ struct ConvexDecomposition {
 /// efficient approach for 3D mesh approximate convex decomposition", ICIP 2009; Debian's
 /// libHACD from Bullet's Extras). A convex mesh gives one part. The mesh's triangles must
 /// share their vertices (as LoadMesh gives them), or each triangle is a part of its own.
+/// Not to be called from two threads at once: HACD keeps a global cancel flag.
 /// @throws tactex::Error for invalid options, an empty mesh, or when HACD fails.
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
                                     const ConvexDecompositionOptions& options);
