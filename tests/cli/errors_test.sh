@@ -392,6 +392,13 @@ case_calibrate_write_no_line() {
   sed -i 's/^  tolerance: \(.*\)$/  tolerance:\n    \1/' "$(yaml "$lib")"
   run calibrate --object mybox --path "$lib" --write --out "$work/$id"
 }
+case_synthesize_no_mesh() { run synthesize --mesh "$work/no-such.obj" --mass 0.3 --out "$work/$id/x"; }
+case_synthesize_mass() { run synthesize --mesh "$DATA/objects/can/mesh.obj" --mass 0 --out "$work/$id/x"; }
+case_synthesize_open_mesh() {
+  # A 10 cm cube without its top.
+  printf 'v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nv 0 0 0.1\nv 0.1 0 0.1\nv 0.1 0.1 0.1\nv 0 0.1 0.1\nf 1 4 3 2\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n' >"$work/open.obj"
+  run synthesize --mesh "$work/open.obj" --mass 0.3 --out "$work/$id/x"
+}
 case_suite_unknown() { run experiment --suite fig7 --out "$work/$id"; }
 case_shard_invalid() { run experiment --suite fig5 --shard 3/2 --out "$work/$id"; }
 case_results_exist() { local r; r=$(results "$id"); run "${tiny[@]}" --out "$r"; }
