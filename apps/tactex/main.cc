@@ -369,6 +369,9 @@ CLI::App* AddSynthesizeVerb(CLI::App& app, tactex::cli::SynthesizeOptions& synth
   synthesize_cmd->add_option("--mass", synthesize.mass_kg, "Mass in kg")->required();
   synthesize_cmd->add_option("--friction", synthesize.friction,
                              "Sliding friction of the hand's rubber on the object (default 0.8)");
+  synthesize_cmd->add_flag("--symmetric", synthesize.symmetric,
+                           "A body of revolution about z (a can, a bottle): the goal ignores "
+                           "theta, which no touch can tell");
   synthesize_cmd->add_option("--convex-parts", synthesize.convex_parts,
                              "The simulator's convex parts, one `o` group each (default: HACD's)");
   synthesize_cmd

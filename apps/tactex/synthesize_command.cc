@@ -191,7 +191,8 @@ void ChooseGoal(const SynthesizeOptions& options, const geometry::TriangleMesh& 
     TACTEX_THROW(options.mesh.string()
                  << ": no goal grasp fits: the object is wider than the open hand from above "
                     "and from the side ("
-                 << 1000 * size.x() << " x " << 1000 * size.y() << " mm)");
+                 << std::lround(1000 * size.x()) << " x " << std::lround(1000 * size.y())
+                 << " mm)");
   }
   const fs::path scratch = out / ".candidates";
   const std::vector<Score> scores = ScreenCandidates(*object, candidates, out, scratch, options);
@@ -254,10 +255,9 @@ void CalibrateRegion(const SynthesizeOptions& options,
                 100 * calibration.confidence, 100 * held.lower_bound);
   object->tolerance_comment = comment;
   WriteAtomically(out / "object.yaml", experiment::ObjectYaml(*object));
-  std::printf("goal region: x ±%.2f mm, y ±%.2f mm, theta ±%.2f deg (%s; %zu box check%s)\n",
-              1000 * object->tolerance.x_m, 1000 * object->tolerance.y_m,
-              geometry::RadToDeg(object->tolerance.theta_rad), comment, result.checks.size(),
-              result.checks.size() == 1 ? "" : "s");
+  std::printf("goal region: %s (%s; %zu box check%s)\n",
+              experiment::ToleranceYaml(object->tolerance, object->symmetric).c_str(), comment,
+              result.checks.size(), result.checks.size() == 1 ? "" : "s");
 }
 
 // Step 5: information WRTs for the axes the goal cannot tell (condition (1), `tactex
@@ -323,6 +323,7 @@ int RunSynthesize(const SynthesizeOptions& options) {
   object.name = FolderName(out);
   object.mass_kg = options.mass_kg;
   object.friction = options.friction;
+  object.symmetric = options.symmetric;
   object.placement = experiment::PlaceOnTable(mesh);
   object.mesh_file = "mesh" + Extension(options.mesh);
   object.tolerance = kPlaceholderRegion;

@@ -369,15 +369,18 @@ std::string ObjectYaml(const SynthesizedObject& object) {
   out << "mesh_offset_m: " << Vector(object.placement.offset_m) << "\n";
   out << "mass_kg: " << Number(object.mass_kg) << "\n";
   out << "friction: " << Number(object.friction) << "\n";
-  out << "symmetric: false\n";
+  out << "symmetric: " << (object.symmetric ? "true" : "false") << "\n";
   const auto goal = std::find_if(object.wrts.begin(), object.wrts.end(), [](const model::Wrt& w) {
     return w.kind == model::WrtKind::kGoal;
   });
   out << "goal:\n";
   out << "  wrt: " << (goal != object.wrts.end() ? goal->name : std::string()) << "\n";
   out << "  tolerance: {x: " << Number(object.tolerance.x_m)
-      << ", y: " << Number(object.tolerance.y_m)
-      << ", theta_deg: " << Number(geometry::RadToDeg(object.tolerance.theta_rad)) << "}";
+      << ", y: " << Number(object.tolerance.y_m);
+  if (!object.symmetric) {
+    out << ", theta_deg: " << Number(geometry::RadToDeg(object.tolerance.theta_rad));
+  }
+  out << "}";
   if (!object.tolerance_comment.empty()) out << "  # " << object.tolerance_comment;
   out << "\n";
   out << "wrts:\n";

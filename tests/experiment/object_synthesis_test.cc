@@ -100,6 +100,15 @@ TEST(ObjectSynthesisTest, TheYamlLoadsBackWithItsGraspsAndPlacement) {
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_TRUE(loaded.wrts[0].waypoints[i].isApprox(grasps.front().waypoints[i], 1e-4));
   }
+  // A body of revolution: no theta_deg, and the goal ignores θ.
+  object.symmetric = true;
+  const std::string yaml = ObjectYaml(object);
+  EXPECT_EQ(yaml.find("theta_deg"), std::string::npos) << yaml;
+  {
+    std::ofstream out(folder / "object.yaml");
+    out << yaml;
+  }
+  EXPECT_TRUE(model::LoadObject(folder).symmetric);
 }
 
 TEST(ObjectSynthesisTest, ScreeningTrialsDrawErrorsWithinTheBoxFromTheirSeeds) {

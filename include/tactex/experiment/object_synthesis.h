@@ -104,12 +104,14 @@ struct SynthesizedObject {
   MeshPlacement placement;
   double mass_kg = 0.0;
   double friction = 0.8;
+  /// A body of revolution about z: θ is meaningless, and the goal ignores it (no theta_deg).
+  bool symmetric = false;
   std::vector<model::Wrt> wrts;  ///< The goal first.
   model::GoalRegion tolerance;
   std::string tolerance_comment;  ///< After the tolerance line, e.g. how it was measured.
 };
 
-/// The object.yaml text of `object` (symmetric false; every field LoadObject reads back).
+/// The object.yaml text of `object` (every field LoadObject reads back).
 std::string ObjectYaml(const SynthesizedObject& object);
 
 /// How goal grasp candidates are screened: each aimed `trials` times with errors drawn
