@@ -6,14 +6,16 @@
 
 namespace tactex::geometry {
 
-/// How DecomposeConvex splits a mesh (docs/objects.md, "Convex parts from a mesh alone").
+/// How DecomposeConvex splits a mesh (docs/objects.md, "Synthesizing an object").
 struct ConvexDecompositionOptions {
   /// HACD's largest concavity of a part: how far the part's hull may reach past the mesh's
   /// surface into a dent (a cup's inside, a handle's opening), in metres. Dents shallower than
-  /// this are filled in the simulator. 1 cm fills a scan's noise and keeps a handle's opening.
+  /// this are filled in the simulator. At 1 cm the shipped cup's inside stays open
+  /// (tests/geometry/convex_decomposition_test.cc).
   double concavity_m = 0.01;
   /// At most this many parts: MuJoCo's collision cost grows with them. A decomposition with
-  /// more is computed again with the concavity doubled, up to `max_attempts` in all.
+  /// more is computed again with the concavity doubled, up to `max_attempts` in all; the last
+  /// attempt is kept whatever its count (the YCB mug: 34 parts at 4 cm).
   int max_parts = 32;
   int max_attempts = 3;
 
