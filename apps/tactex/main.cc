@@ -363,7 +363,8 @@ CLI::App* AddSynthesizeVerb(CLI::App& app, tactex::cli::SynthesizeOptions& synth
       "synthesize",
       "Write a whole object folder from a mesh: convex parts (HACD), the mesh placed on the\n"
       "table, a goal grasp chosen among top-down pinches and side grasps by its lift rate in\n"
-      "MuJoCo, and its goal region calibrated as `tactex calibrate` does (docs/objects.md)");
+      "MuJoCo, its goal region calibrated as `tactex calibrate` does, and information WRTs\n"
+      "chosen by `tactex diagnose`'s condition (1), each pushing at most 5 mm (docs/objects.md)");
   synthesize_cmd->add_option("--mesh", synthesize.mesh, "The mesh (OBJ, STL or PLY), z up, in m")
       ->required();
   synthesize_cmd->add_option("--mass", synthesize.mass_kg, "Mass in kg")->required();
