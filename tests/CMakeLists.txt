@@ -64,6 +64,9 @@ tactex_add_test_binary(tactex_planning_tests
   planning/nominal_observations_test.cc
   planning/observation_clusters_test.cc
   planning/lookahead_test.cc
+  planning/lookahead_exactness_test.cc
+  # The search before its speed-up, the exactness test's reference (see the files' heading).
+  planning/reference/lookahead.cc
   planning/info_policy_test.cc
   planning/compiled_model_test.cc
   planning/diagnostics_test.cc
@@ -102,6 +105,15 @@ add_executable(tactex_simulate_fingerprint world/simulate_fingerprint.cc)
 target_link_libraries(tactex_simulate_fingerprint PRIVATE tactex::tactex tactex_warnings)
 target_compile_definitions(tactex_simulate_fingerprint PRIVATE
   TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+# The lookahead search's results on fixed beliefs of the drill and the long box, printed bit
+# for bit: two builds that print the same search the same. A tool, not a test.
+add_executable(tactex_lookahead_fingerprint planning/lookahead_fingerprint.cc)
+target_link_libraries(tactex_lookahead_fingerprint PRIVATE tactex::tactex tactex_warnings)
+target_include_directories(tactex_lookahead_fingerprint PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(tactex_lookahead_fingerprint PRIVATE
+  TACTEX_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  TACTEX_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 
 # `tactex report` on synthetic results folders: tables, figures, and bad results.
 add_test(NAME cli_report_tests
