@@ -3,6 +3,7 @@
 //   WRTs from the high-uncertainty prior (σ 5 cm, 5 cm, 30°, the default 31 × 31 × 25
 //   grid) with the compiled model loaded, at depth D = 1, 2, 3, on 2 threads (wall time);
 //   counters: nodes expanded, belief updates, the chosen WRT's value.
+// - BM_FirstActionPowerDrillOneThread/D: the same on one thread.
 // - BM_FirstActionPowerDrillFilterUpdates: the same at depth 1 with every SE an exact
 //   estimation::Filter::Update (the reference the compiled tables stand in for).
 // - BM_CompileModel/<object>: compiling an object's model from scratch (one iteration);
@@ -113,6 +114,20 @@ void BM_FirstActionPowerDrill(benchmark::State& state) {
   RunSearch(state, {.depth = static_cast<int>(state.range(0))}, config);
 }
 BENCHMARK(BM_FirstActionPowerDrill)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same on one thread: its wall time is the search's CPU, which the load of a shared
+// machine disturbs less than the two-thread wall time.
+void BM_FirstActionPowerDrillOneThread(benchmark::State& state) {
+  LookaheadConfig config;
+  config.num_threads = 1;
+  RunSearch(state, {.depth = static_cast<int>(state.range(0))}, config);
+}
+BENCHMARK(BM_FirstActionPowerDrillOneThread)
     ->Arg(1)
     ->Arg(2)
     ->Arg(3)
