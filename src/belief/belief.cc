@@ -124,17 +124,17 @@ std::vector<double> Belief::Marginal(Axis axis) const {
   return marginal;
 }
 
-geometry::TablePose Belief::Mean() const {
-  const std::vector<double> mx = Marginal(Axis::kX);
-  const std::vector<double> my = Marginal(Axis::kY);
-  const std::vector<double> mt = Marginal(Axis::kTheta);
+geometry::TablePose MeanOfMarginals(const PoseGrid& grid, const Marginals& marginals) {
+  const std::vector<double>& mx = marginals[0];
+  const std::vector<double>& my = marginals[1];
+  const std::vector<double>& mt = marginals[2];
   geometry::TablePose mean;
-  for (int c = 0; c < grid_.count(Axis::kX); ++c) mean.x_m += mx[c] * grid_.AxisValue(Axis::kX, c);
-  for (int c = 0; c < grid_.count(Axis::kY); ++c) mean.y_m += my[c] * grid_.AxisValue(Axis::kY, c);
+  for (int c = 0; c < grid.count(Axis::kX); ++c) mean.x_m += mx[c] * grid.AxisValue(Axis::kX, c);
+  for (int c = 0; c < grid.count(Axis::kY); ++c) mean.y_m += my[c] * grid.AxisValue(Axis::kY, c);
   double sum_cos = 0.0;
   double sum_sin = 0.0;
-  for (int c = 0; c < grid_.count(Axis::kTheta); ++c) {
-    const double theta = grid_.AxisValue(Axis::kTheta, c);
+  for (int c = 0; c < grid.count(Axis::kTheta); ++c) {
+    const double theta = grid.AxisValue(Axis::kTheta, c);
     sum_cos += mt[c] * std::cos(theta);
     sum_sin += mt[c] * std::sin(theta);
   }
@@ -142,20 +142,28 @@ geometry::TablePose Belief::Mean() const {
   return mean;
 }
 
-std::array<double, kNumAxes> Belief::Variance() const {
-  const geometry::TablePose mean = Mean();
+std::array<double, kNumAxes> VarianceOfMarginals(const PoseGrid& grid, const Marginals& marginals) {
+  const geometry::TablePose mean = MeanOfMarginals(grid, marginals);
   const double means[kNumAxes] = {mean.x_m, mean.y_m, mean.theta_rad};
   std::array<double, kNumAxes> variance{};
   for (int a = 0; a < kNumAxes; ++a) {
     const Axis axis = static_cast<Axis>(a);
-    const std::vector<double> marginal = Marginal(axis);
-    for (int c = 0; c < grid_.count(axis); ++c) {
-      double deviation = grid_.AxisValue(axis, c) - means[a];
+    for (int c = 0; c < grid.count(axis); ++c) {
+      double deviation = grid.AxisValue(axis, c) - means[a];
       if (axis == Axis::kTheta) deviation = geometry::WrapAngle(deviation);
-      variance[a] += marginal[c] * deviation * deviation;
+      variance[a] += marginals[a][c] * deviation * deviation;
     }
   }
   return variance;
+}
+
+geometry::TablePose Belief::Mean() const {
+  return MeanOfMarginals(grid_, {Marginal(Axis::kX), Marginal(Axis::kY), Marginal(Axis::kTheta)});
+}
+
+std::array<double, kNumAxes> Belief::Variance() const {
+  return VarianceOfMarginals(grid_,
+                             {Marginal(Axis::kX), Marginal(Axis::kY), Marginal(Axis::kTheta)});
 }
 
 double Belief::Entropy() const {

@@ -308,6 +308,29 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
   return std::clamp(node.excluded + (1.0 - node.excluded) * outside, 0.0, 1.0);
 }
 
+std::array<double, 3> LookaheadSearch::NodeVariance(const Node& node) const {
+  // ToBelief(node).Variance() without the dense belief: the Belief constructor's
+  // normalization (the sum in index order, then times its inverse) and the marginals' sums in
+  // index order, over the cells with mass only. The zeros between them change no sum, so the
+  // variances are the same bit for bit.
+  double sum = 0.0;
+  for (double q : node.p) sum += q;
+  const double inverse = 1.0 / sum;
+  const PoseGrid& grid = node.grid;
+  const int nx = grid.count(Axis::kX);
+  const int ny = grid.count(Axis::kY);
+  belief::Marginals marginals = {std::vector<double>(nx, 0.0), std::vector<double>(ny, 0.0),
+                                 std::vector<double>(grid.count(Axis::kTheta), 0.0)};
+  for (size_t n = 0; n < node.support.size(); ++n) {
+    const int s = node.support[n];
+    const double q = node.p[n] * inverse;
+    marginals[0][s % nx] += q;
+    marginals[1][(s / nx) % ny] += q;
+    marginals[2][s / (nx * ny)] += q;
+  }
+  return belief::VarianceOfMarginals(grid, marginals);
+}
+
 double LookaheadSearch::Leaf(const Node& node) const {
   if (objective_.leaf == LeafValue::kRisk) return NodeRisk(node);
   double entropy = 0.0;
@@ -486,8 +509,7 @@ void LookaheadSearch::ClusterRootBranches(const std::vector<int>& tier, Root* ro
     if (list.empty() || list.front().cluster < 0) continue;
     std::vector<PosteriorSummary> summaries;
     for (const Branch& branch : list) {
-      summaries.push_back(
-          {branch.probability, ToBelief(root->posteriors[branch.posterior]).Variance()});
+      summaries.push_back({branch.probability, NodeVariance(root->posteriors[branch.posterior])});
     }
     const std::vector<int> group =
         GroupByPosteriorSpread(summaries, floor, config_.reduction.posterior_std_ratio);

@@ -98,4 +98,12 @@ class Belief {
   double excluded_mass_ = 0.0;
 };
 
+/// The three marginals of a distribution over `grid` (x, y, θ; as Belief::Marginal makes
+/// them), and from them its mean and variance exactly as Belief::Mean and Belief::Variance
+/// compute theirs: for callers that hold a distribution sparsely (the lookahead search's
+/// beliefs) and sum their marginals themselves.
+using Marginals = std::array<std::vector<double>, kNumAxes>;
+geometry::TablePose MeanOfMarginals(const PoseGrid& grid, const Marginals& marginals);
+std::array<double, kNumAxes> VarianceOfMarginals(const PoseGrid& grid, const Marginals& marginals);
+
 }  // namespace tactex::belief

@@ -240,6 +240,7 @@ class LookaheadSearch {
               Stats* stats) const;
   double Leaf(const Node& node) const;
   double NodeRisk(const Node& node) const;
+  std::array<double, 3> NodeVariance(const Node& node) const;
   double U(const Node& posterior, int wrt, int n, Stats* stats) const;
   double Value(const Node& node, int n, Stats* stats) const;
   double ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
