@@ -340,12 +340,16 @@ double LookaheadSearch::Leaf(const Node& node) const {
   return entropy;
 }
 
-double LookaheadSearch::U(const Node& posterior, int wrt, int n, Stats* stats) const {
-  if (wrt == goal_) {
-    const double risk = NodeRisk(posterior);
-    if (risk < objective_.risk_threshold) return risk;
+double LookaheadSearch::U(const Node& posterior, int wrt, int n, Stats* stats,
+                          std::optional<double> risk) const {
+  // ρ0 of the posterior, once: the termination branch and a risk leaf are the same number.
+  if (!risk.has_value() && (wrt == goal_ || (n == 1 && objective_.leaf == LeafValue::kRisk))) {
+    risk = NodeRisk(posterior);
   }
-  return Value(posterior, n - 1, stats) + object_.wrts[wrt].cost;
+  if (wrt == goal_ && *risk < objective_.risk_threshold) return *risk;
+  const double next =
+      n == 1 && objective_.leaf == LeafValue::kRisk ? *risk : Value(posterior, n - 1, stats);
+  return next + object_.wrts[wrt].cost;
 }
 
 double LookaheadSearch::ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
@@ -562,7 +566,7 @@ void LookaheadSearch::ValueTier(const std::vector<int>& tier, Root* root) const 
                   // The one-step prediction the filter's ρ0 will be held to, whatever the
                   // leaves: the posterior's own aim, as planning::Risk measures it.
                   risks[t] = NodeRisk(*posterior);
-                  values[t] = U(*posterior, branch.wrt, depth, &task_stats[t]);
+                  values[t] = U(*posterior, branch.wrt, depth, &task_stats[t], risks[t]);
                 }
               });
 

@@ -241,7 +241,9 @@ class LookaheadSearch {
   double Leaf(const Node& node) const;
   double NodeRisk(const Node& node) const;
   std::array<double, 3> NodeVariance(const Node& node) const;
-  double U(const Node& posterior, int wrt, int n, Stats* stats) const;
+  /// `risk`, when given, is NodeRisk(posterior).
+  double U(const Node& posterior, int wrt, int n, Stats* stats,
+           std::optional<double> risk = std::nullopt) const;
   double Value(const Node& node, int n, Stats* stats) const;
   double ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
                      Stats* stats) const;
