@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -87,15 +86,35 @@ std::vector<double> Convolve(std::vector<double> values, const PoseGrid& grid, d
     std::fill(out.begin(), out.end(), 0.0);
     // The lines along the axis start at low + high · stride · n, low < stride.
     const int num_high = static_cast<int>(values.size()) / (stride * n);
-    for (int high = 0; high < num_high; ++high) {
-      for (int low = 0; low < stride; ++low) {
-        const int line = high * stride * n + low;
+    if (stride == 1) {
+      for (int high = 0; high < num_high; ++high) {
+        const int line = high * n;
         double* const line_out = out.data() + line;
         for (int c = 0; c < n; ++c) {
-          const double v = values[line + c * stride];
+          const double v = values[line + c];
           if (v == 0.0) continue;
           for (int t = first_target[c]; t < first_target[c + 1]; ++t) {
             line_out[targets[t].first] += v * targets[t].second;
+          }
+        }
+      }
+    } else {
+      // The `stride` lines of one `high` side by side: each source row (one c) is added to
+      // its target rows in a contiguous loop over `low`. Every output cell still takes its
+      // terms in the order of c, then of the kernel's offsets, as line by line; the terms of
+      // zero cells, which the line-by-line loop skipped, are +0 and leave every sum (of
+      // non-negative terms) unchanged, so the result is the same bit for bit. Rows without
+      // mass are skipped.
+      for (int high = 0; high < num_high; ++high) {
+        const double* const block = values.data() + static_cast<size_t>(high) * stride * n;
+        double* const block_out = out.data() + static_cast<size_t>(high) * stride * n;
+        for (int c = 0; c < n; ++c) {
+          const double* const row = block + static_cast<size_t>(c) * stride;
+          if (std::all_of(row, row + stride, [](double v) { return v == 0.0; })) continue;
+          for (int t = first_target[c]; t < first_target[c + 1]; ++t) {
+            double* const row_out = block_out + targets[t].first;
+            const double w = targets[t].second;
+            for (int low = 0; low < stride; ++low) row_out[low] += row[low] * w;
           }
         }
       }
@@ -176,10 +195,54 @@ std::vector<double> Splat(const Belief& belief, const PoseGrid& grid, const Map&
   return out;
 }
 
+// A re-orientation about the vertical through `pivot` by the turn whose cosine and sine are
+// `c` and `s`, `theta_rad` being the turned pose's (wrapped) θ: TransitionModel::Reorient's
+// arithmetic.
+TablePose TurnAbout(const TablePose& pose, const Eigen::Vector3d& pivot, double c, double s,
+                    double theta_rad) {
+  const double rx = pose.x_m - pivot.x();
+  const double ry = pose.y_m - pivot.y();
+  return {pivot.x() + c * rx - s * ry, pivot.y() + s * rx + c * ry, theta_rad};
+}
+
+// TransitionModel::Reorient for one WRT, parameterization and fraction, over many poses:
+// what does not depend on the pose is computed once (the turn's trigonometry, the pivot at
+// the parameterization), and the turned θ once per θ (Splat and CoveringGrid visit the cells
+// of a θ slice in a row). The same poses as Reorient, bit for bit.
+class ReorientMap {
+ public:
+  ReorientMap(ReorientPivot pivot, const TablePose& at, const Eigen::Vector3d& center_of_mass,
+              double turn_rad)
+      : pivot_kind_(pivot),
+        center_of_mass_(center_of_mass),
+        pivot_(at.ToIsometry() * center_of_mass),
+        turn_rad_(turn_rad),
+        c_(std::cos(turn_rad)),
+        s_(std::sin(turn_rad)) {}
+
+  TablePose operator()(const TablePose& pose) {
+    if (!(pose.theta_rad == last_theta_rad_)) {
+      last_theta_rad_ = pose.theta_rad;
+      last_turned_rad_ = geometry::WrapAngle(pose.theta_rad + turn_rad_);
+    }
+    if (pivot_kind_ == ReorientPivot::kParameterization) {
+      return TurnAbout(pose, pivot_, c_, s_, last_turned_rad_);
+    }
+    return TurnAbout(pose, pose.ToIsometry() * center_of_mass_, c_, s_, last_turned_rad_);
+  }
+
+ private:
+  ReorientPivot pivot_kind_;
+  Eigen::Vector3d center_of_mass_;
+  Eigen::Vector3d pivot_;  // at the parameterization
+  double turn_rad_, c_, s_;
+  double last_theta_rad_ = std::numeric_limits<double>::quiet_NaN();
+  double last_turned_rad_ = 0.0;
+};
+
 // A grid with the same counts covering `grid` and every target of the re-orientation modes
 // (plus 3σ of each mode's spread).
-PoseGrid CoveringGrid(const Belief& belief,
-                      const std::vector<std::function<TablePose(const TablePose&)>>& maps,
+PoseGrid CoveringGrid(const Belief& belief, std::vector<ReorientMap>& maps,
                       const std::vector<double>& sigmas_m, const TransitionModelConfig& config) {
   const PoseGrid& grid = belief.grid();
   const TablePose centre = grid.centre();
@@ -188,18 +251,31 @@ PoseGrid CoveringGrid(const Belief& belief,
   std::array<double, kNumAxes> high = {grid.half_span(Axis::kX), grid.half_span(Axis::kY),
                                        grid.half_span(Axis::kTheta)};
   const std::vector<int> support = belief.Support(0.0);
+  // Each cell's canonical pose from its axes' values (as PoseGrid::CanonicalPose makes it),
+  // and the θ offset once per θ slice.
+  const std::array<std::vector<double>, kNumAxes> axis_values = {
+      grid.AxisValues(Axis::kX), grid.AxisValues(Axis::kY), grid.AxisValues(Axis::kTheta)};
+  const int nx = grid.count(Axis::kX);
+  const int ny = grid.count(Axis::kY);
   for (size_t m = 0; m < maps.size(); ++m) {
     const double margin[kNumAxes] = {
         config.truncate_sigmas * sigmas_m[m], config.truncate_sigmas * sigmas_m[m],
         config.truncate_sigmas * sigmas_m[m] / config.metres_per_radian};
+    int slice = -1;
+    double theta_offset = 0.0;
     for (int s : support) {
-      const TablePose source = grid.CanonicalPose(s);
+      const int k = s / (nx * ny);
+      const TablePose source{axis_values[0][s % nx], axis_values[1][(s / nx) % ny],
+                             axis_values[2][k]};
       const TablePose target = maps[m](source);
-      // θ unwrapped about the grid's centre: the source's offset plus the turn.
-      const double offsets[kNumAxes] = {
-          target.x_m - centre.x_m, target.y_m - centre.y_m,
-          geometry::WrapAngle(source.theta_rad - centre.theta_rad) +
-              geometry::WrapAngle(target.theta_rad - source.theta_rad)};
+      if (k != slice) {
+        slice = k;
+        // θ unwrapped about the grid's centre: the source's offset plus the turn.
+        theta_offset = geometry::WrapAngle(source.theta_rad - centre.theta_rad) +
+                       geometry::WrapAngle(target.theta_rad - source.theta_rad);
+      }
+      const double offsets[kNumAxes] = {target.x_m - centre.x_m, target.y_m - centre.y_m,
+                                        theta_offset};
       for (int a = 0; a < kNumAxes; ++a) {
         low[a] = std::min(low[a], offsets[a] - margin[a]);
         high[a] = std::max(high[a], offsets[a] + margin[a]);
@@ -774,14 +850,9 @@ TablePose TransitionModel::Reorient(const TablePose& pose, const model::Wrt& wrt
                                     const TablePose& at, double fraction) const {
   const TablePose& pivot_pose =
       config_.reorient_pivot == ReorientPivot::kParameterization ? at : pose;
-  const Eigen::Vector3d pivot = pivot_pose.ToIsometry() * center_of_mass_;
   const double turn = fraction * wrt.reorient_rad;
-  const double c = std::cos(turn);
-  const double s = std::sin(turn);
-  const double rx = pose.x_m - pivot.x();
-  const double ry = pose.y_m - pivot.y();
-  return {pivot.x() + c * rx - s * ry, pivot.y() + s * rx + c * ry,
-          geometry::WrapAngle(pose.theta_rad + turn)};
+  return TurnAbout(pose, pivot_pose.ToIsometry() * center_of_mass_, std::cos(turn), std::sin(turn),
+                   geometry::WrapAngle(pose.theta_rad + turn));
 }
 
 void TransitionModel::Reach(const Belief& belief, const model::Wrt& wrt,
@@ -915,13 +986,12 @@ TransitionResult TransitionModel::ApplyMixture(const Belief& belief, const model
   Belief source = belief;
   bool grid_changed = false;
   if (reorient && config_.reorient_widens_grid) {
-    std::vector<std::function<TablePose(const TablePose&)>> maps;
+    std::vector<ReorientMap> maps;
     std::vector<double> sigmas;
     for (const Component& component : components) {
       if (component.turn_fraction == 0.0) continue;
-      maps.push_back([this, &wrt, &at, fraction = component.turn_fraction](const TablePose& pose) {
-        return Reorient(pose, wrt, at, fraction);
-      });
+      maps.emplace_back(config_.reorient_pivot, at, center_of_mass_,
+                        component.turn_fraction * wrt.reorient_rad);
       sigmas.push_back(component.sigma_m);
     }
     const PoseGrid covering = CoveringGrid(belief, maps, sigmas, config_);
@@ -951,9 +1021,9 @@ TransitionResult TransitionModel::ApplyMixture(const Belief& belief, const model
         return ApplyBump(pose, slice_cos, slice_sin, push, center_of_mass_, config_);
       });
     } else if (component.turn_fraction != 0.0) {
-      moved = Splat(source, grid, [&](const TablePose& pose) {
-        return Reorient(pose, wrt, at, component.turn_fraction);
-      });
+      ReorientMap map(config_.reorient_pivot, at, center_of_mass_,
+                      component.turn_fraction * wrt.reorient_rad);
+      moved = Splat(source, grid, [&map](const TablePose& pose) { return map(pose); });
     } else {
       moved.assign(source.probabilities().begin(), source.probabilities().end());
     }

@@ -6,7 +6,9 @@
 #include <numeric>
 #include <vector>
 
+#include "estimation/reference/transition_model.h"
 #include "tactex/common/error.h"
+#include "tactex/io/config_json.h"
 #include "testing/expect_throws_message.h"
 #include "testing/test_scenes.h"
 
@@ -225,6 +227,62 @@ TEST(TransitionModelTest, ReorientationTurnsAboutTheCentreOfMassAtTheParameteriz
       TransitionModel(Box(), config).Reorient({0.12, 0, 0}, turn, {0.1, 0, 0}, 0.5);
   EXPECT_NEAR(in_place.x_m, 0.12, 1e-12);
   EXPECT_NEAR(in_place.theta_rad, kPi / 4, 1e-12);
+}
+
+// The mixture's arithmetic (the re-orientation's splat and covering grid, the bump's splat,
+// the separable convolution) has been made faster several times; each time it must give the
+// reference's numbers (tests/estimation/reference/, main at f3fc53e) bit for bit.
+TEST(TransitionModelTest, TheMixturesAreTheReferencesBitForBit) {
+  const PoseGrid wide = PoseGrid::ForPrior({0.01, -0.02, 0.3}, 0.03, 0.02, DegToRad(40));
+  const PoseGrid fine = PoseGrid::ForPrior({0, 0, 0}, 0.01, 0.01, DegToRad(5));
+  std::vector<Belief> beliefs = {
+      Belief::FromGaussian({0.01, -0.02, 0.3}, 0.03, 0.02, DegToRad(40), wide),
+      Belief::FromGaussian({0, 0, 0}, 0.01, 0.01, DegToRad(5), fine), PointMass(fine)};
+  // A sparse belief: the wide one with most cells emptied.
+  std::vector<double> sparse(beliefs[0].probabilities().begin(), beliefs[0].probabilities().end());
+  for (size_t s = 0; s < sparse.size(); ++s) {
+    if (s % 7 != 0) sparse[s] = 0.0;
+  }
+  beliefs.emplace_back(wide, std::move(sparse));
+  int compared = 0;
+  for (const TransitionModelConfig& library : {TransitionModelConfig{}, DirectedBump()}) {
+    for (const ReorientPivot pivot :
+         {ReorientPivot::kParameterization, ReorientPivot::kCellCenterOfMass}) {
+      TransitionModelConfig config = library;
+      config.reorient_pivot = pivot;
+      // The same parameters (the two configs share every field's name but the push
+      // model's, which the bump mixture does not use).
+      nlohmann::json fields = io::ConfigToJson(config);
+      for (const char* key :
+           {"contact_motion", "push_samples", "push_friction_log_sigma", "push_pressure_log_sigma",
+            "push_min_depth_m", "push_slack_m", "push_step_m", "push_max_cells", "sigma_push_m",
+            "sigma_unexplained_m"}) {
+        fields.erase(key);
+      }
+      const auto old = io::ConfigFromJson<reference::TransitionModelConfig>(fields);
+      const TransitionModel model(Box(), config);
+      const reference::TransitionModel reference(Box(), old);
+      for (const Belief& belief : beliefs) {
+        for (const model::Wrt& wrt : {InfoWrt(), ReorientWrt(kPi / 2), ReorientWrt(-0.7)}) {
+          // With the default's zero gains the bumped component is the stayed one spread
+          // wider, which the library no longer splats (the reference did, rounding each
+          // cell's mass through trilinear weights of 1 and 0).
+          if (wrt.kind == model::WrtKind::kInfo && config.bump_m_per_unit_force == 0.0) continue;
+          const TablePose at{0.005, 0.01, 0.2};
+          const TransitionResult a = model.Apply(belief, wrt, at, PushOnPlusXFace(0.01));
+          const reference::TransitionResult b =
+              reference.Apply(belief, wrt, at, PushOnPlusXFace(0.01));
+          ASSERT_TRUE(a.belief.grid() == b.belief.grid()) << wrt.name << " " << compared;
+          EXPECT_TRUE(std::equal(a.belief.probabilities().begin(), a.belief.probabilities().end(),
+                                 b.belief.probabilities().begin(), b.belief.probabilities().end()))
+              << wrt.name << " " << compared;
+          EXPECT_EQ(a.dropped_mass, b.dropped_mass);
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 40);
 }
 
 TEST(TransitionModelTest, RejectsParametersOutOfRange) {
