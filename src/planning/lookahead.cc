@@ -367,11 +367,24 @@ double LookaheadSearch::ActionValue(const Node& node, const NodeContext& context
   if (kept_mass < config_.min_kept_mass || kept_mass <= 0.0) return U(node, wrt, n, stats);
   const std::vector<int> chosen =
       SelectMostLikely(kept, config_.reduction.branch_mass, config_.reduction.max_branches);
+  // Each branch's subtree on its own, on whichever of the threads is free (the root's
+  // branches are few, and often one WRT's subtree is most of the work), then summed in
+  // order: the same sum for any thread count.
+  std::vector<double> values(chosen.size(), 0.0);
+  std::vector<Stats> branch_stats(chosen.size());
+  ParallelFor(context_, static_cast<int>(chosen.size()), config_.num_threads, 1,
+              [&](int begin, int end, int /*worker*/) {
+                for (int b = begin; b < end; ++b) {
+                  values[b] = U(Update(node, context, wrt, chosen[b], &branch_stats[b]), wrt, n,
+                                &branch_stats[b]);
+                }
+              });
   double value = 0.0;
   double mass = 0.0;
-  for (int c : chosen) {
-    value += kept[c] * U(Update(node, context, wrt, c, stats), wrt, n, stats);
-    mass += kept[c];
+  for (size_t b = 0; b < chosen.size(); ++b) {
+    value += kept[chosen[b]] * values[b];
+    mass += kept[chosen[b]];
+    stats->Add(branch_stats[b]);
   }
   return value / mass;
 }
