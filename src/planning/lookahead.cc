@@ -308,6 +308,29 @@ double LookaheadSearch::NodeRisk(const Node& node) const {
   return std::clamp(node.excluded + (1.0 - node.excluded) * outside, 0.0, 1.0);
 }
 
+std::array<double, 3> LookaheadSearch::NodeVariance(const Node& node) const {
+  // ToBelief(node).Variance() without the dense belief: the Belief constructor's
+  // normalization (the sum in index order, then times its inverse) and the marginals' sums in
+  // index order, over the cells with mass only. The zeros between them change no sum, so the
+  // variances are the same bit for bit.
+  double sum = 0.0;
+  for (double q : node.p) sum += q;
+  const double inverse = 1.0 / sum;
+  const PoseGrid& grid = node.grid;
+  const int nx = grid.count(Axis::kX);
+  const int ny = grid.count(Axis::kY);
+  belief::Marginals marginals = {std::vector<double>(nx, 0.0), std::vector<double>(ny, 0.0),
+                                 std::vector<double>(grid.count(Axis::kTheta), 0.0)};
+  for (size_t n = 0; n < node.support.size(); ++n) {
+    const int s = node.support[n];
+    const double q = node.p[n] * inverse;
+    marginals[0][s % nx] += q;
+    marginals[1][(s / nx) % ny] += q;
+    marginals[2][s / (nx * ny)] += q;
+  }
+  return belief::VarianceOfMarginals(grid, marginals);
+}
+
 double LookaheadSearch::Leaf(const Node& node) const {
   if (objective_.leaf == LeafValue::kRisk) return NodeRisk(node);
   double entropy = 0.0;
@@ -317,12 +340,16 @@ double LookaheadSearch::Leaf(const Node& node) const {
   return entropy;
 }
 
-double LookaheadSearch::U(const Node& posterior, int wrt, int n, Stats* stats) const {
-  if (wrt == goal_) {
-    const double risk = NodeRisk(posterior);
-    if (risk < objective_.risk_threshold) return risk;
+double LookaheadSearch::U(const Node& posterior, int wrt, int n, Stats* stats,
+                          std::optional<double> risk) const {
+  // ρ0 of the posterior, once: the termination branch and a risk leaf are the same number.
+  if (!risk.has_value() && (wrt == goal_ || (n == 1 && objective_.leaf == LeafValue::kRisk))) {
+    risk = NodeRisk(posterior);
   }
-  return Value(posterior, n - 1, stats) + object_.wrts[wrt].cost;
+  if (wrt == goal_ && *risk < objective_.risk_threshold) return *risk;
+  const double next =
+      n == 1 && objective_.leaf == LeafValue::kRisk ? *risk : Value(posterior, n - 1, stats);
+  return next + object_.wrts[wrt].cost;
 }
 
 double LookaheadSearch::ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
@@ -340,11 +367,24 @@ double LookaheadSearch::ActionValue(const Node& node, const NodeContext& context
   if (kept_mass < config_.min_kept_mass || kept_mass <= 0.0) return U(node, wrt, n, stats);
   const std::vector<int> chosen =
       SelectMostLikely(kept, config_.reduction.branch_mass, config_.reduction.max_branches);
+  // Each branch's subtree on its own, on whichever of the threads is free (the root's
+  // branches are few, and often one WRT's subtree is most of the work), then summed in
+  // order: the same sum for any thread count.
+  std::vector<double> values(chosen.size(), 0.0);
+  std::vector<Stats> branch_stats(chosen.size());
+  ParallelFor(context_, static_cast<int>(chosen.size()), config_.num_threads, 1,
+              [&](int begin, int end, int /*worker*/) {
+                for (int b = begin; b < end; ++b) {
+                  values[b] = U(Update(node, context, wrt, chosen[b], &branch_stats[b]), wrt, n,
+                                &branch_stats[b]);
+                }
+              });
   double value = 0.0;
   double mass = 0.0;
-  for (int c : chosen) {
-    value += kept[c] * U(Update(node, context, wrt, c, stats), wrt, n, stats);
-    mass += kept[c];
+  for (size_t b = 0; b < chosen.size(); ++b) {
+    value += kept[chosen[b]] * values[b];
+    mass += kept[chosen[b]];
+    stats->Add(branch_stats[b]);
   }
   return value / mass;
 }
@@ -486,8 +526,7 @@ void LookaheadSearch::ClusterRootBranches(const std::vector<int>& tier, Root* ro
     if (list.empty() || list.front().cluster < 0) continue;
     std::vector<PosteriorSummary> summaries;
     for (const Branch& branch : list) {
-      summaries.push_back(
-          {branch.probability, ToBelief(root->posteriors[branch.posterior]).Variance()});
+      summaries.push_back({branch.probability, NodeVariance(root->posteriors[branch.posterior])});
     }
     const std::vector<int> group =
         GroupByPosteriorSpread(summaries, floor, config_.reduction.posterior_std_ratio);
@@ -540,7 +579,7 @@ void LookaheadSearch::ValueTier(const std::vector<int>& tier, Root* root) const 
                   // The one-step prediction the filter's ρ0 will be held to, whatever the
                   // leaves: the posterior's own aim, as planning::Risk measures it.
                   risks[t] = NodeRisk(*posterior);
-                  values[t] = U(*posterior, branch.wrt, depth, &task_stats[t]);
+                  values[t] = U(*posterior, branch.wrt, depth, &task_stats[t], risks[t]);
                 }
               });
 

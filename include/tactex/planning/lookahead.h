@@ -240,7 +240,10 @@ class LookaheadSearch {
               Stats* stats) const;
   double Leaf(const Node& node) const;
   double NodeRisk(const Node& node) const;
-  double U(const Node& posterior, int wrt, int n, Stats* stats) const;
+  std::array<double, 3> NodeVariance(const Node& node) const;
+  /// `risk`, when given, is NodeRisk(posterior).
+  double U(const Node& posterior, int wrt, int n, Stats* stats,
+           std::optional<double> risk = std::nullopt) const;
   double Value(const Node& node, int n, Stats* stats) const;
   double ActionValue(const Node& node, const NodeContext& context, int wrt, int n,
                      Stats* stats) const;
