@@ -279,8 +279,8 @@ void BM_ObservationDrillPads(benchmark::State& state) {
   const DrillScene& scene = Scene();
   const GeometricSimulator simulator(scene.hand, scene.drill, scene.sdf, {});
   const model::Wrt& grasp = scene.drill.FindWrt(scene.drill.goal_wrt);
-  Observation observation = simulator.Simulate(simulator.Prepare(grasp), {0, 0, 0},
-                                               {0.01, 0.005, geometry::DegToRad(3)});
+  Observation observation =
+      simulator.Simulate(simulator.Prepare(grasp), {0, 0, 0}, {0.01, 0.005, geometry::DegToRad(3)});
   int pads = 0;
   for (MotionObservation& motion : observation.motions) {
     motion.swept_path.clear();  // No swept-path factor: the contacts' cost alone.

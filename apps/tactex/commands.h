@@ -136,10 +136,10 @@ int RunCalibrate(const CalibrateOptions& options);
 /// chosen among sampled candidates by its lift rate in MuJoCo, its region calibrated
 /// (docs/objects.md, "Synthesizing an object").
 struct SynthesizeOptions {
-  std::filesystem::path mesh;                         ///< --mesh FILE (OBJ, STL or PLY), z up, m.
-  double mass_kg = 0.0;                               ///< --mass KG
-  double friction = 0.8;                              ///< --friction MU
-  bool symmetric = false;  ///< --symmetric: a body of revolution about z (the goal ignores θ).
+  std::filesystem::path mesh;  ///< --mesh FILE (OBJ, STL or PLY), z up, m.
+  double mass_kg = 0.0;        ///< --mass KG
+  double friction = 0.8;       ///< --friction MU
+  bool symmetric = false;      ///< --symmetric: a body of revolution about z (the goal ignores θ).
   std::optional<std::filesystem::path> convex_parts;  ///< --convex-parts FILE: else HACD's.
   std::filesystem::path out;  ///< --out DIR: new or empty; its name is the object's.
   int jobs = 1;

@@ -155,8 +155,8 @@ struct PreparedContact {
 PreparedContact PrepareContact(const ContactReading& reading, const model::HandModel& hand,
                                const ObservationModelConfig& config, const std::string& what) {
   if (reading.sensor < 0 || reading.sensor >= static_cast<int>(hand.sensors().size())) {
-    TACTEX_THROW("Observation: " << what << " names sensor " << reading.sensor
-                                 << "; the hand has " << hand.sensors().size() << " sensors");
+    TACTEX_THROW("Observation: " << what << " names sensor " << reading.sensor << "; the hand has "
+                                 << hand.sensors().size() << " sensors");
   }
   if (!reading.location_world.allFinite() || !reading.normal_world.allFinite() ||
       reading.normal_world.norm() < 1e-9) {
@@ -1048,8 +1048,8 @@ struct ContactFactor {
 // exact for a plane at any tilt, a local minimum elsewhere; at most nine lookups.
 ContactResiduals FaceResidualsInObjectFrame(const PreparedContact& contact,
                                             const Eigen::Vector3d& centre,
-                                            const Eigen::Vector3d& normal,
-                                            const PoseFrame& frame, const FieldLookup& field) {
+                                            const Eigen::Vector3d& normal, const PoseFrame& frame,
+                                            const FieldLookup& field) {
   constexpr int kProjections = 4;
   constexpr double kConverged = 2e-4;  // metres of in-plane motion
   const Eigen::Vector3d u = frame.Vector(contact.face_u_world);
@@ -1063,8 +1063,8 @@ ContactResiduals FaceResidualsInObjectFrame(const PreparedContact& contact,
   const auto probe = [&](double a, double b) {
     Probe p{.a = a, .b = b};
     const Eigen::Vector3d x = centre + a * u + b * v;
-    p.value = field.Value<true>(x.x(), x.y(), x.z(), &p.gradient.x(), &p.gradient.y(),
-                                &p.gradient.z());
+    p.value =
+        field.Value<true>(x.x(), x.y(), x.z(), &p.gradient.x(), &p.gradient.y(), &p.gradient.z());
     return p;
   };
   Probe best = probe(0.0, 0.0);

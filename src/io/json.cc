@@ -57,11 +57,10 @@ nlohmann::json MotionsToJson(const estimation::Observation& observation,
           {{"sensor", sensor.name},
            {"kind", reading.kind == model::SensorKind::kFingertip ? "fingertip" : "pad"},
            {"location", Vector(reading.location_world)},
-           {"normal", reading.normal_measured ? Vector(reading.normal_world)
-                                              : nlohmann::json(nullptr)},
-           {"pad_axis", reading.kind == model::SensorKind::kPad
-                            ? Vector(reading.pad_axis_world)
-                            : nlohmann::json(nullptr)}});
+           {"normal",
+            reading.normal_measured ? Vector(reading.normal_world) : nlohmann::json(nullptr)},
+           {"pad_axis", reading.kind == model::SensorKind::kPad ? Vector(reading.pad_axis_world)
+                                                                : nlohmann::json(nullptr)}});
     }
     motions.push_back({{"motion", std::string(estimation::MotionName(motion.motion))},
                        {"stop", ConfigurationToJson(motion.stop)},

@@ -206,8 +206,7 @@ TEST(ObservationModelTest, PadReadingsAreTouchesAnywhereOnThePadsFace) {
   // face still touches, though the centre is 1.6 cm from the box.
   const ContactReading overhanging = PalmPadAt({0.5 * kSx, 0.5 * kSy + 0.6 * half.x(), kPalmZ});
   EXPECT_LT(face.ContactResidualsAt({0, 0, 0}, overhanging).distance_m, 1e-3);
-  EXPECT_NEAR(centre.ContactResidualsAt({0, 0, 0}, overhanging).distance_m, 0.6 * half.x(),
-              1e-3);
+  EXPECT_NEAR(centre.ContactResidualsAt({0, 0, 0}, overhanging).distance_m, 0.6 * half.x(), 1e-3);
   // Moved on until the face's edge is 1 cm past the box's: 1 cm less the half thickness,
   // which the distance takes off in every direction.
   const ContactReading past = PalmPadAt({0.5 * kSx, 0.5 * kSy + half.x() + 0.01, kPalmZ});
@@ -238,8 +237,9 @@ TEST(ObservationModelTest, PadFaceDistanceMatchesADenseScanOfTheFace) {
     ContactReading pad;
     pad.sensor = sensor;
     pad.kind = model::SensorKind::kPad;
-    pad.location_world = 0.5 * (low + high) + 0.5 * (high - low).cwiseProduct(Eigen::Vector3d(
-                                                        uniform(rng), uniform(rng), uniform(rng)));
+    pad.location_world =
+        0.5 * (low + high) +
+        0.5 * (high - low).cwiseProduct(Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)));
     pad.normal_world = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)).normalized();
     pad.pad_axis_world = pad.normal_world.unitOrthogonal();
     const Eigen::Vector3d u = pad.pad_axis_world, v = (-pad.normal_world).cross(u);

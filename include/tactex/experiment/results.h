@@ -47,7 +47,7 @@ struct Manifest {
   std::string aim = "map";              ///< "map" or "goal-mass" (Suite::aim).
   std::string contact_motion = "bump";  ///< "bump" or "push" (Suite::contact_motion).
   double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;  ///< Suite's.
-  std::string pad_contact = "face";  ///< "face" or "centre" (Suite::pad_contact_on_face).
+  std::string pad_contact = "face";     ///< "face" or "centre" (Suite::pad_contact_on_face).
   std::string wrist = "on";             ///< "on" or "off" (Suite::wrist_sensing).
   nlohmann::json world_options = nlohmann::json::object();  ///< Suite::world_options.
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
