@@ -2,13 +2,13 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "tactex/experiment/episode.h"
+#include "tactex/experiment/goal_calibration.h"
 #include "tactex/geometry/table_pose.h"
 #include "tactex/planning/risk.h"
 
@@ -131,6 +131,14 @@ struct CalibrateOptions {
   std::optional<std::string> json_path;
 };
 int RunCalibrate(const CalibrateOptions& options);
+
+/// The goal calibration's options from `calibrate`'s and `synthesize`'s flags: grasps per
+/// level and per box check, the seed, and the errors tried (millimetres and degrees; empty
+/// for the defaults). @throws tactex::Error as GoalCalibrationOptions::Validate.
+experiment::GoalCalibrationOptions CalibrationFromFlags(int trials_per_level, int box_trials,
+                                                        uint64_t seed,
+                                                        const std::vector<double>& levels_mm,
+                                                        const std::vector<double>& levels_deg);
 
 /// `tactex synthesize`: an object folder from a mesh alone: convex parts (HACD), a goal grasp
 /// chosen among sampled candidates by its lift rate in MuJoCo, its region calibrated

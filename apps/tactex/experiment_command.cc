@@ -383,18 +383,27 @@ int RunExperiment(const ExperimentOptions& options) {
   return 0;
 }
 
+experiment::GoalCalibrationOptions CalibrationFromFlags(int trials_per_level, int box_trials,
+                                                        uint64_t seed,
+                                                        const std::vector<double>& levels_mm,
+                                                        const std::vector<double>& levels_deg) {
+  experiment::GoalCalibrationOptions calibration;
+  calibration.trials_per_level = trials_per_level;
+  calibration.box_trials = box_trials;
+  calibration.seed = seed;
+  if (!levels_mm.empty()) {
+    calibration.levels_m.clear();
+    for (double mm : levels_mm) calibration.levels_m.push_back(mm / 1000.0);
+  }
+  if (!levels_deg.empty()) calibration.levels_deg = levels_deg;
+  calibration.Validate();
+  return calibration;
+}
+
 int RunCalibrate(const CalibrateOptions& options) {
   if (options.jobs < 1) TACTEX_THROW("--jobs must be >= 1, got " << options.jobs);
-  experiment::GoalCalibrationOptions calibration;
-  calibration.trials_per_level = options.trials;
-  calibration.box_trials = options.box_trials;
-  calibration.seed = options.seed;
-  if (!options.levels_mm.empty()) {
-    calibration.levels_m.clear();
-    for (double mm : options.levels_mm) calibration.levels_m.push_back(mm / 1000.0);
-  }
-  if (!options.levels_deg.empty()) calibration.levels_deg = options.levels_deg;
-  calibration.Validate();
+  const experiment::GoalCalibrationOptions calibration = CalibrationFromFlags(
+      options.trials, options.box_trials, options.seed, options.levels_mm, options.levels_deg);
 
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   // The trials' world: MuJoCo, which lifts (the geometric world has no physics to lift with).

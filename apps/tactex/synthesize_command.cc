@@ -305,16 +305,9 @@ int RunSynthesize(const SynthesizeOptions& options) {
   const auto start = Clock::now();
   // Everything a user can get wrong is refused before the folder is created.
   CheckOptions(options);
-  experiment::GoalCalibrationOptions calibration;
-  calibration.trials_per_level = options.calibration_trials;
-  calibration.box_trials = options.box_trials;
-  calibration.seed = options.seed;
-  if (!options.levels_mm.empty()) {
-    calibration.levels_m.clear();
-    for (double mm : options.levels_mm) calibration.levels_m.push_back(mm / 1000.0);
-  }
-  if (!options.levels_deg.empty()) calibration.levels_deg = options.levels_deg;
-  calibration.Validate();
+  const experiment::GoalCalibrationOptions calibration =
+      CalibrationFromFlags(options.calibration_trials, options.box_trials, options.seed,
+                           options.levels_mm, options.levels_deg);
   const geometry::TriangleMesh mesh = geometry::LoadMesh(options.mesh);
   CheckClosed(mesh, options.mesh);
   const fs::path out = options.out;
