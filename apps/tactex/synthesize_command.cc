@@ -36,9 +36,11 @@ constexpr double kMostOpenEdgeShare = 0.001;
 // The friction range LoadObject accepts (docs/objects.md, "Physics that is refused").
 constexpr double kLowestFriction = 0.01;
 constexpr double kHighestFriction = 2.0;
-// A placeholder region for the grasps being screened and calibrated: the high prior's belief
-// cell (9.68 mm, 9.68 mm, 7.2°); calibration replaces it.
-constexpr model::GoalRegion kPlaceholderRegion{0.00968, 0.00968, 0.12566370614359174};
+// The region object.yaml holds while the goal is screened and calibrated, since both load the
+// object from the folder: the high prior's belief cell (9.68 mm, 9.68 mm, 7.2°). Calibration
+// replaces it; when calibration finds none, object.yaml is set aside (CalibrateRegion), so
+// that no folder loads with this region.
+constexpr model::GoalRegion kInterimRegion{0.00968, 0.00968, 0.12566370614359174};
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -237,14 +239,16 @@ void CalibrateRegion(const SynthesizeOptions& options,
   const experiment::GoalCalibration result =
       experiment::CalibrateGoal(runner, object->name, calibration, run);
   if (!result.region) {
-    TACTEX_THROW("synthesize: the goal " << object->wrts.front().name
-                                         << " lifted in screening but no goal region held "
-                                            "in calibration; "
-                                         << (out / "object.yaml").string()
-                                         << " keeps a placeholder tolerance (run tactex "
-                                            "calibrate --object "
-                                         << object->name << " --path " << out.parent_path().string()
-                                         << " for the table)");
+    // The folder must not load with the interim region as if it were measured.
+    const fs::path uncalibrated = out / "object.yaml.uncalibrated";
+    fs::rename(out / "object.yaml", uncalibrated);
+    TACTEX_THROW("synthesize: the goal "
+                 << object->wrts.front().name
+                 << " lifted in screening but no goal region held in "
+                    "calibration; its object.yaml, without a measured "
+                    "region, is now "
+                 << uncalibrated.string() << " (rename it back and run tactex calibrate --object "
+                 << object->name << " --path " << out.parent_path().string() << " for the table)");
   }
   const experiment::BoxCheck& held = result.checks.back();
   object->tolerance = *result.region;
@@ -319,7 +323,7 @@ int RunSynthesize(const SynthesizeOptions& options) {
   object.symmetric = options.symmetric;
   object.placement = experiment::PlaceOnTable(mesh);
   object.mesh_file = "mesh" + Extension(options.mesh);
-  object.tolerance = kPlaceholderRegion;
+  object.tolerance = kInterimRegion;
   const geometry::TriangleMesh placed = experiment::ApplyPlacement(mesh, object.placement);
   const Eigen::Vector3d size = placed.max_corner() - placed.min_corner();
   char description[512];
