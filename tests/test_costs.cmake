@@ -30,6 +30,18 @@ set(tactex_test_costs
   FilterTest.ContactFarFromEverySurfaceIsDroppedAndTheRestApplied=9
   FilterTest.FingertipContactOnAFaceConcentratesTheBeliefAlongItsNormalOnly=9
   errors_tests=8
+  # Sanitized, main at 1fcc544, with the lock below: the first compiles the long box's tables.
+  LookaheadExactnessTest.TheSearchReturnsWhatTheReferenceReturnsBitForBit=90
+)
+# Cases that would compile the same planner tables into the build tree's test cache
+# (tests/testing/compiled_shipped.h) when it is empty, as on CI's clean clone, share a lock:
+# ctest runs them one after the other, so only the first compiles and the others load what
+# it wrote. Sanitized, the two exactness cases each took ~175 s, compiling the long box's
+# tables side by side (main at 1fcc544); once the tables are loaded, both search in ~1 s in
+# Release.
+set(tactex_test_locks
+  LookaheadExactnessTest.TheSearchReturnsWhatTheReferenceReturnsBitForBit=long_box_tables
+  LookaheadExactnessTest.PosteriorsProbabilitiesAndRiskAreTheReferencesBitForBit=long_box_tables
 )
 # Tests added here with add_test take COST now; the GoogleTest cases exist only once
 # gtest_discover_tests has listed them after the build, so theirs go into a file that ctest
@@ -43,6 +55,11 @@ foreach(entry IN LISTS tactex_test_costs)
     string(APPEND tactex_discovered_costs
            "set_tests_properties([==[${CMAKE_MATCH_1}]==] PROPERTIES COST ${CMAKE_MATCH_2})\n")
   endif()
+endforeach()
+foreach(entry IN LISTS tactex_test_locks)
+  string(REGEX MATCH "^(.+)=([a-z_]+)$" matched "${entry}")
+  string(APPEND tactex_discovered_costs
+         "set_tests_properties([==[${CMAKE_MATCH_1}]==] PROPERTIES RESOURCE_LOCK ${CMAKE_MATCH_2})\n")
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_costs_discovered.cmake "${tactex_discovered_costs}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
