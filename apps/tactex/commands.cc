@@ -360,13 +360,15 @@ int RunPushes(const PushesOptions& options) {
   return 0;
 }
 
-nlohmann::json ParseWorldOptions(const std::vector<std::string>& settings) {
+nlohmann::json ParseOptionSettings(const std::vector<std::string>& settings) {
   nlohmann::json options = nlohmann::json::object();
   for (const std::string& setting : settings) {
     const size_t equals = setting.find('=');
     if (equals == std::string::npos) {
-      TACTEX_THROW("expected KEY=VALUE (a world option's field, e.g. wrist.force_threshold_n=5), "
-                   "got '" << setting << "'");
+      TACTEX_THROW(
+          "expected KEY=VALUE (a field's dotted path, e.g. wrist.force_threshold_n=5), "
+          "got '"
+          << setting << "'");
     }
     const std::string key = setting.substr(0, equals);
     const std::string text = setting.substr(equals + 1);
@@ -393,11 +395,27 @@ void ApplyWorldOptionFlags(const std::vector<std::string>& settings,
                            experiment::EpisodeConfig* config) {
   nlohmann::json overrides;
   try {
-    overrides = ParseWorldOptions(settings);
+    overrides = ParseOptionSettings(settings);
   } catch (const Error& e) {
     TACTEX_THROW("--world-option: " << e.what());
   }
   experiment::ApplyCheckedWorldOptions(overrides, "--world-option", config);
+}
+
+void ApplyModelOptionFlags(const std::vector<std::string>& estimator_settings,
+                           const std::vector<std::string>& planner_settings,
+                           experiment::EpisodeConfig* config) {
+  const auto parse = [](const std::vector<std::string>& settings, std::string_view flag) {
+    try {
+      return ParseOptionSettings(settings);
+    } catch (const Error& e) {
+      TACTEX_THROW(flag << ": " << e.what());
+    }
+  };
+  experiment::ApplyCheckedEstimatorOptions(parse(estimator_settings, "--estimator-option"),
+                                           "--estimator-option", config);
+  experiment::ApplyCheckedPlannerOptions(parse(planner_settings, "--planner-option"),
+                                         "--planner-option", config);
 }
 
 bool ParseWristSensing(const std::string& text) {
@@ -439,6 +457,7 @@ int RunEpisode(const EpisodeOptions& options) {
   config.filter.observation.pad_contact_on_face = ParsePadContact(options.pad_contact);
   config.SetWristSensing(ParseWristSensing(options.wrist));
   ApplyWorldOptionFlags(options.world_options, &config);
+  ApplyModelOptionFlags(options.estimator_options, options.planner_options, &config);
   const model::ObjectLibrary library = OpenLibrary(options.extra_roots);
   const model::ObjectModel object = library.Load(options.object);
   const model::HandModel hand = LoadHand();

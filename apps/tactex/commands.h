@@ -75,6 +75,8 @@ struct EpisodeOptions {
   std::string pad_contact = "face";  ///< --pad-contact face|centre
   std::string wrist = "on";      ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
+  std::vector<std::string> estimator_options;  ///< --estimator-option KEY=VALUE, repeatable
+  std::vector<std::string> planner_options;    ///< --planner-option KEY=VALUE, repeatable
   std::optional<std::string> json_path;
   bool record_view = false;  ///< --record-view: the JSON gets what `tactex view` draws.
 };
@@ -110,6 +112,8 @@ struct ExperimentOptions {
   std::string pad_contact = "face";  ///< --pad-contact face|centre
   std::string wrist = "on";       ///< --wrist on|off
   std::vector<std::string> world_options;  ///< --world-option KEY=VALUE, repeatable
+  std::vector<std::string> estimator_options;  ///< --estimator-option KEY=VALUE, repeatable
+  std::vector<std::string> planner_options;    ///< --planner-option KEY=VALUE, repeatable
 };
 int RunExperiment(const ExperimentOptions& options);
 
@@ -180,15 +184,23 @@ bool ParseBeliefKind(const std::string& text);
 /// paper's hand). @throws tactex::Error for anything else.
 bool ParseWristSensing(const std::string& text);
 
-/// --world-option KEY=VALUE (repeatable): a JSON object of world-option fields for
-/// experiment::ApplyWorldOptions, KEY a field's dotted path (wrist.force_threshold_n) and
-/// VALUE JSON (5, true, [1,2,3]) or else a bare string (an enum's name).
+/// --world-option, --estimator-option and --planner-option KEY=VALUE (repeatable): a JSON
+/// object of config fields (experiment::ApplyWorldOptions and its kin), KEY a field's dotted
+/// path (wrist.force_threshold_n) and VALUE JSON (5, true, [1,2,3]) or else a bare string (an
+/// enum's name).
 /// @throws tactex::Error for a setting without '=' or with an empty key part.
-nlohmann::json ParseWorldOptions(const std::vector<std::string>& settings);
+nlohmann::json ParseOptionSettings(const std::vector<std::string>& settings);
 
 /// The --world-option settings read over `config`'s world (experiment::ApplyWorldOptions)
 /// and the result checked. @throws tactex::Error "--world-option: ..." naming the field.
 void ApplyWorldOptionFlags(const std::vector<std::string>& settings,
+                           experiment::EpisodeConfig* config);
+
+/// The --estimator-option and --planner-option settings read over `config`'s filter and
+/// lookahead (experiment::ApplyCheckedEstimatorOptions and ApplyCheckedPlannerOptions).
+/// @throws tactex::Error "--estimator-option: ..." or "--planner-option: ..." naming the field.
+void ApplyModelOptionFlags(const std::vector<std::string>& estimator_settings,
+                           const std::vector<std::string>& planner_settings,
                            experiment::EpisodeConfig* config);
 
 }  // namespace tactex::cli

@@ -312,17 +312,20 @@ int RunExperiment(const ExperimentOptions& options) {
                              .world = world::ParseWorldKind(options.world),
                              .adaptive_belief = ParseBeliefKind(options.belief),
                              .wrist_sensing = ParseWristSensing(options.wrist),
-                             .world_options = ParseWorldOptions(options.world_options),
+                             .world_options = ParseOptionSettings(options.world_options),
                              .aim = ParseAimRule(options.aim),
                              .contact_motion = ParseContactMotion(options.contact_motion),
                              .nominal_noise_ratio = options.nominal_noise,
-                             .pad_contact_on_face = ParsePadContact(options.pad_contact)},
+                             .pad_contact_on_face = ParsePadContact(options.pad_contact),
+                             .estimator_options = ParseOptionSettings(options.estimator_options),
+                             .planner_options = ParseOptionSettings(options.planner_options)},
                             library.names());
   // A world option that names no field, or gives one a bad value, is refused before any
   // file is created.
   experiment::EpisodeConfig checked = experiment::BaseTrialConfig();
   checked.world_kind = suite.world;
   ApplyWorldOptionFlags(options.world_options, &checked);
+  ApplyModelOptionFlags(options.estimator_options, options.planner_options, &checked);
   const std::filesystem::path out = options.out.value_or("results/" + options.suite);
   const experiment::Manifest manifest = experiment::Manifest::For(suite, shard);
   const experiment::ResultsContents done =
@@ -411,7 +414,7 @@ int RunCalibrate(const CalibrateOptions& options) {
                           .seed = options.seed,
                           .objects = {options.object},
                           .trials_per_group = options.trials,
-                          .world_options = ParseWorldOptions(options.world_options)};
+                          .world_options = ParseOptionSettings(options.world_options)};
   // An unknown object is refused, with the valid names, before any file is created.
   const std::vector<std::string> names = library.names();
   if (std::find(names.begin(), names.end(), options.object) == names.end()) {

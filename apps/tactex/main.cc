@@ -138,6 +138,17 @@ constexpr const char* kWorldOptionHelp =
     "(wrist.force_threshold_n=5, fingertip_location_noise_m=0.004); repeatable. The world's "
     "physics and sensors change, the estimator's models do not (docs/experiments.md)";
 
+constexpr const char* kEstimatorOptionHelp =
+    "Set one field of the estimator's configuration (FilterConfig), KEY by its dotted path, "
+    "VALUE as JSON (observation.sigma_pad_location_m=0.003, transition.p_bump=0.2); "
+    "repeatable. The estimator's models, and the planner's tables compiled from them, change; "
+    "the world does not (docs/experiments.md)";
+
+constexpr const char* kPlannerOptionHelp =
+    "Set one field of the lookahead search's configuration (LookaheadConfig), KEY by its "
+    "dotted path, VALUE as JSON (reduction.max_branches=8, root_branch_mass=0.95); "
+    "repeatable (docs/experiments.md)";
+
 constexpr const char* kWorldHelp =
     "Where the robot acts: mujoco (physics, the default) or geometric (the estimator's own "
     "geometry; the object never moves when touched: fast, for tests and questions that are "
@@ -227,6 +238,8 @@ CLI::App* AddEpisodeVerb(CLI::App& app, tactex::cli::EpisodeOptions& episode) {
       ->check(kNominalNoise);
   episode_cmd->add_option("--pad-contact", episode.pad_contact, kPadContactHelp)
       ->check(kPadContact);
+  episode_cmd->add_option("--estimator-option", episode.estimator_options, kEstimatorOptionHelp);
+  episode_cmd->add_option("--planner-option", episode.planner_options, kPlannerOptionHelp);
   CLI::Option* json_option = episode_cmd->add_option("--json", episode.json_path,
                                                      "Write the episode as JSON to FILE, or -");
   episode_cmd
@@ -325,6 +338,9 @@ CLI::App* AddExperimentVerb(CLI::App& app, tactex::cli::ExperimentOptions& exper
       ->check(kNominalNoise);
   experiment_cmd->add_option("--pad-contact", experiment.pad_contact, kPadContactHelp)
       ->check(kPadContact);
+  experiment_cmd->add_option("--estimator-option", experiment.estimator_options,
+                             kEstimatorOptionHelp);
+  experiment_cmd->add_option("--planner-option", experiment.planner_options, kPlannerOptionHelp);
   experiment_cmd->add_option("--path", experiment.extra_roots,
                              "Also load objects from this folder");
   return experiment_cmd;

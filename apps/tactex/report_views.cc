@@ -86,7 +86,9 @@ experiment::Suite SuiteOf(const experiment::Manifest& m, const report::TrialReco
                                 .aim = ParseAimRule(m.aim),
                                 .contact_motion = ParseContactMotion(m.contact_motion),
                                 .nominal_noise_ratio = m.nominal_noise_ratio,
-                                .pad_contact_on_face = ParsePadContact(m.pad_contact)},
+                                .pad_contact_on_face = ParsePadContact(m.pad_contact),
+                                .estimator_options = m.estimator_options,
+                                .planner_options = m.planner_options},
                                library.names());
 }
 
@@ -133,8 +135,11 @@ class Runners {
   const experiment::ExperimentRunner& For(const experiment::Manifest& m,
                                           const experiment::Suite& suite,
                                           const std::string& object) {
-    const std::string key = m.world + "|" + m.belief + "|" + m.wrist + "|" + m.aim + "|" +
-                            m.world_options.dump() + "|" + object;
+    // Every suite option the runner holds.
+    const std::string key =
+        m.world + "|" + m.belief + "|" + m.wrist + "|" + m.aim + "|" + m.contact_motion + "|" +
+        std::to_string(m.nominal_noise_ratio) + "|" + m.pad_contact + "|" + m.world_options.dump() +
+        "|" + m.estimator_options.dump() + "|" + m.planner_options.dump() + "|" + object;
     std::unique_ptr<experiment::ExperimentRunner>& runner = runners_[key];
     if (!runner) {
       // The hand is loaded with the first runner, so that a report whose samples cannot be

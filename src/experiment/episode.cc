@@ -332,6 +332,33 @@ void ApplyCheckedWorldOptions(const nlohmann::json& overrides, std::string_view 
   }
 }
 
+namespace {
+
+// `overrides` over *config, which changes only if the result is valid.
+template <typename Config>
+void ApplyChecked(const nlohmann::json& overrides, std::string_view what, Config* config) {
+  Config changed;
+  try {
+    changed = io::ConfigFromJson(overrides, *config);
+  } catch (const Error& e) {
+    TACTEX_THROW(what << ": " << e.what());
+  }
+  ThrowIfInvalid(changed, what);
+  *config = std::move(changed);
+}
+
+}  // namespace
+
+void ApplyCheckedEstimatorOptions(const nlohmann::json& overrides, std::string_view what,
+                                  EpisodeConfig* config) {
+  ApplyChecked(overrides, what, &config->filter);
+}
+
+void ApplyCheckedPlannerOptions(const nlohmann::json& overrides, std::string_view what,
+                                EpisodeConfig* config) {
+  ApplyChecked(overrides, what, &config->lookahead);
+}
+
 geometry::TablePose DrawTruePose(const EpisodeConfig& config, std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   const Uncertainty& u = config.uncertainty;

@@ -87,6 +87,8 @@ std::string Describe(const Manifest& m) {
   }
   if (m.pad_contact != "face") out << ", pad contact " << m.pad_contact;
   if (!m.world_options.empty()) out << ", world options " << m.world_options.dump();
+  if (!m.estimator_options.empty()) out << ", estimator options " << m.estimator_options.dump();
+  if (!m.planner_options.empty()) out << ", planner options " << m.planner_options.dump();
   out << ", tactex "
       << m.version << " format " << m.results_format;
   return out.str();
@@ -158,6 +160,8 @@ Manifest Manifest::For(const Suite& suite, const Shard& shard) {
   manifest.pad_contact = suite.pad_contact_on_face ? "face" : "centre";
   manifest.wrist = suite.wrist_sensing ? "on" : "off";
   manifest.world_options = suite.world_options;
+  manifest.estimator_options = suite.estimator_options;
+  manifest.planner_options = suite.planner_options;
   manifest.suite_trials = static_cast<int>(suite.trials.size());
   manifest.shard = shard;
   manifest.shard_trials = static_cast<int>(SelectShard(suite, shard).size());
@@ -181,6 +185,8 @@ nlohmann::json Manifest::ToJson() const {
           {"pad_contact", pad_contact},
           {"wrist", wrist},
           {"world_options", world_options},
+          {"estimator_options", estimator_options},
+          {"planner_options", planner_options},
           {"suite_trials", suite_trials},
           {"shard", {{"index", shard.index}, {"count", shard.count}}},
           {"shard_trials", shard_trials},
@@ -214,6 +220,9 @@ Manifest Manifest::FromJson(const nlohmann::json& json) {
     m.wrist = json.value("wrist", std::string("off"));
     // And the worlds' default options.
     m.world_options = json.value("world_options", nlohmann::json::object());
+    // And the estimator's and the planner's.
+    m.estimator_options = json.value("estimator_options", nlohmann::json::object());
+    m.planner_options = json.value("planner_options", nlohmann::json::object());
     m.suite_trials = json.at("suite_trials").get<int>();
     m.shard.index = json.at("shard").at("index").get<int>();
     m.shard.count = json.at("shard").at("count").get<int>();

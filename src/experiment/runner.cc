@@ -105,6 +105,8 @@ ExperimentRunner::ExperimentRunner(const Suite& suite, const model::ObjectLibrar
       contact_motion_(suite.contact_motion),
       nominal_noise_ratio_(suite.nominal_noise_ratio),
       pad_contact_on_face_(suite.pad_contact_on_face),
+      estimator_options_(suite.estimator_options),
+      planner_options_(suite.planner_options),
       context_(context) {
   for (const std::string& name : suite.objects) {
     auto entry = std::make_unique<ObjectEntry>();
@@ -224,6 +226,8 @@ EpisodeConfig ExperimentRunner::ConfigFor(const Trial& trial) const {
   config.filter.transition.contact_motion = contact_motion_;
   config.lookahead.nominal_noise_ratio = nominal_noise_ratio_;
   config.filter.observation.pad_contact_on_face = pad_contact_on_face_;
+  ApplyCheckedEstimatorOptions(estimator_options_, "estimator options", &config);
+  ApplyCheckedPlannerOptions(planner_options_, "planner options", &config);
   return config;
 }
 

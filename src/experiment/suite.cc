@@ -285,7 +285,9 @@ Suite MakeSuite(const SuiteOptions& options, const std::vector<std::string>& ava
               .aim = options.aim,
               .contact_motion = options.contact_motion,
               .nominal_noise_ratio = options.nominal_noise_ratio,
-              .pad_contact_on_face = options.pad_contact_on_face};
+              .pad_contact_on_face = options.pad_contact_on_face,
+              .estimator_options = options.estimator_options,
+              .planner_options = options.planner_options};
   std::set<std::string> used_objects;
   std::vector<std::string> offered_strategies;
   for (const std::string& part : parts) {

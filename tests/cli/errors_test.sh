@@ -354,6 +354,16 @@ case_world_option_invalid() {
   run pushes --object can --aims 1 --world-option wrist.force_threshold_n=-1
   run "${tiny[@]}" --world-option wrist.enabled=maybe --out "$work/$id"
 }
+case_estimator_option_invalid() {
+  run episode --object can --estimator-option observation.sigma_pad_location_m
+  run episode --object can --estimator-option observation.sigma_pad_m=0.003
+  run episode --object can --estimator-option observation.sigma_pad_location_m=-1
+  run "${tiny[@]}" --estimator-option transition.contact_motion=shove --out "$work/$id"
+}
+case_planner_option_invalid() {
+  run episode --object can --planner-option reduction.max_branches=0
+  run "${tiny[@]}" --planner-option root_branch_mass=many --out "$work/$id"
+}
 case_aim_unknown() {
   run episode --object can --aim mean
   run "${tiny[@]}" --aim MAP --out "$work/$id"

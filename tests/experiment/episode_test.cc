@@ -60,6 +60,39 @@ TEST(EpisodeConfigTest, WorldOptionsAndTheWristChangeTheWorldsAloneNotTheEstimat
   EXPECT_TRUE(EpisodeConfig::DefaultGeometricWorld().simulator.wrist_sensing);
 }
 
+TEST(EpisodeConfigTest, EstimatorAndPlannerOptionsChangeTheirConfigsAloneNotTheWorlds) {
+  EpisodeConfig config;
+  const nlohmann::json world = io::ConfigToJson(config.world);
+  const nlohmann::json lookahead = io::ConfigToJson(config.lookahead);
+  ApplyCheckedEstimatorOptions({{"observation", {{"sigma_pad_location_m", 0.003}}},
+                                {"transition", {{"contact_motion", "push"}}}},
+                               "--estimator-option", &config);
+  EXPECT_EQ(config.filter.observation.sigma_pad_location_m, 0.003);
+  EXPECT_EQ(config.filter.transition.contact_motion, estimation::ContactMotion::kPush);
+  EXPECT_EQ(io::ConfigToJson(config.world), world);
+  EXPECT_EQ(io::ConfigToJson(config.lookahead), lookahead);
+  const nlohmann::json filter = io::ConfigToJson(config.filter);
+  ApplyCheckedPlannerOptions({{"reduction", {{"max_branches", 8}}}}, "--planner-option", &config);
+  EXPECT_EQ(config.lookahead.reduction.max_branches, 8);
+  EXPECT_EQ(io::ConfigToJson(config.filter), filter);
+  EXPECT_EQ(io::ConfigToJson(config.world), world);
+  // A field that is not there, and a value out of range, named by their paths; the config
+  // keeps what it had.
+  EXPECT_THROWS_MESSAGE(
+      ApplyCheckedEstimatorOptions({{"observation", {{"sigma_pad_m", 0.003}}}},
+                                   "--estimator-option", &config),
+      Error, testing::Exactly("--estimator-option: observation.sigma_pad_m is not a config field"));
+  EXPECT_THROWS_MESSAGE(
+      ApplyCheckedEstimatorOptions({{"observation", {{"sigma_pad_location_m", -1.0}}}},
+                                   "--estimator-option", &config),
+      Error, "--estimator-option: observation.sigma_pad_location_m");
+  EXPECT_THROWS_MESSAGE(ApplyCheckedPlannerOptions({{"reduction", {{"max_branches", 0}}}},
+                                                   "--planner-option", &config),
+                        Error, "--planner-option: reduction.max_branches");
+  EXPECT_EQ(config.filter.observation.sigma_pad_location_m, 0.003);
+  EXPECT_EQ(config.lookahead.reduction.max_branches, 8);
+}
+
 TEST(EpisodeTest, RrgGoalOnTheCanAtHighUncertaintyBeatsOpenLoop) {
   const Models& can = Can();
   const EpisodeRunner runner(can.object, can.hand, can.sdf, tactex::testing::CacheDir(),

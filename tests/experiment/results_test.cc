@@ -247,6 +247,30 @@ TEST_F(ResultsFolderTest, TheManifestNamesTheWristAndTheWorldOptionsAndAnOldOneH
   EXPECT_TRUE(read.world_options.empty());
 }
 
+TEST_F(ResultsFolderTest, TheManifestNamesTheEstimatorsAndThePlannersOptionsAndAnOldOneHadNone) {
+  Suite suite =
+      MakeSuite({.name = "fig5", .objects = {"can"}, .trials = 2, .seed = 1}, PaperObjects());
+  suite.estimator_options = {{"observation", {{"sigma_pad_location_m", 0.003}}}};
+  suite.planner_options = {{"reduction", {{"max_branches", 8}}}};
+  const Manifest changed = Manifest::For(suite, {0, 1});
+  const std::optional<std::string> difference = ManifestOf("fig5").Difference(changed);
+  ASSERT_TRUE(difference);
+  EXPECT_NE(
+      difference->find("estimator options {\"observation\":{\"sigma_pad_location_m\":0.003}}, "
+                       "planner options {\"reduction\":{\"max_branches\":8}}"),
+      std::string::npos)
+      << *difference;
+  const Manifest read = Manifest::FromJson(changed.ToJson());
+  EXPECT_EQ(read.estimator_options, suite.estimator_options);
+  EXPECT_EQ(read.planner_options, suite.planner_options);
+  nlohmann::json old = changed.ToJson();
+  old.erase("estimator_options");
+  old.erase("planner_options");
+  const Manifest before = Manifest::FromJson(old);
+  EXPECT_TRUE(before.estimator_options.empty());
+  EXPECT_TRUE(before.planner_options.empty());
+}
+
 TEST_F(ResultsFolderTest, ReadingSkipsWhatIsNotAResultLine) {
   const fs::path file = root_ / "results.jsonl";
   std::ofstream(file) << "{\"trial\": {\"id\": \"a\"}}\n\n[1, 2]\n{\"trial\": 3}\nnot json\n"

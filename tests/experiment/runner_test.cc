@@ -9,6 +9,7 @@
 
 #include "tactex/common/error.h"
 #include "tactex/experiment/results.h"
+#include "tactex/io/config_json.h"
 #include "testing/execution_context.h"
 #include "testing/expect_throws_message.h"
 #include "testing/paths.h"
@@ -202,6 +203,28 @@ TEST(RunnerTest, SummaryGroupsCountSuccessesAndLifts) {
                              : (*line)["lifted"].get<bool>();
     EXPECT_EQ(group.successes, success ? 1 : 0) << group.group;
   }
+}
+
+TEST(RunnerTest, EveryTrialRunsWithTheSuitesEstimatorAndPlannerOptions) {
+  const model::ObjectLibrary library = model::ObjectLibrary::Default();
+  Suite suite =
+      MakeSuite({.name = "fig5",
+                 .objects = {"can"},
+                 .strategies = {"rrg-info-d2"},
+                 .trials = 1,
+                 .estimator_options = {{"observation", {{"sigma_pad_location_m", 0.003}}}},
+                 .planner_options = {{"reduction", {{"max_branches", 8}}}}},
+                library.names());
+  const ExperimentRunner runner(suite, library, model::HandModel::LoadDefault(),
+                                tactex::testing::CacheDir(), tactex::testing::SharedContext());
+  const EpisodeConfig config = runner.ConfigFor(suite.trials.at(0));
+  EXPECT_EQ(config.filter.observation.sigma_pad_location_m, 0.003);
+  EXPECT_EQ(config.lookahead.reduction.max_branches, 8);
+  // Everything else is the trial's own config.
+  EpisodeConfig expected = suite.trials.at(0).EpisodeConfigFor();
+  expected.filter.observation.sigma_pad_location_m = 0.003;
+  expected.lookahead.reduction.max_branches = 8;
+  EXPECT_EQ(io::ConfigToJson(config), io::ConfigToJson(expected));
 }
 
 TEST(RunnerTest, RefusesZeroJobs) {

@@ -252,6 +252,22 @@ void ApplyWorldOptions(const nlohmann::json& overrides, EpisodeConfig* config);
 void ApplyCheckedWorldOptions(const nlohmann::json& overrides, std::string_view what,
                               EpisodeConfig* config);
 
+/// Reads `overrides`, a JSON object of fields of estimation::FilterConfig by their names
+/// (`{"observation": {"sigma_pad_location_m": 0.003}}`), over config->filter: the
+/// estimator's models change (and the planner's tables, compiled from them), the world does
+/// not. The filter's config is then checked, and changes only if it is valid; `what`
+/// ("--estimator-option") prefixes every message.
+/// @throws tactex::Error "WHAT: ..." naming the field for an unknown key, a value of the
+/// wrong type or one out of range.
+void ApplyCheckedEstimatorOptions(const nlohmann::json& overrides, std::string_view what,
+                                  EpisodeConfig* config);
+
+/// The same for planning::LookaheadConfig over config->lookahead (`{"reduction":
+/// {"max_branches": 8}}`): the planner's search changes, the estimator and the world do not.
+/// @throws tactex::Error as ApplyCheckedEstimatorOptions.
+void ApplyCheckedPlannerOptions(const nlohmann::json& overrides, std::string_view what,
+                                EpisodeConfig* config);
+
 /// The episode's prior: the discretized Gaussian (belief::Belief::FromGaussian) of
 /// config.prior_mean and config.uncertainty on the grid belief::PoseGrid::ForPrior gives
 /// with config.belief. @throws tactex::Error as those do.

@@ -50,6 +50,8 @@ struct Manifest {
   std::string pad_contact = "face";     ///< "face" or "centre" (Suite::pad_contact_on_face).
   std::string wrist = "on";             ///< "on" or "off" (Suite::wrist_sensing).
   nlohmann::json world_options = nlohmann::json::object();  ///< Suite::world_options.
+  nlohmann::json estimator_options = nlohmann::json::object();  ///< Suite's.
+  nlohmann::json planner_options = nlohmann::json::object();    ///< Suite's.
   int suite_trials = 0;                 ///< Trials in the suite (after `only`).
   Shard shard;
   int shard_trials = 0;  ///< Trials in this folder's shard.

@@ -151,6 +151,8 @@ class ExperimentRunner {
   estimation::ContactMotion contact_motion_ = estimation::ContactMotion::kBump;
   double nominal_noise_ratio_ = planning::LookaheadConfig{}.nominal_noise_ratio;
   bool pad_contact_on_face_ = true;
+  nlohmann::json estimator_options_;
+  nlohmann::json planner_options_;
   ExecutionContext& context_;
   std::map<std::string, std::unique_ptr<ObjectEntry>> objects_;
 };

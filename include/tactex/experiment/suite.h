@@ -110,6 +110,12 @@ struct SuiteOptions {
   /// (estimation::ObservationModelConfig::pad_contact_on_face; not part of a trial's id or
   /// seed).
   bool pad_contact_on_face = estimation::ObservationModelConfig{}.pad_contact_on_face;
+  /// Fields of every trial's filter config set over the above (ApplyCheckedEstimatorOptions):
+  /// the estimator's models change, the world does not (not part of a trial's id or seed).
+  nlohmann::json estimator_options = nlohmann::json::object();
+  /// Fields of every trial's lookahead config set over the above (ApplyCheckedPlannerOptions;
+  /// not part of a trial's id or seed).
+  nlohmann::json planner_options = nlohmann::json::object();
 };
 
 /// A suite's trial list. Repetitions are the outer loop, so that every group fills at the
@@ -133,6 +139,8 @@ struct Suite {
   double nominal_noise_ratio = planning::LookaheadConfig{}.nominal_noise_ratio;
   /// As asked (SuiteOptions::pad_contact_on_face).
   bool pad_contact_on_face = estimation::ObservationModelConfig{}.pad_contact_on_face;
+  nlohmann::json estimator_options = nlohmann::json::object();  ///< SuiteOptions'.
+  nlohmann::json planner_options = nlohmann::json::object();    ///< SuiteOptions'.
   /// The trials, in list order. Each one's `index` is its position in the whole list, which
   /// is its position here unless `only` picked some.
   std::vector<Trial> trials;
