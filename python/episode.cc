@@ -351,7 +351,7 @@ void BindTask(py::module_& m) {
             return planning::Aim(t.object(), b, planning::ParseAimRule(aim));
           },
           py::arg("belief"), py::kw_only(), py::arg("aim") = "map",
-          "Where the goal WRT is aimed for this belief ('map' or 'goal-mass').")
+          "Where the goal WRT is aimed for this belief ('map', 'goal-mass' or 'local-mean').")
       .def(
           "risk",
           [](const Task& t, const belief::Belief& b, const std::string& aim) {

@@ -68,7 +68,7 @@ struct EpisodeOptions {
   uint64_t seed = 1;
   std::string world = "mujoco";  ///< --world mujoco|geometric
   std::string belief = "fixed";  ///< --belief fixed|adaptive
-  std::string aim = "map";       ///< --aim map|goal-mass
+  std::string aim = "map";       ///< --aim map|goal-mass|local-mean
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
   /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
   double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
@@ -105,7 +105,7 @@ struct ExperimentOptions {
   std::vector<std::string> only;  ///< --trial ID,...: rerun these trials alone.
   std::string world = "mujoco";   ///< --world mujoco|geometric
   std::string belief = "fixed";   ///< --belief fixed|adaptive
-  std::string aim = "map";        ///< --aim map|goal-mass
+  std::string aim = "map";        ///< --aim map|goal-mass|local-mean
   std::string contact_motion = "bump";  ///< --contact-motion bump|push
   /// --nominal-noise RATIO (planning::LookaheadConfig::nominal_noise_ratio).
   double nominal_noise = planning::LookaheadConfig{}.nominal_noise_ratio;
@@ -165,7 +165,8 @@ struct SynthesizeOptions {
 };
 int RunSynthesize(const SynthesizeOptions& options);
 
-/// --aim: "map" or "goal-mass" (planning::AimRule). @throws tactex::Error for anything else.
+/// --aim: "map", "goal-mass" or "local-mean" (planning::AimRule). @throws tactex::Error for
+/// anything else.
 using planning::ParseAimRule;
 
 /// --contact-motion: "bump" or "push" (estimation::ContactMotion).

@@ -85,8 +85,9 @@ const CLI::Validator kBelief =
              "belief");
 const CLI::Validator kWrist = ParsedBy(
     [](const std::string& text) { tactex::cli::ParseWristSensing(text); }, "on|off", "wrist");
-const CLI::Validator kAim = ParsedBy(
-    [](const std::string& text) { tactex::cli::ParseAimRule(text); }, "map|goal-mass", "aim");
+const CLI::Validator kAim =
+    ParsedBy([](const std::string& text) { tactex::cli::ParseAimRule(text); },
+             "map|goal-mass|local-mean", "aim");
 
 const CLI::Validator kContactMotion =
     ParsedBy([](const std::string& text) { tactex::cli::ParseContactMotion(text); }, "bump|push",
@@ -120,8 +121,9 @@ constexpr const char* kContactMotionHelp =
     "at each pose, the mixture where it does not push; docs/estimation.md)";
 
 constexpr const char* kAimHelp =
-    "Where the final grasp is aimed: map (the default, the paper's) or goal-mass (the pose "
-    "that puts the most belief mass in the goal region)";
+    "Where the final grasp is aimed: map (the default, the paper's), goal-mass (the pose "
+    "that puts the most belief mass in the goal region) or local-mean (the belief's mean over "
+    "the MAP cell and its neighbours, finer than a cell)";
 
 constexpr const char* kBeliefHelp =
     "The estimator's belief: fixed (the default: the paper's 31 x 31 x 25 grid over the prior's "

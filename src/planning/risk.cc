@@ -55,14 +55,63 @@ geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::
   return best;
 }
 
+geometry::TablePose LocalMeanAim(const model::ObjectModel& object, const belief::Belief& belief) {
+  const belief::PoseGrid& grid = belief.grid();
+  const geometry::TablePose map = belief.Map();
+  const std::optional<int> map_index = grid.CellOf(map);
+  if (!map_index) return Aim(object, map);
+  const belief::CellIndex centre = grid.Cell(*map_index);
+  const std::array<int, belief::kNumAxes>& counts = grid.counts();
+  double mass = 0.0;
+  double x = 0.0;
+  double y = 0.0;
+  double theta_offset = 0.0;
+  for (int di = -1; di <= 1; ++di) {
+    const int i = centre.i + di;
+    if (i < 0 || i >= counts[0]) continue;
+    for (int dj = -1; dj <= 1; ++dj) {
+      const int j = centre.j + dj;
+      if (j < 0 || j >= counts[1]) continue;
+      for (int dk = -1; dk <= 1; ++dk) {
+        int k = centre.k + dk;
+        if (grid.theta_wraps()) {
+          if (counts[2] < 3 && dk != 0) continue;  // A neighbour would be the centre again.
+          k = (k + counts[2]) % counts[2];
+        } else if (k < 0 || k >= counts[2]) {
+          continue;
+        }
+        const int index = grid.Index({i, j, k});
+        const double p = belief.probability(index);
+        if (p <= 0.0) continue;
+        const geometry::TablePose pose = grid.CanonicalPose(index);
+        mass += p;
+        x += p * pose.x_m;
+        y += p * pose.y_m;
+        theta_offset += p * geometry::WrapAngle(pose.theta_rad - map.theta_rad);
+      }
+    }
+  }
+  if (mass <= 0.0) return Aim(object, map);
+  return Aim(object,
+             {x / mass, y / mass, geometry::WrapAngle(map.theta_rad + theta_offset / mass)});
+}
+
 geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
                         AimRule rule) {
-  return rule == AimRule::kGoalMass ? GoalMassAim(object, belief) : Aim(object, belief);
+  switch (rule) {
+    case AimRule::kMap:
+      return Aim(object, belief);
+    case AimRule::kGoalMass:
+      return GoalMassAim(object, belief);
+    case AimRule::kLocalMean:
+      return LocalMeanAim(object, belief);
+  }
+  return Aim(object, belief);
 }
 
 AimRule ParseAimRule(std::string_view text) {
   if (const std::optional<AimRule> rule = EnumFromName<AimRule>(text)) return *rule;
-  TACTEX_THROW("unknown aim '" << text << "'; valid: map, goal-mass");
+  TACTEX_THROW("unknown aim '" << text << "'; valid: map, goal-mass, local-mean");
 }
 
 double Risk(const belief::Belief& belief, const model::ObjectModel& object) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "testing/test_scenes.h"
@@ -63,6 +64,35 @@ TEST(RiskTest, GoalMassAimCentresANarrowRegionOnTheMassRatherThanOnTheMap) {
   EXPECT_NEAR(Aim(object, belief, AimRule::kMap).y_m, 0.0, 1e-12);
   // One candidate: the MAP's aim.
   EXPECT_NEAR(GoalMassAim(object, belief, 1).y_m, 0.0, 1e-12);
+}
+
+TEST(RiskTest, LocalMeanAimIsTheMeanOfTheMapCellAndItsNeighboursOnly) {
+  const PoseGrid grid = Grid();  // 2 mm × 2 mm × 1° cells, the origin at (10, 10, 10)
+  // 0.5 at the MAP, 0.3 one cell along +y, 0.2 one cell along +θ; 0.4 three cells away along
+  // x, which is no neighbour (and no MAP: it is less than the MAP's 0.5).
+  const Belief belief = Mass(grid, {{grid.Index({10, 10, 10}), 0.5},
+                                    {grid.Index({10, 11, 10}), 0.3},
+                                    {grid.Index({10, 10, 11}), 0.2},
+                                    {grid.Index({13, 10, 10}), 0.4}});
+  const TablePose at = LocalMeanAim(Object(false), belief);
+  EXPECT_NEAR(at.x_m, 0.0, 1e-12);
+  EXPECT_NEAR(at.y_m, 0.3 * 0.002, 1e-12);
+  EXPECT_NEAR(at.theta_rad, 0.2 * DegToRad(1), 1e-12);
+  EXPECT_NEAR(Aim(Object(false), belief, AimRule::kLocalMean).y_m, 0.3 * 0.002, 1e-12);
+  // A symmetric object is aimed at θ = 0 there.
+  EXPECT_EQ(LocalMeanAim(Object(true), belief).theta_rad, 0.0);
+  EXPECT_NEAR(LocalMeanAim(Object(true), belief).y_m, 0.3 * 0.002, 1e-12);
+}
+
+TEST(RiskTest, LocalMeanAimAveragesThetaAcrossTheWrap) {
+  // θ over the whole circle in 20 cells of 18°, centred on 0: the MAP at the last cell
+  // (171°) and its neighbour across the wrap (the first, −171°) average to 180°, not to 0.
+  const PoseGrid grid({0, 0, 0}, {21, 21, 20}, {0.021, 0.021, M_PI});
+  ASSERT_TRUE(grid.theta_wraps());
+  const Belief belief =
+      Mass(grid, {{grid.Index({10, 10, 19}), 0.5}, {grid.Index({10, 10, 0}), 0.5 - 1e-9}});
+  const TablePose at = LocalMeanAim(Object(false), belief);
+  EXPECT_NEAR(std::abs(at.theta_rad), M_PI, 1e-6);
 }
 
 TEST(RiskTest, RiskIsTheMassOutsideTheGoalSetAroundTheMap) {

@@ -104,7 +104,7 @@ class PoseAndConfigTest(unittest.TestCase):
             (dict(uncertainty="medium"), r"^--uncertainty: expected low, high or SX_CM"),
             (dict(uncertainty=(0, 1, 1)), r"^--uncertainty: standard deviations must be > 0"),
             (dict(world="real"), r"^unknown world 'real'"),
-            (dict(aim="centre"), r"^unknown aim 'centre'; valid: map, goal-mass$"),
+            (dict(aim="centre"), r"^unknown aim 'centre'; valid: map, goal-mass, local-mean$"),
             (dict(prior_mean=tactex.Pose(x=float("nan"))), r"^prior_mean must be finite"),
             (dict(world_options={"bogus": 1}), r"^world_options: bogus is not a config field$"),
         ]

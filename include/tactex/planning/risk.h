@@ -10,17 +10,19 @@
 
 namespace tactex::planning {
 
-/// Where the goal WRT is aimed when an episode ends or grasps: at the MAP (the paper), or at
-/// the pose that puts the most belief mass inside the goal region (GoalMassAim).
-enum class AimRule { kMap, kGoalMass };
+/// Where the goal WRT is aimed when an episode ends or grasps: at the MAP (the paper), at
+/// the pose that puts the most belief mass inside the goal region (GoalMassAim), or at the
+/// belief's mean around its MAP (LocalMeanAim).
+enum class AimRule { kMap, kGoalMass, kLocalMean };
 
 }  // namespace tactex::planning
 
 template <>
 struct tactex::EnumNames<tactex::planning::AimRule> {
-  static constexpr std::array<EnumEntry<planning::AimRule>, 2> kEntries = {{
+  static constexpr std::array<EnumEntry<planning::AimRule>, 3> kEntries = {{
       {planning::AimRule::kMap, "map"},
       {planning::AimRule::kGoalMass, "goal-mass"},
+      {planning::AimRule::kLocalMean, "local-mean"},
   }};
 };
 
@@ -51,11 +53,21 @@ double RiskAt(const belief::Belief& belief, const model::GoalRegion& region, boo
 /// at the edge of its mass along the narrow axis; this aim centres the region on the mass.
 geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::Belief& belief,
                                 int candidates = 32);
-/// "map" or "goal-mass" (the CLI's --aim, the Python module's aim=).
+/// The probability-weighted mean pose of the MAP cell and its neighbours (the cells within
+/// one cell of it along every axis, θ wrapping where the grid wraps), θ averaged as offsets
+/// from the MAP's; then Aim (θ = 0 for a symmetric object). A cell's mass stands for the
+/// poses inside it, and the likelihoods that set the masses of neighbouring cells vary
+/// smoothly with the pose, so their mean falls between cell centres where the truth does:
+/// an estimate finer than the cell, as a peak is located between the samples of a
+/// sampled curve.
+geometry::TablePose LocalMeanAim(const model::ObjectModel& object, const belief::Belief& belief);
+
+/// "map", "goal-mass" or "local-mean" (the CLI's --aim, the Python module's aim=).
 /// @throws tactex::Error for anything else, listing the valid names.
 AimRule ParseAimRule(std::string_view text);
 
-/// Aim(object, belief) for AimRule::kMap, GoalMassAim for kGoalMass.
+/// Aim(object, belief) for AimRule::kMap, GoalMassAim for kGoalMass, LocalMeanAim for
+/// kLocalMean.
 geometry::TablePose Aim(const model::ObjectModel& object, const belief::Belief& belief,
                         AimRule rule);
 
