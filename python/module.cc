@@ -64,12 +64,11 @@ experiment::Uncertainty ParseUncertainty(const py::handle& value) {
                << py::repr(value).cast<std::string>());
 }
 
-experiment::EpisodeConfig MakeEpisodeConfig(const std::string& strategy, int depth,
-                                            const py::object& uncertainty, double target_success,
-                                            uint64_t seed, const std::string& world,
-                                            bool adaptive_belief, const std::string& aim,
-                                            bool wrist, const py::object& world_options,
-                                            const TablePose& prior_mean, int max_actions) {
+experiment::EpisodeConfig MakeEpisodeConfig(
+    const std::string& strategy, int depth, const py::object& uncertainty, double target_success,
+    uint64_t seed, const std::string& world, bool adaptive_belief, const std::string& aim,
+    bool wrist, const py::object& world_options, const py::object& estimator_options,
+    const py::object& planner_options, const TablePose& prior_mean, int max_actions) {
   experiment::EpisodeConfig config;
   config.strategy = planning::ParseStrategy(strategy);
   config.depth = depth;
@@ -84,6 +83,13 @@ experiment::EpisodeConfig MakeEpisodeConfig(const std::string& strategy, int dep
   config.max_actions = max_actions;
   if (!world_options.is_none()) {
     experiment::ApplyCheckedWorldOptions(ToJson(world_options), "world_options", &config);
+  }
+  if (!estimator_options.is_none()) {
+    experiment::ApplyCheckedEstimatorOptions(ToJson(estimator_options), "estimator_options",
+                                             &config);
+  }
+  if (!planner_options.is_none()) {
+    experiment::ApplyCheckedPlannerOptions(ToJson(planner_options), "planner_options", &config);
   }
   ThrowIfInvalid(config, "");
   return config;
@@ -232,6 +238,7 @@ void BindConfig(py::module_& m) {
            py::arg("depth") = 1, py::arg("uncertainty") = "high", py::arg("target_success") = 0.9,
            py::arg("seed") = 1, py::arg("world") = "mujoco", py::arg("adaptive_belief") = false,
            py::arg("aim") = "map", py::arg("wrist") = true, py::arg("world_options") = py::none(),
+           py::arg("estimator_options") = py::none(), py::arg("planner_options") = py::none(),
            py::arg("prior_mean") = TablePose{}, py::arg("max_actions") = 10)
       .def_property_readonly("strategy",
                              [](const experiment::EpisodeConfig& c) {

@@ -107,6 +107,10 @@ class PoseAndConfigTest(unittest.TestCase):
             (dict(aim="centre"), r"^unknown aim 'centre'; valid: map, goal-mass, local-mean$"),
             (dict(prior_mean=tactex.Pose(x=float("nan"))), r"^prior_mean must be finite"),
             (dict(world_options={"bogus": 1}), r"^world_options: bogus is not a config field$"),
+            (dict(estimator_options={"observation": {"sigma_pad_m": 1}}),
+             r"^estimator_options: observation\.sigma_pad_m is not a config field$"),
+            (dict(planner_options={"root_max_branches": 0}),
+             r"^planner_options: root_max_branches must be >= 1, got 0$"),
         ]
         for kwargs, message in cases:
             with self.subTest(**{k: str(v) for k, v in kwargs.items()}):
@@ -116,6 +120,15 @@ class PoseAndConfigTest(unittest.TestCase):
     def test_world_options_reach_the_world(self):
         config = tactex.EpisodeConfig(world_options={"wrist": {"force_threshold_n": 5}})
         self.assertEqual(config.to_dict()["world"]["wrist"]["force_threshold_n"], 5)
+
+    def test_estimator_and_planner_options_reach_their_configs_alone(self):
+        config = tactex.EpisodeConfig(
+            estimator_options={"observation": {"sigma_pad_location_m": 0.003}},
+            planner_options={"reduction": {"max_branches": 8}})
+        fields = config.to_dict()
+        self.assertEqual(fields["filter"]["observation"]["sigma_pad_location_m"], 0.003)
+        self.assertEqual(fields["lookahead"]["reduction"]["max_branches"], 8)
+        self.assertEqual(fields["world"], tactex.EpisodeConfig().to_dict()["world"])
 
 
 class BeliefTest(unittest.TestCase):
