@@ -365,10 +365,8 @@ nlohmann::json ParseOptionSettings(const std::vector<std::string>& settings) {
   for (const std::string& setting : settings) {
     const size_t equals = setting.find('=');
     if (equals == std::string::npos) {
-      TACTEX_THROW(
-          "expected KEY=VALUE (a field's dotted path, e.g. wrist.force_threshold_n=5), "
-          "got '"
-          << setting << "'");
+      constexpr const char* kExample = "a field's dotted path, e.g. wrist.force_threshold_n=5";
+      TACTEX_THROW("expected KEY=VALUE (" << kExample << "), got '" << setting << "'");
     }
     const std::string key = setting.substr(0, equals);
     const std::string text = setting.substr(equals + 1);
