@@ -57,10 +57,9 @@ geometry::TablePose GoalMassAim(const model::ObjectModel& object, const belief::
 
 geometry::TablePose LocalMeanAim(const model::ObjectModel& object, const belief::Belief& belief) {
   const belief::PoseGrid& grid = belief.grid();
-  const geometry::TablePose map = belief.Map();
-  const std::optional<int> map_index = grid.CellOf(map);
-  if (!map_index) return Aim(object, map);
-  const belief::CellIndex centre = grid.Cell(*map_index);
+  const int map_index = belief.MapIndex();
+  const geometry::TablePose map = grid.CanonicalPose(map_index);
+  const belief::CellIndex centre = grid.Cell(map_index);
   const std::array<int, belief::kNumAxes>& counts = grid.counts();
   double mass = 0.0;
   double x = 0.0;
