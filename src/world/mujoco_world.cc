@@ -2,8 +2,6 @@
 
 #include <mujoco/mujoco.h>
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -34,10 +32,6 @@ constexpr double kSettleSeconds = 0.3;
 // How far the hand backs away along its last guarded move before it retracts.
 constexpr double kRetreatM = 0.03;
 constexpr double kToppleCos = 0.9397;  // cos 20°
-// The largest servo damping × timestep_s, as a fraction of the hand's mass or smallest
-// rotational inertia, that the servo's once-per-step damping tolerates: beyond it one step
-// takes more momentum from the hand than it has (see CheckServoDampingIsStable).
-constexpr double kMaxServoDampingStepFraction = 1.0;
 // The wrist sensor's noise has a generator of its own, so that turning the sensor on or off
 // leaves the fingertips' noise as it was.
 constexpr uint64_t kWristNoiseStream = 0x5772697374465431ull;  // "WristFT1"
@@ -149,8 +143,8 @@ class MujocoWorld::Impl {
     data_.reset(mj_makeData(model_.get()));
     stepper_ = std::make_unique<SceneStepper>(model_.get());
     FindElements();
+    SetServoDamping();
     ResetHandToStart();
-    CheckServoDampingIsStable();
     HoldArm(kSettleSeconds);
   }
 
@@ -261,48 +255,27 @@ class MujocoWorld::Impl {
     }
   }
 
-  // The servo's damping acts once per step (through xfrc_applied, outside MuJoCo's implicit
-  // joint damping): a step that takes more momentum from the hand than it has,
-  // damping × timestep > the hand's mass or rotational inertia, reverses the hand's motion,
-  // and the held hand rings at a third of the step rate (1.5 N m s/rad at 2 ms, 1.54 of the
-  // inertia, turned it ±0.7° at 170 Hz, 2 mm at the fingertips, which walked the objects
-  // they rested on). Refuses such options.
-  void CheckServoDampingIsStable() const {
-    // Every hand body's inertia about the hand's centre of mass (MuJoCo's com-based cinert).
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    double mass_kg = 0.0;
-    for (int body = 0; body < model_->nbody; ++body) {
-      if (model_->body_rootid[body] != hand_body_) continue;
-      const mjtNum* c = data_->cinert + 10 * body;
-      mass_kg += c[9];
-      inertia(0, 0) += c[0];
-      inertia(1, 1) += c[1];
-      inertia(2, 2) += c[2];
-      inertia(0, 1) += c[3];
-      inertia(0, 2) += c[4];
-      inertia(1, 2) += c[5];
+  // The servo's damping, as damping of the hand's free joint (linear on its three
+  // translations, rotational on its three rotations; the joint's origin is the palm's), which
+  // MuJoCo's Euler integrator integrates implicitly, as it does the fingers' joint damping:
+  // no step can take more momentum from the hand than it has, whatever the damping and the
+  // hand's inertia. Applied once per step instead (through xfrc_applied), the damping rang:
+  // with the fingers spread 180°, in a row, the palm's apparent inertia (fingers free on
+  // their joints) falls to 1.1e-3 kg m², the 0.55 N m s/rad × 2 ms of one step, and the hand
+  // turned ±1.5° at 38 Hz, sweeping the fingertips sideways at up to 0.5 m/s, in every
+  // sweep (docs/objects.md, "Pushes by WRT").
+  void SetServoDamping() {
+    const mjtNum* palm_pos = model_->body_pos + 3 * palm_body_;
+    const mjtNum* palm_quat = model_->body_quat + 4 * palm_body_;
+    if (model_->body_parentid[palm_body_] != hand_body_ || palm_pos[0] != 0 || palm_pos[1] != 0 ||
+        palm_pos[2] != 0 || palm_quat[0] != 1) {
+      TACTEX_THROW(
+          "hand MJCF: body 'palm' must be a child of the free joint's body at its origin "
+          "(pos 0 0 0, no rotation): the servo damps the free joint as the palm's motion");
     }
-    inertia(1, 0) = inertia(0, 1);
-    inertia(2, 0) = inertia(0, 2);
-    inertia(2, 1) = inertia(1, 2);
-    const double smallest_kgm2 =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues().minCoeff();
-    const struct {
-      const char* field;
-      double damping;
-      double resisted;  // what the damping slows: the hand's mass or inertia
-      const char* what;
-    } servo[] = {{"arm_damping_nspm", options_.arm_damping_nspm, mass_kg, "mass (kg)"},
-                 {"arm_rot_damping_nmsprad", options_.arm_rot_damping_nmsprad, smallest_kgm2,
-                  "smallest rotational inertia (kg m^2)"}};
-    for (const auto& [field, damping, resisted, what] : servo) {
-      const double step_fraction = damping * options_.timestep_s / resisted;
-      if (step_fraction > kMaxServoDampingStepFraction) {
-        TACTEX_THROW("MujocoWorldOptions: " << field << " x timestep_s (" << damping << " x "
-                     << options_.timestep_s << ") is " << step_fraction << " times the hand's "
-                     << what << ", " << resisted << "; above " << kMaxServoDampingStepFraction
-                     << " the held hand rings: lower the damping or the time step");
-      }
+    for (int i = 0; i < 3; ++i) {
+      model_->dof_damping[hand_dof_ + i] = options_.arm_damping_nspm;
+      model_->dof_damping[hand_dof_ + 3 + i] = options_.arm_rot_damping_nmsprad;
     }
   }
 
@@ -359,23 +332,19 @@ class MujocoWorld::Impl {
   }
 
   // One physics step with the arm servoing toward arm_target_ and the fingers toward their
-  // targets, the hand's own weight compensated as a real arm controller does.
+  // targets, the hand's own weight compensated as a real arm controller does. The servo is
+  // stiffness toward the target plus damping toward the target's velocity: the stiffness and
+  // the damping's feed-forward (damping × the target's velocity) act here, force-limited,
+  // and the damping of the hand's own velocity is the free joint's (SetServoDamping).
   void Step() {
     const Eigen::Isometry3d palm = BodyPose(palm_body_);
-    // Palm velocity in the world frame.
-    double velocity[6];
-    mj_objectVelocity(model_.get(), data_.get(), mjOBJ_BODY, palm_body_, velocity, 0);
-    const Eigen::Vector3d angular(velocity[0], velocity[1], velocity[2]);
-    const Eigen::Vector3d linear(velocity[3], velocity[4], velocity[5]);
-
     Eigen::Vector3d force =
         options_.arm_stiffness_npm * (arm_target_.pose.translation() - palm.translation()) +
-        options_.arm_damping_nspm * (arm_target_.linear_velocity - linear);
+        options_.arm_damping_nspm * arm_target_.linear_velocity;
     if (force.norm() > options_.arm_max_force_n) force *= options_.arm_max_force_n / force.norm();
     const Eigen::AngleAxisd error(arm_target_.pose.linear() * palm.linear().transpose());
     Eigen::Vector3d torque = options_.arm_rot_stiffness_nmprad * error.angle() * error.axis() +
-                             options_.arm_rot_damping_nmsprad *
-                                 (arm_target_.angular_velocity - angular);
+                             options_.arm_rot_damping_nmsprad * arm_target_.angular_velocity;
     if (torque.norm() > options_.arm_max_torque_nm) {
       torque *= options_.arm_max_torque_nm / torque.norm();
     }

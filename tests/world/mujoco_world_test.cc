@@ -175,11 +175,13 @@ TEST(MujocoWorldTest, TheObjectsFrictionIsWhatTheHandGripsWith) {
   // one priority the larger of their frictions, so the hand's 1.0 used to rule every object
   // below it: the box at 0.1 and at 0.6 lifted bit for bit alike.
   model::ObjectModel slippery = ShippedObject("box");
-  slippery.friction = 0.1;
+  slippery.friction = 0.07;
   model::ObjectModel grippy = ShippedObject("box");
   grippy.friction = 0.6;
   EXPECT_TRUE(GoalLift(grippy).lifted);
-  // 0.4 kg slips out of the pinch at 0.1 (it held at 0.3 and 0.6).
+  // The pinch squeezes 47 N in all (finger 3 rests on its joint limit), so 0.4 kg (3.9 N)
+  // holds from a friction of 0.083 up: at 0.07 it slips out (0.08 slipped; 0.1 held, as
+  // Coulomb's law has it, once the servo's damping no longer shook the hand).
   EXPECT_FALSE(GoalLift(slippery).lifted);
 }
 
@@ -269,18 +271,41 @@ TEST(MujocoWorldTest, OptionsOutOfRangeAreRefusedByTheirPath) {
                        "-0.3, 0.45)"));
 }
 
-TEST(MujocoWorldTest, ServoDampingThatWouldMakeTheHeldHandRingIsRefused) {
-  // 1.5 N m s/rad at 2 ms takes 1.54 times the hand's angular momentum in one step: the held
-  // hand rang by ±0.7° at 170 Hz.
+TEST(MujocoWorldTest, ServoDampingAboveTheHandsInertiaPerStepDoesNotRingTheHeldHand) {
+  // 1.5 N m s/rad at 2 ms is 1.54 times the hand's smallest rotational inertia per step:
+  // applied once per step, such damping rang the held hand by ±0.7° at 170 Hz and walked the
+  // can 11 mm under a resting fingertip. Integrated implicitly (the free joint's damping) it
+  // holds the hand still.
   const model::ObjectModel& can = ShippedObject("can");
   MujocoWorldOptions options;
   options.arm_rot_damping_nmsprad = 1.5;
-  EXPECT_THROWS_MESSAGE(
-      MujocoWorld(can, Hand(), TablePose{0.0, 0.0, 0.0}, 1, options), Error,
-      "MujocoWorldOptions: arm_rot_damping_nmsprad x timestep_s (1.5 x 0.002) is 1.54");
-  // The same damping at a quarter of the time step is stable.
-  options.timestep_s = 0.0005;
-  EXPECT_NO_THROW(MujocoWorld(can, Hand(), TablePose{0.0, 0.0, 0.0}, 1, options));
+  MujocoWorld world(can, Hand(), TablePose{-0.0225, -0.0144, geometry::DegToRad(-41.0)}, 3,
+                    options);
+  const estimation::Observation observation =
+      world.Execute(can.FindWrt("poke_top"), TablePose{0.0, 0.0, 0.0});
+  ASSERT_GT(observation.num_contacts(), 0);
+  const ActionTruth& truth = world.last_truth();
+  EXPECT_LT(std::hypot(truth.object_after.x_m - truth.object_before.x_m,
+                       truth.object_after.y_m - truth.object_before.y_m),
+            0.002);
+}
+
+TEST(MujocoWorldTest, ASweepWithItsFingersInARowTouchesTheTeaBoxWithoutFlingingIt) {
+  // A draw of the high prior (issue 13): the sweep's distal pad meets the tea box 5 cm past
+  // the aim. With the servo's damping applied once per step the hand, its fingers spread
+  // 180° in a row, rang ±1.5° at 38 Hz; the pad met the box at 0.44 m/s, not the palm's
+  // 0.1, and flung it 10 mm and 7°.
+  const model::ObjectModel& tea_box = ShippedObject("tea_box");
+  MujocoWorld world(tea_box, Hand(), TablePose{-0.00744, 0.05344, geometry::DegToRad(-2.665)}, 1);
+  const estimation::Observation observation =
+      world.Execute(tea_box.FindWrt("sweep"), TablePose{0.0, 0.0, 0.0});
+  ASSERT_GT(observation.num_contacts(), 0);
+  const ActionTruth& truth = world.last_truth();
+  EXPECT_LT(std::hypot(truth.object_after.x_m - truth.object_before.x_m,
+                       truth.object_after.y_m - truth.object_before.y_m),
+            0.005);
+  EXPECT_LT(std::abs(truth.object_after.theta_rad - truth.object_before.theta_rad),
+            geometry::DegToRad(3.0));
 }
 
 TEST(MujocoWorldTest, AFingertipRestingOnTheCanTopDoesNotWalkIt) {

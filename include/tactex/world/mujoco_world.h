@@ -64,12 +64,13 @@ struct MujocoWorldOptions {
   double lifted_threshold_m = 0.05;  ///< The object rose at least this much with the hand.
   /// The arm's Cartesian servo: stiffness, damping and the largest force and torque it
   /// exerts (a guarded move pushes an object it meets on an unsensed surface, but never
-  /// crushes it). The servo acts once per step, so its damping × timestep_s must stay at or
-  /// below the hand's mass (1.1 kg) and smallest rotational inertia (1.9e-3 kg m²), or the
-  /// held hand rings; MujocoWorld refuses damping beyond that. The rotational damping is the
-  /// critical damping of the rotational stiffness on that inertia, 2·√(40 · 1.94e-3) ≈ 0.55:
-  /// 1.5 (1.54 times the bound at 2 ms) shook the held hand by ±0.7° at 170 Hz, which walked
-  /// objects under its resting fingertips.
+  /// crushes it). The stiffness and the damping's feed-forward (damping × the target's
+  /// velocity) are force-limited; the damping of the hand's own velocity is damping of its
+  /// free joint, which MuJoCo's Euler integrator integrates implicitly, so no damping rings
+  /// the hand however small its inertia (applied once per step it did: ±0.7° at 170 Hz at
+  /// 1.5 N m s/rad; ±1.5° at 38 Hz at 0.55 with the fingers spread 180°, docs/objects.md,
+  /// "How a WRT runs"). The rotational damping is the critical damping of the rotational
+  /// stiffness on the hand's smallest rotational inertia, 2·√(40 · 1.94e-3) ≈ 0.55.
   double arm_stiffness_npm = 3000.0;
   double arm_damping_nspm = 120.0;
   double arm_max_force_n = 60.0;
@@ -127,9 +128,8 @@ struct MujocoWorldOptions {
 /// Not thread-safe; make one per thread.
 class MujocoWorld final : public SimulatedWorld {
  public:
-  /// @throws tactex::Error when the scene does not compile, the pose is not finite or the
-  /// servo's damping is too large for the hand's mass or inertia (see MujocoWorldOptions),
-  /// and SimulationDiverged when the scene diverges while it settles.
+  /// @throws tactex::Error when the scene does not compile or the pose is not finite, and
+  /// SimulationDiverged when the scene diverges while it settles.
   MujocoWorld(const model::ObjectModel& object, const model::HandModel& hand,
               const geometry::TablePose& true_pose, uint64_t seed,
               const MujocoWorldOptions& options = {});
