@@ -63,8 +63,8 @@ BENCHMARK_CAPTURE(BM_SimulateAction, sweep, std::string("sweep"), 0.002)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateAction, reorient, std::string("reorient"), 0.002)
     ->Unit(benchmark::kMillisecond);
-// The goal action at a 3 ms step, a fidelity-changing option measured, not the default (the
-// servo's rotational damping allows at most 3.5 ms: MujocoWorldOptions).
+// The goal action at a 3 ms step, a fidelity-changing option measured, not the default
+// (docs/performance.md, "A fidelity-changing option").
 BENCHMARK_CAPTURE(BM_SimulateAction, goal_3ms, std::string("grasp"), 0.003)
     ->Unit(benchmark::kMillisecond);
 
