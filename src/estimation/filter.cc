@@ -34,10 +34,17 @@ std::vector<double> WorstResiduals(const ObservationLikelihood& likelihood,
 std::string Describe(const DroppedTerm& term, const model::HandModel& hand) {
   std::ostringstream out;
   out << MotionName(term.motion);
-  if (term.kind == TermKind::kSweptPath) {
-    out << " swept path";
-  } else {
-    out << " contact " << term.contact << " (" << hand.sensors()[term.sensor].name << ")";
+  switch (term.kind) {
+    case TermKind::kSweptPath:
+      out << " swept path";
+      break;
+    case TermKind::kContact:
+      out << " contact " << term.contact << " (" << hand.sensors()[term.sensor].name << ")";
+      break;
+    case TermKind::kFelt:
+      // The wrist felt the stop: a contact with no tactile sensor, so no sensor to name.
+      out << " stop felt at the wrist";
+      break;
   }
   out << " at " << term.min_residual_sigmas << " sigma";
   return out.str();

@@ -225,6 +225,24 @@ TEST(FilterTest, ContactFarFromEverySurfaceIsDroppedAndTheRestApplied) {
   ExpectNormalizedAndFinite(result.belief);
 }
 
+// A stop felt at the wrist carries no tactile sensor; dropping it names it as such (the
+// message once indexed the hand's sensors with the term's sensor, -1, and read past them).
+TEST(FilterTest, AFeltStopFarFromEverySurfaceIsDroppedAndNamedAsTheWrists) {
+  const Scene& scene = WideBoxScene();
+  const Filter filter(Hand(), scene.object, scene.sdf, testing::SharedContext(), FixedObject());
+  const Belief prior = Prior(0.02, DegToRad(10));
+  Observation felt = ArmObservation(PokeAlongX(-0.3, 0.4));
+  felt.motions[0].felt = true;
+  const UpdateResult result = filter.Update(prior, InfoWrt(), prior.Map(), felt);
+  EXPECT_FALSE(result.explained);
+  EXPECT_EQ(result.recovery, Recovery::kDroppedTerms);
+  ASSERT_EQ(result.dropped_terms.size(), 1u);
+  EXPECT_EQ(result.dropped_terms[0].kind, estimation::TermKind::kFelt);
+  EXPECT_EQ(result.dropped_terms[0].sensor, -1);
+  EXPECT_NE(result.message.find("arm stop felt at the wrist"), std::string::npos) << result.message;
+  ExpectNormalizedAndFinite(result.belief);
+}
+
 TEST(FilterTest, ReadingsNoSingleCellExplainsTogetherAreTempered) {
   const Scene& scene = BoxScene();
   const Filter filter(Hand(), scene.object, scene.sdf, testing::SharedContext(), FixedObject());
