@@ -271,23 +271,29 @@ TEST(MujocoWorldTest, OptionsOutOfRangeAreRefusedByTheirPath) {
                        "-0.3, 0.45)"));
 }
 
+// How far the can slides during `poke_top` aimed at the origin with it 2.7 cm off: the poke
+// lands finger 3's tip on the can's top, 2 cm off its axis, and the hand holds there for the
+// 2 s the other fingers take to close.
+double CanPokeTopSlideM(const MujocoWorldOptions& options) {
+  const model::ObjectModel& can = ShippedObject("can");
+  MujocoWorld world(can, Hand(), TablePose{-0.0225, -0.0144, geometry::DegToRad(-41.0)}, 3,
+                    options);
+  const estimation::Observation observation =
+      world.Execute(can.FindWrt("poke_top"), TablePose{0.0, 0.0, 0.0});
+  EXPECT_GT(observation.num_contacts(), 0);
+  const ActionTruth& truth = world.last_truth();
+  return std::hypot(truth.object_after.x_m - truth.object_before.x_m,
+                    truth.object_after.y_m - truth.object_before.y_m);
+}
+
 TEST(MujocoWorldTest, ServoDampingAboveTheHandsInertiaPerStepDoesNotRingTheHeldHand) {
   // 1.5 N m s/rad at 2 ms is 1.54 times the hand's smallest rotational inertia per step:
   // applied once per step, such damping rang the held hand by ±0.7° at 170 Hz and walked the
   // can 11 mm under a resting fingertip. Integrated implicitly (the free joint's damping) it
   // holds the hand still.
-  const model::ObjectModel& can = ShippedObject("can");
   MujocoWorldOptions options;
   options.arm_rot_damping_nmsprad = 1.5;
-  MujocoWorld world(can, Hand(), TablePose{-0.0225, -0.0144, geometry::DegToRad(-41.0)}, 3,
-                    options);
-  const estimation::Observation observation =
-      world.Execute(can.FindWrt("poke_top"), TablePose{0.0, 0.0, 0.0});
-  ASSERT_GT(observation.num_contacts(), 0);
-  const ActionTruth& truth = world.last_truth();
-  EXPECT_LT(std::hypot(truth.object_after.x_m - truth.object_before.x_m,
-                       truth.object_after.y_m - truth.object_before.y_m),
-            0.002);
+  EXPECT_LT(CanPokeTopSlideM(options), 0.002);
 }
 
 TEST(MujocoWorldTest, ASweepWithItsFingersInARowTouchesTheTeaBoxWithoutFlingingIt) {
@@ -309,18 +315,9 @@ TEST(MujocoWorldTest, ASweepWithItsFingersInARowTouchesTheTeaBoxWithoutFlingingI
 }
 
 TEST(MujocoWorldTest, AFingertipRestingOnTheCanTopDoesNotWalkIt) {
-  // The poke lands finger 3's tip on the can's top, 2 cm off its axis, and the hand holds
-  // there for the 2 s the other fingers take to close. With a servo that rang (the
-  // rotational damping above its one-step bound) the can walked 11 mm under the tip.
-  const model::ObjectModel& can = ShippedObject("can");
-  MujocoWorld world(can, Hand(), TablePose{-0.0225, -0.0144, geometry::DegToRad(-41.0)}, 3);
-  const estimation::Observation observation =
-      world.Execute(can.FindWrt("poke_top"), TablePose{0.0, 0.0, 0.0});
-  ASSERT_GT(observation.num_contacts(), 0);
-  const ActionTruth& truth = world.last_truth();
-  EXPECT_LT(std::hypot(truth.object_after.x_m - truth.object_before.x_m,
-                       truth.object_after.y_m - truth.object_before.y_m),
-            0.002);
+  // With a servo that rang (the rotational damping above its one-step bound) the can walked
+  // 11 mm under the tip.
+  EXPECT_LT(CanPokeTopSlideM(MujocoWorldOptions{}), 0.002);
 }
 
 TEST(MujocoWorldTest, TheWristSensorStopsAGuardedMoveThatAKnuckleWouldPush) {
