@@ -30,15 +30,15 @@ set(tactex_test_costs
   FilterTest.ContactFarFromEverySurfaceIsDroppedAndTheRestApplied=9
   FilterTest.FingertipContactOnAFaceConcentratesTheBeliefAlongItsNormalOnly=9
   errors_tests=8
-  # Sanitized, main at 1fcc544, with the lock below: the first compiles the long box's tables.
+  # Sanitized (local run at d579c93: 177 s), with the lock below the first of the two to run.
   LookaheadExactnessTest.TheSearchReturnsWhatTheReferenceReturnsBitForBit=90
 )
 # Cases that would compile the same planner tables into the build tree's test cache
 # (tests/testing/compiled_shipped.h) when it is empty, as on CI's clean clone, share a lock:
 # ctest runs them one after the other, so only the first compiles and the others load what
-# it wrote. Sanitized, the two exactness cases each took ~175 s, compiling the long box's
-# tables side by side (main at 1fcc544); once the tables are loaded, both search in ~1 s in
-# Release.
+# it wrote. Sanitized, in a run on a clean tree at d579c93, the two exactness cases took 177
+# and 171 s side by side; in Release the first compiles the long box's tables in 5.7 s and
+# the second then loads them in 0.14 s.
 set(tactex_test_locks
   LookaheadExactnessTest.TheSearchReturnsWhatTheReferenceReturnsBitForBit=long_box_tables
   LookaheadExactnessTest.PosteriorsProbabilitiesAndRiskAreTheReferencesBitForBit=long_box_tables
