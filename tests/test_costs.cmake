@@ -36,9 +36,9 @@ set(tactex_test_costs
 # Cases that would compile the same planner tables into the build tree's test cache
 # (tests/testing/compiled_shipped.h) when it is empty, as on CI's clean clone, share a lock:
 # ctest runs them one after the other, so only the first compiles and the others load what
-# it wrote. Sanitized, in a run at d579c93 whose test cache lacked the tables, the two exactness cases took 177
-# and 171 s side by side; in Release the first compiles the long box's tables in 5.7 s and
-# the second then loads them in 0.14 s.
+# it wrote. Sanitized, in a run at d579c93 whose test cache lacked the tables, the two
+# exactness cases took 177 and 171 s side by side; in Release the first compiles the long
+# box's tables in 5.7 s and the second then loads them in 0.14 s.
 set(tactex_test_locks
   LookaheadExactnessTest.TheSearchReturnsWhatTheReferenceReturnsBitForBit=long_box_tables
   LookaheadExactnessTest.PosteriorsProbabilitiesAndRiskAreTheReferencesBitForBit=long_box_tables
